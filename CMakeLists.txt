@@ -1,0 +1,94 @@
+cmake_minimum_required(VERSION 3.16)
+project(cdf_mppi VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(CDF_MPPI_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(CDF_MPPI_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+option(CDF_MPPI_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(CDF_MPPI_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fcl REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(console_bridge REQUIRED)
+find_package(assimp REQUIRED)
+find_package(ompl REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Boost REQUIRED COMPONENTS program_options)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+
+option(BUILD_SHARED_LIBS "Build the library as a shared object" ON)
+set(CMAKE_INSTALL_RPATH "${CMAKE_INSTALL_PREFIX}/lib;${CMAKE_INSTALL_PREFIX}/lib/x86_64-linux-gnu")
+
+add_library(cdf_mppi
+  src/DataPath.cpp
+  src/robot/Shape.cpp
+  src/robot/MeshLoader.cpp
+  src/robot/UrdfReader.cpp
+  src/robot/RobotModel.cpp
+  src/collision/CollisionChecker.cpp
+  src/scene/Scene.cpp
+)
+add_library(cdf_mppi::cdf_mppi ALIAS cdf_mppi)
+target_include_directories(cdf_mppi
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/ompl_plugin/include>
+    $<INSTALL_INTERFACE:include>
+    ${OMPL_INCLUDE_DIRS}
+  PRIVATE
+    ${urdfdom_INCLUDE_DIRS}
+)
+target_link_libraries(cdf_mppi
+  PUBLIC Eigen3::Eigen ${OMPL_LIBRARIES} Threads::Threads
+  PRIVATE fcl ${urdfdom_LIBRARIES} ${console_bridge_LIBRARIES} assimp::assimp
+          nlohmann_json::nlohmann_json PkgConfig::IPOPT
+)
+include(GNUInstallDirs)
+target_compile_definitions(cdf_mppi PRIVATE
+  CDF_MPPI_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  CDF_MPPI_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/cdf_mppi")
+
+if(CDF_MPPI_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+if(CDF_MPPI_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# Installation as a CMake package: find_package(cdf_mppi) gives cdf_mppi::cdf_mppi.
+include(CMakePackageConfigHelpers)
+install(TARGETS cdf_mppi EXPORT cdf_mppiTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/cdf_mppi ompl_plugin/include/cdf_mppi
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY robots meshes DESTINATION ${CMAKE_INSTALL_DATADIR}/cdf_mppi)
+install(EXPORT cdf_mppiTargets NAMESPACE cdf_mppi::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cdf_mppi)
+configure_package_config_file(cmake/cdf_mppiConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/cdf_mppiConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cdf_mppi)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cdf_mppiConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cdf_mppiConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/cdf_mppiConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cdf_mppi)

@@ -1,0 +1,77 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "cdf_mppi/robot/Shape.h"
+
+namespace cdf_mppi {
+
+/// One obstacle of a scene, in the robot's base frame.
+struct Obstacle {
+  enum class Type { Sphere, Box, Cylinder, PointCloud };
+
+  std::string id;
+  Type type = Type::Sphere;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< centre and orientation
+  double radius = 0.0;  ///< sphere, cylinder, and the radius of every point of a cloud (m)
+  double length = 0.0;  ///< cylinder, along its local z (m)
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box full extents (m)
+  std::vector<Eigen::Vector3d> points;             ///< point cloud, base frame
+
+  static Obstacle sphere(std::string id, const Eigen::Vector3d& centre, double radius);
+};
+
+/// A ball the distance field sees: an obstacle point when `radius` is 0.
+struct Sphere {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+  int obstacle = -1;  ///< index of the scene obstacle it stands for
+};
+
+/// The obstacles around a robot, read from and written to JSON files.
+///
+/// File format (all lengths in metres, angles in radians):
+///
+///     {"obstacles": [
+///       {"id": "ball", "type": "sphere",   "center": [x, y, z], "radius": r},
+///       {"id": "wall", "type": "box",      "center": [x, y, z], "size": [sx, sy, sz],
+///        "rpy": [roll, pitch, yaw]},
+///       {"id": "pole", "type": "cylinder", "center": [x, y, z], "radius": r, "length": l,
+///        "rpy": [roll, pitch, yaw]},
+///       {"id": "scan", "type": "points",   "points": [[x, y, z], ...], "radius": r}
+///     ]}
+///
+/// `rpy` is optional (default 0); a point cloud's `radius` is optional (default
+/// 0: bare points). Ids must be unique. Unknown fields are errors, so that a
+/// misspelt field is never silently ignored.
+class Scene {
+ public:
+  Scene() = default;
+  explicit Scene(std::vector<Obstacle> obstacles);
+
+  /// Reads a scene file; throws Error naming the file, the obstacle and the field.
+  static Scene load(const std::string& path);
+  /// Parses scene JSON text; `source` names it in messages.
+  static Scene parse(const std::string& text, const std::string& source);
+  void save(const std::string& path) const;
+  std::string toJson() const;
+
+  /// Adds an obstacle after checking it; throws Error on a bad dimension or a duplicate id.
+  void add(Obstacle obstacle);
+  const std::vector<Obstacle>& obstacles() const { return obstacles_; }
+  bool empty() const { return obstacles_.empty(); }
+
+  /// Shapes for the exact checker; a point cloud becomes one ball per point.
+  std::vector<PlacedShape> collisionShapes() const;
+  /// Balls for the distance field: spheres as they are, a cloud's points with
+  /// its radius, boxes and cylinders as balls of radius `spacing` on a surface
+  /// grid of that spacing (which covers the surface).
+  std::vector<Sphere> spheres(double spacing = 0.02) const;
+
+ private:
+  std::vector<Obstacle> obstacles_;
+};
+
+}  // namespace cdf_mppi

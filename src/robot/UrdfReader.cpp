@@ -1,0 +1,278 @@
+// Builds a RobotModel from urdfdom's parse tree: orders the links from the
+// base, picks the planning chain, resolves and loads collision geometry.
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+
+#include "cdf_mppi/Error.h"
+#include "cdf_mppi/robot/MeshLoader.h"
+#include "cdf_mppi/robot/RobotModel.h"
+
+namespace cdf_mppi {
+
+namespace {
+
+/// Collects what urdfdom logs while parsing, so errors can carry its reasons.
+class CapturedLog : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) lines_ += "\n  " + text;
+  }
+  const std::string& lines() const { return lines_; }
+
+ private:
+  std::string lines_;
+};
+
+std::mutex& parserMutex() {
+  static std::mutex m;  // console_bridge's handler is process-global
+  return m;
+}
+
+Eigen::Isometry3d toIsometry(const urdf::Pose& pose) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  t.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y,
+                                  pose.rotation.z)
+                   .normalized()
+                   .toRotationMatrix();
+  return t;
+}
+
+}  // namespace
+
+/// Does the work of RobotModel::parseUrdf; a class so that it may fill the model.
+class UrdfReader {
+ public:
+  UrdfReader(const std::string& source, const std::string& baseDir,
+             const RobotModel::LoadOptions& options)
+      : source_(source), baseDir_(baseDir), options_(options) {}
+
+  RobotModel read(const std::string& xml) {
+    const urdf::ModelInterfaceSharedPtr urdfModel = parse(xml);
+    RobotModel model;
+    model.name_ = urdfModel->getName();
+    model.source_ = source_;
+    addLinks(*urdfModel, model);
+    const int tip = chooseTip(model);
+    markChain(model, tip);
+    model.finalize(tip);
+    return model;
+  }
+
+ private:
+  Error error(const std::string& what) const { return Error(source_ + ": " + what); }
+
+  urdf::ModelInterfaceSharedPtr parse(const std::string& xml) {
+    std::lock_guard<std::mutex> lock(parserMutex());
+    CapturedLog log;
+    console_bridge::useOutputHandler(&log);
+    urdf::ModelInterfaceSharedPtr model;
+    try {
+      model = urdf::parseURDF(xml);
+    } catch (const std::exception& e) {
+      console_bridge::restorePreviousOutputHandler();
+      throw error(std::string("malformed URDF: ") + e.what());
+    }
+    console_bridge::restorePreviousOutputHandler();
+    if (!model) throw error("malformed URDF:" + log.lines());
+    return model;
+  }
+
+  void addLinks(const urdf::ModelInterface& urdfModel, RobotModel& model) {
+    urdf::LinkConstSharedPtr base = options_.baseLink.empty()
+                                        ? urdfModel.getRoot()
+                                        : urdfModel.getLink(options_.baseLink);
+    if (!base) throw error("base link '" + options_.baseLink + "' does not exist");
+    // Breadth-first, so that every parent precedes its children.
+    std::vector<std::pair<urdf::LinkConstSharedPtr, int>> queue{{base, -1}};
+    for (std::size_t i = 0; i < queue.size(); ++i) {
+      const auto [urdfLink, parent] = queue[i];
+      Link link;
+      link.name = urdfLink->name;
+      link.parent = parent;
+      const int index = static_cast<int>(model.links_.size());
+      if (parent >= 0) {
+        link.parentJoint = static_cast<int>(model.joints_.size());
+        model.joints_.push_back(makeJoint(*urdfLink->parent_joint, parent, index));
+      }
+      addGeometry(*urdfLink, link);
+      model.links_.push_back(std::move(link));
+      for (const urdf::LinkSharedPtr& child : urdfLink->child_links) queue.emplace_back(child, index);
+    }
+    resolveMimics(urdfModel, model);
+  }
+
+  Joint makeJoint(const urdf::Joint& j, int parent, int child) const {
+    Joint joint;
+    joint.name = j.name;
+    joint.parentLink = parent;
+    joint.childLink = child;
+    joint.origin = toIsometry(j.parent_to_joint_origin_transform);
+    joint.axis = Eigen::Vector3d(j.axis.x, j.axis.y, j.axis.z);
+    switch (j.type) {
+      case urdf::Joint::REVOLUTE:
+        joint.type = Joint::Type::Revolute;
+        break;
+      case urdf::Joint::CONTINUOUS:
+        joint.type = Joint::Type::Continuous;
+        break;
+      case urdf::Joint::PRISMATIC:
+        joint.type = Joint::Type::Prismatic;
+        break;
+      case urdf::Joint::FIXED:
+        joint.type = Joint::Type::Fixed;
+        break;
+      default:
+        throw error("joint '" + j.name + "': only revolute, continuous, prismatic and fixed joints "
+                    "are supported");
+    }
+    if (!joint.movable()) return joint;
+    if (!(joint.axis.norm() > 1e-12)) throw error("joint '" + j.name + "': axis is zero");
+    joint.axis.normalize();
+    if (joint.type == Joint::Type::Continuous) {
+      // A continuous joint gets one turn so that limit projection stays defined.
+      joint.lower = -M_PI;
+      joint.upper = M_PI;
+    } else {
+      if (!j.limits) throw error("joint '" + j.name + "': <limit> is missing");
+      joint.lower = j.limits->lower;
+      joint.upper = j.limits->upper;
+      if (!(std::isfinite(joint.lower) && std::isfinite(joint.upper) && joint.lower <= joint.upper))
+        throw error("joint '" + j.name + "': limits lower=" + std::to_string(joint.lower) +
+                    " upper=" + std::to_string(joint.upper) + " are not an interval");
+    }
+    const auto held = options_.heldJointValues.find(j.name);
+    joint.heldValue = held != options_.heldJointValues.end()
+                          ? held->second
+                          : std::min(std::max(0.0, joint.lower), joint.upper);
+    return joint;
+  }
+
+  void resolveMimics(const urdf::ModelInterface& urdfModel, RobotModel& model) const {
+    for (Joint& joint : model.joints_) {
+      const urdf::JointConstSharedPtr j = urdfModel.getJoint(joint.name);
+      if (!j->mimic) continue;
+      for (std::size_t k = 0; k < model.joints_.size(); ++k)
+        if (model.joints_[k].name == j->mimic->joint_name) joint.mimicOf = static_cast<int>(k);
+      if (joint.mimicOf < 0)
+        throw error("joint '" + joint.name + "' mimics unknown joint '" + j->mimic->joint_name + "'");
+      joint.mimicMultiplier = j->mimic->multiplier;
+      joint.mimicOffset = j->mimic->offset;
+    }
+  }
+
+  void addGeometry(const urdf::Link& urdfLink, Link& link) const {
+    for (const urdf::VisualSharedPtr& visual : urdfLink.visual_array) {
+      if (!visual || !visual->geometry || visual->geometry->type != urdf::Geometry::MESH) continue;
+      const auto& mesh = static_cast<const urdf::Mesh&>(*visual->geometry);
+      if (resolveResourcePath(mesh.filename, baseDir_, options_.packagePaths).empty())
+        std::cerr << "warning: " << source_ << ": link '" << link.name << "': visual mesh '"
+                  << mesh.filename << "' not found; visual geometry is not used\n";
+    }
+    int count = 0;
+    for (const urdf::CollisionSharedPtr& collision : urdfLink.collision_array) {
+      if (!collision || !collision->geometry) continue;
+      PlacedShape placed;
+      placed.pose = toIsometry(collision->origin);
+      placed.name = link.name + "/" + std::to_string(count++);
+      placed.shape = makeShape(*collision->geometry, link.name);
+      placed.shape.validate(source_ + ": link '" + link.name + "' collision " + placed.name);
+      link.collision.push_back(std::move(placed));
+    }
+  }
+
+  Shape makeShape(const urdf::Geometry& g, const std::string& linkName) const {
+    switch (g.type) {
+      case urdf::Geometry::SPHERE:
+        return Shape::sphere(static_cast<const urdf::Sphere&>(g).radius);
+      case urdf::Geometry::BOX: {
+        const urdf::Vector3& d = static_cast<const urdf::Box&>(g).dim;
+        return Shape::box(Eigen::Vector3d(d.x, d.y, d.z));
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto& c = static_cast<const urdf::Cylinder&>(g);
+        return Shape::cylinder(c.radius, c.length);
+      }
+      case urdf::Geometry::MESH: {
+        const auto& m = static_cast<const urdf::Mesh&>(g);
+        std::vector<std::string> tried;
+        const std::string path = resolveResourcePath(m.filename, baseDir_, options_.packagePaths, &tried);
+        if (path.empty()) {
+          std::string where;
+          for (const std::string& t : tried) where += "\n  " + t;
+          throw error("link '" + linkName + "': collision mesh '" + m.filename +
+                      "' not found; looked at:" + where);
+        }
+        try {
+          return Shape::fromMesh(loadMesh(path, Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z)));
+        } catch (const Error& e) {
+          throw error("link '" + linkName + "': " + e.what());
+        }
+      }
+    }
+    throw error("link '" + linkName + "': unknown collision geometry");
+  }
+
+  /// The named tip, or the end of the chain with the most movable joints
+  /// (ties: the deeper chain, then the link listed first).
+  int chooseTip(const RobotModel& model) const {
+    if (!options_.tipLink.empty()) {
+      const int tip = model.findLink(options_.tipLink);
+      if (tip < 0) throw error("tip link '" + options_.tipLink + "' is not below the base link");
+      return tip;
+    }
+    std::vector<int> movable(model.links_.size(), 0), depth(model.links_.size(), 0);
+    int best = 0;
+    for (std::size_t i = 1; i < model.links_.size(); ++i) {
+      const Link& link = model.links_[i];
+      const Joint& joint = model.joints_[link.parentJoint];
+      movable[i] = movable[link.parent] + (joint.movable() && joint.mimicOf < 0 ? 1 : 0);
+      depth[i] = depth[link.parent] + 1;
+      if (std::make_pair(movable[i], depth[i]) > std::make_pair(movable[best], depth[best]))
+        best = static_cast<int>(i);
+    }
+    return best;
+  }
+
+  void markChain(RobotModel& model, int tip) const {
+    std::vector<int> chain;
+    for (int link = tip; link > 0; link = model.links_[link].parent)
+      chain.push_back(model.links_[link].parentJoint);
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      Joint& joint = model.joints_[*it];
+      if (!joint.movable() || joint.mimicOf >= 0) continue;
+      joint.activeIndex = static_cast<int>(model.active_.size());
+      model.active_.push_back(*it);
+    }
+    if (model.active_.empty())
+      throw error("no movable joint between base '" + model.links_[0].name + "' and tip '" +
+                  model.links_[tip].name + "'");
+  }
+
+  std::string source_, baseDir_;
+  const RobotModel::LoadOptions& options_;
+};
+
+RobotModel RobotModel::loadUrdf(const std::string& path, const LoadOptions& options) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open URDF file");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string dir = std::filesystem::absolute(path).parent_path().string();
+  return parseUrdf(text.str(), path, dir, options);
+}
+
+RobotModel RobotModel::parseUrdf(const std::string& xml, const std::string& sourceName,
+                                 const std::string& baseDir, const LoadOptions& options) {
+  return UrdfReader(sourceName, baseDir, options).read(xml);
+}
+
+}  // namespace cdf_mppi

@@ -1,0 +1,344 @@
+#include "cdf_mppi/scene/Scene.h"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "cdf_mppi/Error.h"
+
+namespace cdf_mppi {
+
+using nlohmann::json;
+
+namespace {
+
+const char* typeName(Obstacle::Type type) {
+  switch (type) {
+    case Obstacle::Type::Sphere:
+      return "sphere";
+    case Obstacle::Type::Box:
+      return "box";
+    case Obstacle::Type::Cylinder:
+      return "cylinder";
+    case Obstacle::Type::PointCloud:
+      return "points";
+  }
+  return "?";
+}
+
+/// Reads one obstacle object, naming the obstacle and field in every error.
+class ObstacleReader {
+ public:
+  ObstacleReader(const json& node, std::string where) : node_(node), where_(std::move(where)) {}
+
+  Obstacle read() {
+    if (!node_.is_object()) fail("must be an object");
+    Obstacle o;
+    o.id = string("id");
+    where_ += " ('" + o.id + "')";
+    const std::string type = string("type");
+    if (type == "sphere") {
+      o.type = Obstacle::Type::Sphere;
+      allow({"id", "type", "center", "radius"});
+      o.pose.translation() = vector("center");
+      o.radius = number("radius");
+    } else if (type == "box") {
+      o.type = Obstacle::Type::Box;
+      allow({"id", "type", "center", "size", "rpy"});
+      o.pose = pose();
+      o.size = vector("size");
+    } else if (type == "cylinder") {
+      o.type = Obstacle::Type::Cylinder;
+      allow({"id", "type", "center", "radius", "length", "rpy"});
+      o.pose = pose();
+      o.radius = number("radius");
+      o.length = number("length");
+    } else if (type == "points") {
+      o.type = Obstacle::Type::PointCloud;
+      allow({"id", "type", "points", "radius"});
+      o.radius = node_.contains("radius") ? number("radius") : 0.0;
+      const json& points = field("points");
+      if (!points.is_array()) fail("field 'points' must be an array of [x, y, z]");
+      for (std::size_t i = 0; i < points.size(); ++i)
+        o.points.push_back(toVector(points[i], "points[" + std::to_string(i) + "]"));
+    } else {
+      fail("field 'type' must be sphere, box, cylinder or points, got '" + type + "'");
+    }
+    return o;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const { throw Error(where_ + ": " + what); }
+
+  const json& field(const char* name) const {
+    if (!node_.contains(name)) fail(std::string("field '") + name + "' is missing");
+    return node_.at(name);
+  }
+  void allow(std::set<std::string> names) const {
+    for (const auto& item : node_.items())
+      if (!names.count(item.key())) fail("unknown field '" + item.key() + "'");
+  }
+  std::string string(const char* name) const {
+    const json& v = field(name);
+    if (!v.is_string()) fail(std::string("field '") + name + "' must be a string");
+    return v.get<std::string>();
+  }
+  double number(const char* name) const {
+    const json& v = field(name);
+    if (!v.is_number()) fail(std::string("field '") + name + "' must be a number, got " + v.dump());
+    return v.get<double>();
+  }
+  Eigen::Vector3d toVector(const json& v, const std::string& name) const {
+    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
+        !v[2].is_number())
+      fail("field '" + name + "' must be [x, y, z], got " + v.dump());
+    return Eigen::Vector3d(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+  }
+  Eigen::Vector3d vector(const char* name) const { return toVector(field(name), name); }
+  Eigen::Isometry3d pose() const {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.translation() = vector("center");
+    if (node_.contains("rpy")) {
+      const Eigen::Vector3d rpy = vector("rpy");
+      t.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                    Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                    Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+                       .toRotationMatrix();
+    }
+    return t;
+  }
+
+  const json& node_;
+  std::string where_;
+};
+
+void requireDimension(bool ok, const Obstacle& o, const char* field, double value) {
+  if (ok) return;
+  std::ostringstream msg;
+  msg << "obstacle '" << o.id << "': " << field << " " << value
+      << " is invalid (must be finite and positive)";
+  throw Error(msg.str());
+}
+
+bool positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+void validate(const Obstacle& o) {
+  if (o.id.empty()) throw Error("obstacle without an id");
+  if (!o.pose.matrix().allFinite()) throw Error("obstacle '" + o.id + "': pose is not finite");
+  switch (o.type) {
+    case Obstacle::Type::Sphere:
+      requireDimension(positive(o.radius), o, "radius", o.radius);
+      break;
+    case Obstacle::Type::Box:
+      for (int i = 0; i < 3; ++i) requireDimension(positive(o.size[i]), o, "size", o.size[i]);
+      break;
+    case Obstacle::Type::Cylinder:
+      requireDimension(positive(o.radius), o, "radius", o.radius);
+      requireDimension(positive(o.length), o, "length", o.length);
+      break;
+    case Obstacle::Type::PointCloud:
+      requireDimension(std::isfinite(o.radius) && o.radius >= 0.0, o, "radius", o.radius);
+      if (o.points.empty()) throw Error("obstacle '" + o.id + "': point cloud has no points");
+      for (const Eigen::Vector3d& p : o.points)
+        if (!p.allFinite()) throw Error("obstacle '" + o.id + "': a point is not finite");
+      break;
+  }
+}
+
+json toJson(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+}  // namespace
+
+Obstacle Obstacle::sphere(std::string id, const Eigen::Vector3d& centre, double radius) {
+  Obstacle o;
+  o.id = std::move(id);
+  o.type = Type::Sphere;
+  o.pose.translation() = centre;
+  o.radius = radius;
+  return o;
+}
+
+Scene::Scene(std::vector<Obstacle> obstacles) {
+  for (Obstacle& o : obstacles) add(std::move(o));
+}
+
+void Scene::add(Obstacle obstacle) {
+  validate(obstacle);
+  for (const Obstacle& o : obstacles_)
+    if (o.id == obstacle.id) throw Error("obstacle id '" + obstacle.id + "' is used twice");
+  obstacles_.push_back(std::move(obstacle));
+}
+
+Scene Scene::load(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open scene file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse(text.str(), path);
+}
+
+Scene Scene::parse(const std::string& text, const std::string& source) {
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw Error(source + ": not valid JSON: " + e.what());
+  }
+  if (!root.is_object() || !root.contains("obstacles") || !root["obstacles"].is_array())
+    throw Error(source + ": expected an object with an array field 'obstacles'");
+  for (const auto& item : root.items())
+    if (item.key() != "obstacles") throw Error(source + ": unknown field '" + item.key() + "'");
+  Scene scene;
+  const json& list = root["obstacles"];
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string where = source + ": obstacles[" + std::to_string(i) + "]";
+    Obstacle o = ObstacleReader(list[i], where).read();
+    try {
+      scene.add(std::move(o));
+    } catch (const Error& e) {
+      throw Error(where + ": " + e.what());
+    }
+  }
+  return scene;
+}
+
+std::string Scene::toJson() const {
+  json list = json::array();
+  for (const Obstacle& o : obstacles_) {
+    json node = {{"id", o.id}, {"type", typeName(o.type)}};
+    const Eigen::Vector3d rpy = o.pose.linear().eulerAngles(2, 1, 0).reverse();
+    switch (o.type) {
+      case Obstacle::Type::Sphere:
+        node["center"] = cdf_mppi::toJson(o.pose.translation());
+        node["radius"] = o.radius;
+        break;
+      case Obstacle::Type::Box:
+        node["center"] = cdf_mppi::toJson(o.pose.translation());
+        node["size"] = cdf_mppi::toJson(o.size);
+        node["rpy"] = cdf_mppi::toJson(rpy);
+        break;
+      case Obstacle::Type::Cylinder:
+        node["center"] = cdf_mppi::toJson(o.pose.translation());
+        node["radius"] = o.radius;
+        node["length"] = o.length;
+        node["rpy"] = cdf_mppi::toJson(rpy);
+        break;
+      case Obstacle::Type::PointCloud: {
+        json points = json::array();
+        for (const Eigen::Vector3d& p : o.points) points.push_back(cdf_mppi::toJson(p));
+        node["points"] = points;
+        node["radius"] = o.radius;
+        break;
+      }
+    }
+    list.push_back(node);
+  }
+  return json{{"obstacles", list}}.dump(1);
+}
+
+void Scene::save(const std::string& path) const {
+  std::ofstream out(path);
+  if (!out) throw Error(path + ": cannot write scene file");
+  out << toJson() << "\n";
+}
+
+std::vector<PlacedShape> Scene::collisionShapes() const {
+  std::vector<PlacedShape> shapes;
+  for (const Obstacle& o : obstacles_) {
+    switch (o.type) {
+      case Obstacle::Type::Sphere:
+        shapes.push_back({Shape::sphere(o.radius), o.pose, o.id});
+        break;
+      case Obstacle::Type::Box:
+        shapes.push_back({Shape::box(o.size), o.pose, o.id});
+        break;
+      case Obstacle::Type::Cylinder:
+        shapes.push_back({Shape::cylinder(o.radius, o.length), o.pose, o.id});
+        break;
+      case Obstacle::Type::PointCloud:
+        for (std::size_t i = 0; i < o.points.size(); ++i) {
+          Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+          pose.translation() = o.points[i];
+          // A bare point gets a ball far below any tolerance, so FCL can test it.
+          shapes.push_back({Shape::sphere(std::max(o.radius, 1e-9)), pose, o.id});
+        }
+        break;
+    }
+  }
+  return shapes;
+}
+
+namespace {
+
+/// Grid points over a rectangle [-a, a] x [-b, b] with at most `spacing` between neighbours.
+std::vector<Eigen::Vector2d> rectangleGrid(double a, double b, double spacing) {
+  const int na = std::max(1, static_cast<int>(std::ceil(2 * a / spacing)));
+  const int nb = std::max(1, static_cast<int>(std::ceil(2 * b / spacing)));
+  std::vector<Eigen::Vector2d> points;
+  for (int i = 0; i <= na; ++i)
+    for (int j = 0; j <= nb; ++j) points.emplace_back(-a + 2 * a * i / na, -b + 2 * b * j / nb);
+  return points;
+}
+
+void addBoxSurface(const Obstacle& o, double spacing, int index, std::vector<Sphere>& out) {
+  const Eigen::Vector3d h = o.size / 2;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    for (const Eigen::Vector2d& g : rectangleGrid(h[u], h[v], spacing)) {
+      for (double side : {-1.0, 1.0}) {
+        Eigen::Vector3d local;
+        local[axis] = side * h[axis];
+        local[u] = g.x();
+        local[v] = g.y();
+        out.push_back({o.pose * local, spacing, index});
+      }
+    }
+  }
+}
+
+void addCylinderSurface(const Obstacle& o, double spacing, int index, std::vector<Sphere>& out) {
+  const int rings = std::max(1, static_cast<int>(std::ceil(o.length / spacing)));
+  const int around = std::max(3, static_cast<int>(std::ceil(2 * M_PI * o.radius / spacing)));
+  for (int i = 0; i <= rings; ++i) {
+    const double z = -o.length / 2 + o.length * i / rings;
+    for (int k = 0; k < around; ++k) {
+      const double a = 2 * M_PI * k / around;
+      out.push_back({o.pose * Eigen::Vector3d(o.radius * std::cos(a), o.radius * std::sin(a), z),
+                     spacing, index});
+    }
+  }
+  for (const Eigen::Vector2d& g : rectangleGrid(o.radius, o.radius, spacing))
+    if (g.norm() <= o.radius)
+      for (double side : {-1.0, 1.0})
+        out.push_back({o.pose * Eigen::Vector3d(g.x(), g.y(), side * o.length / 2), spacing, index});
+}
+
+}  // namespace
+
+std::vector<Sphere> Scene::spheres(double spacing) const {
+  if (!(spacing > 0.0)) throw Error("Scene::spheres: spacing must be positive");
+  std::vector<Sphere> out;
+  for (std::size_t i = 0; i < obstacles_.size(); ++i) {
+    const Obstacle& o = obstacles_[i];
+    const int index = static_cast<int>(i);
+    switch (o.type) {
+      case Obstacle::Type::Sphere:
+        out.push_back({o.pose.translation(), o.radius, index});
+        break;
+      case Obstacle::Type::PointCloud:
+        for (const Eigen::Vector3d& p : o.points) out.push_back({p, o.radius, index});
+        break;
+      case Obstacle::Type::Box:
+        addBoxSurface(o, spacing, index, out);
+        break;
+      case Obstacle::Type::Cylinder:
+        addCylinderSurface(o, spacing, index, out);
+        break;
+    }
+  }
+  return out;
+}
+
+}  // namespace cdf_mppi

@@ -1,0 +1,204 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include "TestRobots.h"
+#include "cdf_mppi/Error.h"
+#include "cdf_mppi/robot/RobotModel.h"
+
+using namespace cdf_mppi;
+
+namespace {
+
+Eigen::Vector3d toolPosition(const RobotModel& robot, const Eigen::VectorXd& q) {
+  return robot.forwardKinematics(q)[robot.tipLink()].translation();
+}
+
+}  // namespace
+
+TEST(RobotModel, TwoLinkKnownPoses) {
+  const RobotModel robot = test::twoLink();
+  ASSERT_EQ(robot.dof(), 2u);
+  EXPECT_EQ(robot.links()[robot.tipLink()].name, "tool");
+  EXPECT_NEAR(robot.lowerLimits()[0], -M_PI, 1e-12);
+  EXPECT_NEAR(robot.upperLimits()[1], M_PI, 1e-12);
+  EXPECT_TRUE(toolPosition(robot, Eigen::Vector2d(0, 0)).isApprox(Eigen::Vector3d(4, 0, 0), 1e-12));
+  EXPECT_LT((toolPosition(robot, Eigen::Vector2d(M_PI / 2, 0)) - Eigen::Vector3d(0, 4, 0)).norm(),
+            1e-12);
+  // Elbow at (2, 0), forearm pointing up.
+  EXPECT_LT((toolPosition(robot, Eigen::Vector2d(0, M_PI / 2)) - Eigen::Vector3d(2, 2, 0)).norm(),
+            1e-12);
+}
+
+TEST(RobotModel, PandaChainAndLimits) {
+  const RobotModel robot = test::panda();
+  ASSERT_EQ(robot.dof(), 7u);
+  EXPECT_EQ(robot.activeJointNames().front(), "panda_joint1");
+  EXPECT_EQ(robot.activeJointNames().back(), "panda_joint7");
+  EXPECT_DOUBLE_EQ(robot.lowerLimits()[3], -3.1416);
+  EXPECT_DOUBLE_EQ(robot.upperLimits()[5], 3.8223);
+  // Link k moves with joints 1..k only.
+  const int link4 = robot.findLink("panda_link4");
+  EXPECT_EQ(robot.lastMovingJoint(link4), 3);
+  EXPECT_FALSE(robot.jointMovesLink(4, link4));
+  EXPECT_EQ(robot.lastMovingJoint(robot.findLink("panda_link0")), -1);
+}
+
+TEST(RobotModel, PandaForwardKinematicsMatchesReference) {
+  const RobotModel ours = test::panda();
+  const RobotModel reference = test::referencePanda();
+  ASSERT_EQ(reference.dof(), 7u);
+  std::mt19937 rng(7);
+  double worst = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::VectorXd q = test::randomConfiguration(ours, rng);
+    const auto a = ours.forwardKinematics(q);
+    const auto b = reference.forwardKinematics(q);
+    int compared = 0;
+    for (std::size_t i = 0; i < ours.links().size(); ++i) {
+      const std::string& name = ours.links()[i].name;
+      const int j = reference.findLink(name == "panda_link0" ? "base_link" : name);
+      if (j < 0) continue;
+      worst = std::max(worst, (a[i].matrix() - b[j].matrix()).cwiseAbs().maxCoeff());
+      ++compared;
+    }
+    ASSERT_GE(compared, 12);  // link0..8, hand and both fingers
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(RobotModel, JacobianMatchesFiniteDifferences) {
+  std::mt19937 rng(3);
+  for (const RobotModel& robot : {test::twoLink(), test::panda()}) {
+    for (int trial = 0; trial < 50; ++trial) {
+      const Eigen::VectorXd q = test::randomConfiguration(robot, rng);
+      const auto poses = robot.forwardKinematics(q);
+      const int link = static_cast<int>(rng() % robot.links().size());
+      const Eigen::Vector3d local(0.05, -0.02, 0.1);
+      const Eigen::Matrix3Xd jacobian = robot.pointJacobian(poses, link, poses[link] * local);
+      const double h = 1e-6;
+      for (std::size_t j = 0; j < robot.dof(); ++j) {
+        Eigen::VectorXd qp = q, qm = q;
+        qp[j] += h;
+        qm[j] -= h;
+        const Eigen::Vector3d fd =
+            (robot.forwardKinematics(qp)[link] * local - robot.forwardKinematics(qm)[link] * local) /
+            (2 * h);
+        EXPECT_LT((fd - jacobian.col(j)).norm(), 1e-7) << robot.name() << " joint " << j;
+      }
+    }
+  }
+}
+
+TEST(RobotModel, ReferencePandaLoadsRealMeshesAndWarnsAboutVisuals) {
+  testing::internal::CaptureStderr();
+  const RobotModel reference = test::referencePanda();
+  const std::string log = testing::internal::GetCapturedStderr();
+  EXPECT_NE(log.find("visual mesh 'package://meshes/visual/link1.obj' not found"), std::string::npos)
+      << log;
+  const Link& link3 = reference.links()[reference.findLink("panda_link3")];
+  ASSERT_EQ(link3.collision.size(), 1u);
+  ASSERT_EQ(link3.collision[0].shape.type, Shape::Type::Mesh);
+  EXPECT_GT(link3.collision[0].shape.mesh->triangles.size(), 100u);
+}
+
+TEST(RobotModel, DefaultTipIsTheLongestChain) {
+  // Without a tip, the reference Panda's longest chain ends in a finger (its
+  // prismatic joint is the eighth movable joint).
+  testing::internal::CaptureStderr();
+  const RobotModel reference =
+      RobotModel::loadUrdf(std::string(CDF_MPPI_REFERENCE_DIR) + "/panda/panda.urdf");
+  testing::internal::GetCapturedStderr();
+  EXPECT_EQ(reference.dof(), 8u);
+  EXPECT_EQ(reference.links()[reference.tipLink()].name, "panda_leftfinger");
+}
+
+TEST(RobotModel, MalformedUrdfNamesTheFile) {
+  try {
+    RobotModel::parseUrdf("<robot name='x'><link name='a'/><joint name='j' type='revolute'>",
+                          "broken.urdf", ".");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("broken.urdf: malformed URDF"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(RobotModel::loadUrdf("/nonexistent/robot.urdf"), Error);
+}
+
+TEST(RobotModel, MissingCollisionMeshIsAnErrorNamingIt) {
+  const std::string xml = R"(<robot name="m">
+    <link name="base"/>
+    <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
+      <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    <link name="arm"><collision><geometry><mesh filename="package://nothing/here.stl"/></geometry>
+    </collision></link></robot>)";
+  try {
+    RobotModel::parseUrdf(xml, "mesh.urdf", "/tmp");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("mesh.urdf"), std::string::npos) << what;
+    EXPECT_NE(what.find("link 'arm'"), std::string::npos) << what;
+    EXPECT_NE(what.find("package://nothing/here.stl"), std::string::npos) << what;
+  }
+}
+
+TEST(RobotModel, CorruptMeshFileIsAnError) {
+  const std::string dir = testing::TempDir();
+  std::ofstream(dir + "/garbage.stl") << "this is not a mesh";
+  const std::string xml = R"(<robot name="m"><link name="base"/>
+    <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
+      <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    <link name="arm"><collision><geometry><mesh filename="garbage.stl"/></geometry>
+    </collision></link></robot>)";
+  try {
+    RobotModel::parseUrdf(xml, "corrupt.urdf", dir);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("garbage.stl"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RobotModel, NegativeCollisionRadiusIsAnError) {
+  const std::string xml = R"(<robot name="m"><link name="base"/>
+    <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
+      <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    <link name="arm"><collision><geometry><sphere radius="-0.1"/></geometry></collision></link>
+    </robot>)";
+  EXPECT_THROW(RobotModel::parseUrdf(xml, "radius.urdf", "."), Error);
+}
+
+TEST(RobotModel, BadConfigurationsAreRejectedWithTheirJoint) {
+  const RobotModel robot = test::panda();
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
+  q[3] = -1.0;
+  EXPECT_NO_THROW(robot.validateConfiguration(q, "start"));
+  Eigen::VectorXd nan = q;
+  nan[2] = std::nan("");
+  try {
+    robot.validateConfiguration(nan, "start");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("panda_joint3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not finite"), std::string::npos) << e.what();
+  }
+  Eigen::VectorXd outside = q;
+  outside[1] = 2.0;
+  try {
+    robot.validateConfiguration(outside, "goal");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("goal: joint 'panda_joint2' value 2"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(robot.validateConfiguration(Eigen::VectorXd::Zero(6), "q"), Error);
+  EXPECT_FALSE(robot.withinLimits(outside));
+  EXPECT_TRUE(robot.withinLimits(robot.clampToLimits(outside)));
+}
+
+TEST(RobotModel, HashTellsRobotsApart) {
+  EXPECT_EQ(test::panda().hash(), test::panda().hash());
+  EXPECT_NE(test::panda().hash(), test::twoLink().hash());
+}
