@@ -193,10 +193,13 @@ int main(int argc, char** argv) {
   std::string urdf, tip;
   double margin = 0.002;
   int maxCapsules = 2;
+  double splitGain = 0.25;
   desc.add_options()("help", "show this help")("urdf", po::value(&urdf)->required(), "URDF file")(
       "tip", po::value(&tip), "tip link")("margin", po::value(&margin)->default_value(0.002),
                                           "added to every radius (m)")(
-      "max-capsules", po::value(&maxCapsules)->default_value(2), "capsules per mesh at most");
+      "max-capsules", po::value(&maxCapsules)->default_value(2), "capsules per mesh at most")(
+      "split-gain", po::value(&splitGain)->default_value(0.25),
+      "volume fraction a second capsule must save");
   try {
     po::variables_map vm;
     po::store(po::parse_command_line(argc, argv, desc), vm);
@@ -215,11 +218,11 @@ int main(int argc, char** argv) {
         const Mesh mesh = inLinkFrame(robot, link, s);
         std::vector<Capsule> chosen = fitCapsules(mesh, 1, rng);
         double volume = chosen[0].volume();
-        // A second capsule is worth it only when it saves a quarter of the volume.
+        // A second capsule is worth it only when it saves enough volume.
         if (maxCapsules > 1) {
           const std::vector<Capsule> two = fitCapsules(mesh, 2, rng);
           const double v2 = two[0].volume() + two[1].volume();
-          if (v2 < 0.75 * volume) chosen = two, volume = v2;
+          if (v2 < (1.0 - splitGain) * volume) chosen = two, volume = v2;
         }
         std::printf("  <!-- %s: %zu capsule(s), %.5f m^3 -->\n", link.name.c_str(), chosen.size(),
                     volume);

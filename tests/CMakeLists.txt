@@ -13,5 +13,5 @@ function(cdf_mppi_test name)
 endfunction()
 
 cdf_mppi_test(test_robot_model)
-#cdf_mppi_test(test_collision)
-#cdf_mppi_test(test_scene)
+cdf_mppi_test(test_collision)
+cdf_mppi_test(test_scene)

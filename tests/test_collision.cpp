@@ -1,0 +1,142 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include "TestRobots.h"
+#include "cdf_mppi/Error.h"
+#include "cdf_mppi/collision/CollisionChecker.h"
+
+using namespace cdf_mppi;
+
+namespace {
+
+std::shared_ptr<const RobotModel> shared(RobotModel robot) {
+  return std::make_shared<const RobotModel>(std::move(robot));
+}
+
+PlacedShape ball(const Eigen::Vector3d& centre, double radius, const std::string& name) {
+  PlacedShape s{Shape::sphere(radius), Eigen::Isometry3d::Identity(), name};
+  s.pose.translation() = centre;
+  return s;
+}
+
+}  // namespace
+
+// A circle of radius 0.5 at (2, 1): the straight arm at angle a is at distance
+// |2 sin a - cos a| from its centre, so with the links' radius of 0.01 it first
+// touches at a = atan(1/2) - asin(0.51 / sqrt(5)).
+TEST(CollisionChecker, TwoLinkTouchesCircleAtHandComputedAngle) {
+  CollisionChecker checker(shared(test::twoLink()));
+  checker.setObstacles({ball({2.0, 1.0, 0.0}, 0.5, "circle")});
+  const double contact = std::atan(0.5) - std::asin(0.51 / std::sqrt(5.0));
+  EXPECT_FALSE(checker.inCollision(Eigen::Vector2d(contact - 1e-3, 0.0)));
+  Contact hit;
+  EXPECT_TRUE(checker.inCollision(Eigen::Vector2d(contact + 1e-3, 0.0), &hit));
+  EXPECT_EQ(checker.describe(hit), "link 'link2' and obstacle 'circle'");
+  EXPECT_NEAR(checker.signedDistance(Eigen::Vector2d(0.0, 0.0)), 1.0 - 0.5 - 0.01, 1e-6);
+  EXPECT_NEAR(checker.signedDistance(Eigen::Vector2d(contact, 0.0)), 0.0, 1e-6);
+  EXPECT_LT(checker.signedDistance(Eigen::Vector2d(contact + 0.05, 0.0)), 0.0);
+}
+
+// The tool sweeps an arc of radius 4; a small ball on the arc half-way is
+// missed by a check of the two ends and caught at a fine resolution.
+TEST(CollisionChecker, SegmentCheckCatchesWhatACoarseCheckMisses) {
+  CollisionChecker checker(shared(test::twoLink()));
+  checker.setObstacles({ball({4 * std::cos(0.25), 4 * std::sin(0.25), 0.0}, 0.05, "pin")});
+  const Eigen::Vector2d from(0.0, 0.0), to(0.5, 0.0);
+  ASSERT_FALSE(checker.inCollision(from));
+  ASSERT_FALSE(checker.inCollision(to));
+  EXPECT_FALSE(checker.segmentInCollision(from, to, 1.0));
+  double lastValid = -1.0;
+  EXPECT_TRUE(checker.segmentInCollision(from, to, 0.01, &lastValid));
+  EXPECT_GT(lastValid, 0.4);
+  EXPECT_LT(lastValid, 0.5);
+  EXPECT_LT(checker.segmentSignedDistance(from, to, 0.01), 0.0);
+  EXPECT_GT(checker.segmentSignedDistance(from, to, 1.0), 0.0);
+}
+
+TEST(CollisionChecker, SelfCollisionHonoursAdjacencyAndSrdf) {
+  const auto robot =
+      shared(RobotModel::loadUrdf(std::string(CDF_MPPI_TEST_DATA_DIR) + "/three_link.urdf"));
+  // Folding link3 back over link1: j2 = j3 = 2.6 rad brings it across.
+  const Eigen::Vector3d folded(0.0, 2.6, 2.6);
+  CollisionChecker checker(robot);
+  Contact hit;
+  ASSERT_TRUE(checker.inCollision(folded, &hit));
+  EXPECT_EQ(checker.describe(hit), "link 'link1' and link 'link3'");
+  EXPECT_FALSE(checker.inCollision(Eigen::Vector3d(0.0, 0.3, 0.3)));
+  // Adjacent links overlap at the joints but are allowed.
+  EXPECT_TRUE(checker.allowed(robot->findLink("link1"), robot->findLink("link2")));
+
+  CollisionChecker::Options options;
+  options.srdfPath = std::string(CDF_MPPI_TEST_DATA_DIR) + "/three_link.srdf";
+  CollisionChecker withSrdf(robot, options);
+  EXPECT_FALSE(withSrdf.inCollision(folded));
+  options.srdfPath.clear();
+  options.selfCollision = false;
+  EXPECT_FALSE(CollisionChecker(robot, options).inCollision(folded));
+}
+
+TEST(CollisionChecker, BadInputIsReported) {
+  CollisionChecker checker(shared(test::twoLink()));
+  EXPECT_THROW(checker.inCollision(Eigen::Vector2d(std::nan(""), 0.0)), Error);
+  EXPECT_THROW(checker.inCollision(Eigen::Vector2d(4.0, 0.0)), Error);
+  EXPECT_THROW(checker.inCollision(Eigen::Vector3d(0.0, 0.0, 0.0)), Error);
+  EXPECT_THROW(checker.setObstacles({ball({0, 0, 0}, -0.1, "negative")}), Error);
+  EXPECT_THROW(checker.segmentInCollision(Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0), 0.0), Error);
+  CollisionChecker::Options unknownLink;
+  unknownLink.allowedPairs = {{"link1", "no_such_link"}};
+  EXPECT_THROW(CollisionChecker(shared(test::twoLink()), unknownLink), Error);
+  const std::string srdf = testing::TempDir() + "/broken.srdf";
+  std::ofstream(srdf) << "<robot><disable_collisions link1='a'";
+  CollisionChecker::Options broken;
+  broken.srdfPath = srdf;
+  try {
+    CollisionChecker c(shared(test::twoLink()), broken);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("broken.srdf"), std::string::npos) << e.what();
+  }
+}
+
+// The project's capsule Panda must cover Franka's meshes: wherever a ball
+// touches the mesh model it must touch the capsule model too.
+TEST(CollisionChecker, PandaCapsulesCoverTheReferenceMeshes) {
+  CollisionChecker::Options noSelf;
+  noSelf.selfCollision = false;
+  const auto ours = shared(test::panda());
+  const auto reference = shared(test::referencePanda());
+  CollisionChecker oursChecker(ours, noSelf), referenceChecker(reference, noSelf);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0), radius(0.005, 0.08);
+  int agree = 0, oursOnly = 0, referenceOnly = 0, bothHit = 0;
+  const int trials = 3000;
+  for (int trial = 0; trial < trials; ++trial) {
+    const Eigen::VectorXd q = test::randomConfiguration(*ours, rng);
+    // A ball near a random vertex of a random reference mesh, so that most
+    // draws land where the two models could disagree.
+    const auto poses = reference->forwardKinematics(q);
+    int link;
+    do link = static_cast<int>(rng() % reference->links().size());
+    while (reference->links()[link].collision.empty());
+    const PlacedShape& mesh = reference->links()[link].collision[0];
+    const auto& vertices = mesh.shape.mesh->vertices;
+    const Eigen::Vector3d vertex = poses[link] * mesh.pose * vertices[rng() % vertices.size()];
+    const Eigen::Vector3d centre = vertex + 0.06 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    const std::vector<PlacedShape> obstacle{ball(centre, radius(rng), "ball")};
+    oursChecker.setObstacles(obstacle);
+    referenceChecker.setObstacles(obstacle);
+    const bool a = oursChecker.inCollision(q), b = referenceChecker.inCollision(q);
+    agree += a == b;
+    bothHit += a && b;
+    oursOnly += a && !b;
+    referenceOnly += b && !a;
+  }
+  std::printf("capsule vs mesh Panda on %d balls: agreement %.1f%%, both in collision %d, "
+              "capsules only %d, mesh only %d\n",
+              trials, 100.0 * agree / trials, bothHit, oursOnly, referenceOnly);
+  EXPECT_EQ(referenceOnly, 0);
+  EXPECT_GT(bothHit, trials / 10);  // the draws really probe the surfaces
+}
