@@ -43,6 +43,10 @@ add_library(cdf_mppi
   src/robot/RobotModel.cpp
   src/collision/CollisionChecker.cpp
   src/scene/Scene.cpp
+  src/cdf/DistanceField.cpp
+  src/cdf/CapsuleModel.cpp
+  src/cdf/ContactSet.cpp
+  src/cdf/GridCdf.cpp
 )
 add_library(cdf_mppi::cdf_mppi ALIAS cdf_mppi)
 target_include_directories(cdf_mppi

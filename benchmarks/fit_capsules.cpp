@@ -6,7 +6,6 @@
 // and capsules are convex), so the capsule model covers the mesh model.
 //
 //   fit_capsules --urdf ../shared/reference/panda/panda.urdf --tip panda_hand
-#include <Eigen/Eigenvalues>
 #include <boost/program_options.hpp>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +13,7 @@
 #include <random>
 
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/CapsuleModel.h"
 #include "cdf_mppi/robot/RobotModel.h"
 
 using namespace cdf_mppi;
@@ -21,50 +21,26 @@ namespace po = boost::program_options;
 
 namespace {
 
-struct Capsule {
-  Eigen::Vector3d a, b;
-  double radius = 0.0;
-  double volume() const {
-    return M_PI * radius * radius * (b - a).norm() + 4.0 / 3.0 * M_PI * std::pow(radius, 3);
-  }
-};
-
-double segmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  const Eigen::Vector3d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).norm();
-}
-
 Capsule enclose(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& a,
                 const Eigen::Vector3d& b) {
   Capsule c{a, b, 0.0};
-  for (const auto& p : points) c.radius = std::max(c.radius, segmentDistance(p, a, b));
+  for (const auto& p : points) c.radius = std::max(c.radius, c.signedDistance(p));
   return c;
 }
 
 /// Smallest-volume capsule around the points: Nelder-Mead over the two ends,
 /// started from the principal axis, the radius being whatever encloses all.
 Capsule fitCapsule(const std::vector<Eigen::Vector3d>& points, std::mt19937& rng) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : points) mean += p;
-  mean /= points.size();
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : points) cov += (p - mean) * (p - mean).transpose();
-  const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
-  double lo = 1e9, hi = -1e9;
-  for (const auto& p : points) {
-    lo = std::min(lo, (p - mean).dot(axis));
-    hi = std::max(hi, (p - mean).dot(axis));
-  }
+  const Capsule initial = boundingCapsule(points);
+  const Eigen::Vector3d mid = (initial.a + initial.b) / 2, half = (initial.b - initial.a) / 2;
   using Vec6 = Eigen::Matrix<double, 6, 1>;
   const auto cost = [&](const Vec6& x) { return enclose(points, x.head<3>(), x.tail<3>()).volume(); };
-  Capsule best{mean, mean, 1e9};
+  Capsule best = initial;
   std::normal_distribution<double> noise(0.0, 0.02);
   for (int restart = 0; restart < 6; ++restart) {
-    const double shrink = 0.15 * restart;
+    const double keep = 1.0 - 0.15 * restart;
     Vec6 start;
-    start << mean + (lo + shrink * (hi - lo) / 2) * axis, mean + (hi - shrink * (hi - lo) / 2) * axis;
+    start << mid - keep * half, mid + keep * half;
     std::vector<Vec6> simplex(7, start);
     for (int i = 1; i < 7; ++i) simplex[i][i - 1] += 0.02 + std::abs(noise(rng));
     std::vector<double> f(7);

@@ -1,0 +1,51 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <vector>
+
+#include "cdf_mppi/scene/Scene.h"
+
+namespace cdf_mppi {
+
+/// A configuration space distance field evaluated at one configuration.
+struct FieldValue {
+  /// Joint-space distance (rad) to the nearest configuration in contact;
+  /// negative when q itself is in collision (then: distance to leave it).
+  double distance = std::numeric_limits<double>::infinity();
+  /// Unit vector (almost everywhere) pointing away from the contact set.
+  Eigen::VectorXd gradient;
+  int obstacle = -1;  ///< index of the ball in contact, into obstacles()
+  int link = -1;      ///< robot link in contact
+};
+
+/// Configuration space distance field (CDF) of one robot against a fixed set
+/// of obstacle balls (points when the radius is 0).
+///
+/// The field is 1-Lipschitz in q: a ball of radius |distance| around q is
+/// free (or, inside, in collision). Implementations are immutable after
+/// construction; queries are const and safe to call from several threads.
+class DistanceField {
+ public:
+  virtual ~DistanceField() = default;
+
+  virtual std::size_t dof() const = 0;
+  const std::vector<Sphere>& obstacles() const { return obstacles_; }
+
+  /// The field of one obstacle ball alone.
+  virtual void evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValue& out) const = 0;
+  /// The field of the whole obstacle set: the minimum over the balls. The
+  /// default evaluates every ball; implementations may prune.
+  virtual void nearest(const Eigen::VectorXd& q, FieldValue& out) const;
+
+  FieldValue evaluate(const Eigen::VectorXd& q, std::size_t obstacle) const;
+  FieldValue nearest(const Eigen::VectorXd& q) const;
+
+ protected:
+  explicit DistanceField(std::vector<Sphere> obstacles) : obstacles_(std::move(obstacles)) {}
+
+ private:
+  std::vector<Sphere> obstacles_;
+};
+
+}  // namespace cdf_mppi

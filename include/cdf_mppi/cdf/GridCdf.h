@@ -1,0 +1,63 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "cdf_mppi/cdf/CapsuleModel.h"
+#include "cdf_mppi/cdf/ContactSet.h"
+#include "cdf_mppi/cdf/DistanceField.h"
+#include "cdf_mppi/robot/RobotModel.h"
+
+namespace cdf_mppi {
+
+/// Exact CDF of a 2-DoF robot, one grid per obstacle ball over the joint-limit box.
+///
+/// The contact curve (workspace clearance = 0) is located to sub-cell
+/// accuracy on every grid edge where the clearance changes sign; a Euclidean
+/// distance transform (Felzenszwalb and Huttenlocher) gives each node its
+/// nearest curve node. A query takes the nearest of the curve points near the
+/// nodes around q and projects q onto the curve from there (ContactSet), so
+/// the value is exact up to the projection's tolerance wherever the nearest
+/// curve point is found; its sign comes from the exact clearance at q.
+/// Contact configurations are those inside the joint limits.
+class GridCdf : public DistanceField {
+ public:
+  /// `resolution`: grid nodes per joint (at least 16). Throws Error unless the
+  /// robot has 2 joints.
+  GridCdf(std::shared_ptr<const RobotModel> robot, std::vector<Sphere> obstacles,
+          int resolution = 1024);
+
+  std::size_t dof() const override { return 2; }
+  void evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValue& out) const override;
+  using DistanceField::evaluate;
+
+  int resolution() const { return n_; }
+  /// Workspace signed distance (m) between the robot's moving capsules and
+  /// the ball: the function whose zero set is the contact set.
+  double clearance(const Eigen::VectorXd& q, const Sphere& ball, int* link = nullptr) const;
+
+ private:
+  struct Crossing {
+    Eigen::Vector2d q;  // contact configuration on a grid edge
+    int node;           // grid node it belongs to
+    int link;           // link in contact there
+  };
+  struct Layer {
+    std::vector<Crossing> crossings;  // sorted by node
+    std::vector<int> firstCrossing;   // per node, index into crossings or -1
+    std::vector<int> nearestNode;     // per node, nearest node that owns crossings
+  };
+
+  Layer buildLayer(const Sphere& ball) const;
+  Eigen::VectorXd nodePosition(int i, int j) const;
+
+  std::shared_ptr<const RobotModel> robot_;
+  CapsuleModel capsules_;
+  ContactSet contacts_;
+  int n_;
+  Eigen::Vector2d lower_, spacing_;
+  std::vector<Layer> layers_;
+};
+
+}  // namespace cdf_mppi

@@ -1,0 +1,108 @@
+#include "cdf_mppi/cdf/CapsuleModel.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace cdf_mppi {
+
+double Capsule::volume() const {
+  return M_PI * radius * radius * (b - a).norm() + 4.0 / 3.0 * M_PI * std::pow(radius, 3);
+}
+
+Eigen::Vector3d Capsule::closestPoint(const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return a + t * ab;
+}
+
+bool Capsule::contains(const Capsule& other) const {
+  // Capsules are convex: containing both end balls means containing the whole.
+  return signedDistance(other.a) + other.radius <= 1e-12 &&
+         signedDistance(other.b) + other.radius <= 1e-12;
+}
+
+Capsule boundingCapsule(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) cov += (p - mean) * (p - mean).transpose();
+  const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& p : points) {
+    lo = std::min(lo, (p - mean).dot(axis));
+    hi = std::max(hi, (p - mean).dot(axis));
+  }
+  Capsule c{mean + lo * axis, mean + hi * axis, 0.0};
+  for (const auto& p : points) c.radius = std::max(c.radius, (c.closestPoint(p) - p).norm());
+  return c;
+}
+
+Capsule coveringCapsule(const PlacedShape& placed) {
+  const Shape& s = placed.shape;
+  const Eigen::Isometry3d& pose = placed.pose;
+  switch (s.type) {
+    case Shape::Type::Sphere:
+      return {pose.translation(), pose.translation(), s.radius};
+    case Shape::Type::Cylinder:
+      return {pose * Eigen::Vector3d(0, 0, -s.length / 2), pose * Eigen::Vector3d(0, 0, s.length / 2),
+              s.radius};
+    case Shape::Type::Box: {
+      int axis = 0;
+      s.size.maxCoeff(&axis);
+      Eigen::Vector3d half = Eigen::Vector3d::Zero();
+      half[axis] = s.size[axis] / 2;
+      Eigen::Vector3d cross = s.size / 2;
+      cross[axis] = 0.0;
+      return {pose * -half, pose * half, cross.norm()};
+    }
+    case Shape::Type::Mesh: {
+      std::vector<Eigen::Vector3d> points;
+      for (const auto& v : s.mesh->vertices) points.push_back(pose * v);
+      return boundingCapsule(points);
+    }
+  }
+  return {};
+}
+
+CapsuleModel::CapsuleModel(const RobotModel& robot) : capsules_(robot.links().size()) {
+  for (std::size_t l = 0; l < robot.links().size(); ++l) {
+    std::vector<Capsule> all;
+    for (const PlacedShape& s : robot.links()[l].collision) all.push_back(coveringCapsule(s));
+    // Largest first, so that a capsule is tested against those that may hold it.
+    std::sort(all.begin(), all.end(),
+              [](const Capsule& x, const Capsule& y) { return x.volume() > y.volume(); });
+    for (const Capsule& c : all) {
+      const bool covered = std::any_of(capsules_[l].begin(), capsules_[l].end(),
+                                       [&](const Capsule& k) { return k.contains(c); });
+      if (!covered) capsules_[l].push_back(c);
+    }
+    if (!capsules_[l].empty() && robot.lastMovingJoint(static_cast<int>(l)) >= 0)
+      movingLinks_.push_back(static_cast<int>(l));
+  }
+}
+
+double CapsuleModel::linkClearance(const Eigen::Isometry3d& pose, int link, const Sphere& ball) const {
+  const Eigen::Vector3d local = pose.inverse() * ball.centre;
+  double best = std::numeric_limits<double>::infinity();
+  for (const Capsule& c : capsules_[link]) best = std::min(best, c.signedDistance(local));
+  return best - ball.radius;
+}
+
+double CapsuleModel::clearance(const std::vector<Eigen::Isometry3d>& poses, const Sphere& ball,
+                               int* link) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (int l : movingLinks_) {
+    const double d = linkClearance(poses[l], l, ball);
+    if (d < best) {
+      best = d;
+      if (link) *link = l;
+    }
+  }
+  return best;
+}
+
+}  // namespace cdf_mppi

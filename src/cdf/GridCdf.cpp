@@ -1,0 +1,190 @@
+#include "cdf_mppi/cdf/GridCdf.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cdf_mppi/Error.h"
+
+namespace cdf_mppi {
+
+namespace {
+
+constexpr double kFar = 1e30;  // stands for "no site" in the distance transform
+
+/// One pass of the Felzenszwalb-Huttenlocher squared distance transform along
+/// a line of `f.size()` samples `spacing` apart: out[q] = min_p spacing^2 (q -
+/// p)^2 + f[p], arg[q] = that p.
+void distanceTransform1d(const std::vector<double>& f, double spacing, std::vector<double>& out,
+                         std::vector<int>& arg, std::vector<int>& v, std::vector<double>& z) {
+  const int n = static_cast<int>(f.size());
+  const double h2 = spacing * spacing;
+  const auto intersect = [&](int q, int p) {
+    return ((f[q] + h2 * q * q) - (f[p] + h2 * p * p)) / (2.0 * h2 * (q - p));
+  };
+  int k = 0;
+  v[0] = 0;
+  z[0] = -std::numeric_limits<double>::infinity();
+  z[1] = std::numeric_limits<double>::infinity();
+  for (int q = 1; q < n; ++q) {
+    double s = intersect(q, v[k]);
+    while (s <= z[k]) s = intersect(q, v[--k]);
+    v[++k] = q;
+    z[k] = s;
+    z[k + 1] = std::numeric_limits<double>::infinity();
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[k + 1] < q) ++k;
+    out[q] = h2 * (q - v[k]) * (q - v[k]) + f[v[k]];
+    arg[q] = v[k];
+  }
+}
+
+}  // namespace
+
+GridCdf::GridCdf(std::shared_ptr<const RobotModel> robot, std::vector<Sphere> obstacles,
+                 int resolution)
+    : DistanceField(std::move(obstacles)),
+      robot_(std::move(robot)),
+      capsules_(*robot_),
+      contacts_(*robot_, capsules_),
+      n_(resolution) {
+  if (robot_->dof() != 2)
+    throw Error("GridCdf: robot '" + robot_->name() + "' has " + std::to_string(robot_->dof()) +
+                " joints; the grid field is for 2-DoF robots");
+  if (n_ < 16) throw Error("GridCdf: resolution " + std::to_string(n_) + " is below 16 nodes");
+  lower_ = robot_->lowerLimits();
+  spacing_ = (robot_->upperLimits() - robot_->lowerLimits()) / (n_ - 1);
+  for (const Sphere& ball : this->obstacles()) layers_.push_back(buildLayer(ball));
+}
+
+Eigen::VectorXd GridCdf::nodePosition(int i, int j) const {
+  return lower_ + Eigen::Vector2d(i * spacing_[0], j * spacing_[1]);
+}
+
+double GridCdf::clearance(const Eigen::VectorXd& q, const Sphere& ball, int* link) const {
+  thread_local ContactSet::Workspace ws;
+  return contacts_.clearance(q, ball, -1, ws, nullptr, link);
+}
+
+GridCdf::Layer GridCdf::buildLayer(const Sphere& ball) const {
+  const int n = n_;
+  std::vector<double> g(static_cast<std::size_t>(n) * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) g[i * n + j] = clearance(nodePosition(i, j), ball);
+
+  Layer layer;
+  const auto addCrossing = [&](int a, int b, const Eigen::VectorXd& qa, const Eigen::VectorXd& qb) {
+    // Regula falsi (Illinois) on the exact clearance along the edge.
+    double ta = 0.0, tb = 1.0, ga = g[a], gb = g[b];
+    int side = 0;
+    double t = 0.5;
+    for (int iter = 0; iter < 40 && tb - ta > 1e-12; ++iter) {
+      t = (ta * gb - tb * ga) / (gb - ga);
+      const double gt = clearance(qa + t * (qb - qa), ball);
+      if (std::abs(gt) < 1e-13) break;
+      if ((gt > 0) == (ga > 0)) {
+        ta = t, ga = gt;
+        if (side == -1) gb /= 2;
+        side = -1;
+      } else {
+        tb = t, gb = gt;
+        if (side == 1) ga /= 2;
+        side = 1;
+      }
+    }
+    const Eigen::Vector2d q = qa + t * (qb - qa);
+    int link = -1;
+    clearance(q, ball, &link);
+    layer.crossings.push_back({q, t < 0.5 ? a : b, link});
+  };
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const int a = i * n + j;
+      if (i + 1 < n && (g[a] > 0) != (g[a + n] > 0))
+        addCrossing(a, a + n, nodePosition(i, j), nodePosition(i + 1, j));
+      if (j + 1 < n && (g[a] > 0) != (g[a + 1] > 0))
+        addCrossing(a, a + 1, nodePosition(i, j), nodePosition(i, j + 1));
+    }
+  }
+  std::stable_sort(layer.crossings.begin(), layer.crossings.end(),
+                   [](const Crossing& x, const Crossing& y) { return x.node < y.node; });
+  layer.firstCrossing.assign(g.size(), -1);
+  for (int k = static_cast<int>(layer.crossings.size()) - 1; k >= 0; --k)
+    layer.firstCrossing[layer.crossings[k].node] = k;
+  if (layer.crossings.empty()) return layer;
+
+  // Two separable passes: along q2 within each q1 column, then along q1.
+  std::vector<double> f(n), d(n);
+  std::vector<int> arg(n), v(n), columnArg(g.size());
+  std::vector<double> z(n + 1), columnDist(g.size());
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) f[j] = layer.firstCrossing[i * n + j] >= 0 ? 0.0 : kFar;
+    distanceTransform1d(f, spacing_[1], d, arg, v, z);
+    for (int j = 0; j < n; ++j) columnDist[i * n + j] = d[j], columnArg[i * n + j] = arg[j];
+  }
+  layer.nearestNode.resize(g.size());
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) f[i] = columnDist[i * n + j];
+    distanceTransform1d(f, spacing_[0], d, arg, v, z);
+    for (int i = 0; i < n; ++i) layer.nearestNode[i * n + j] = arg[i] * n + columnArg[arg[i] * n + j];
+  }
+  return layer;
+}
+
+void GridCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValue& out) const {
+  const Layer& layer = layers_[obstacle];
+  const Sphere& ball = obstacles()[obstacle];
+  int insideLink = -1;
+  const double g = clearance(q, ball, &insideLink);
+  const double sign = g > 0 ? 1.0 : -1.0;
+  out.obstacle = static_cast<int>(obstacle);
+  out.gradient.setZero(2);
+  if (layer.crossings.empty()) {  // never in contact, or always
+    out.distance = sign * std::numeric_limits<double>::infinity();
+    out.link = insideLink;
+    return;
+  }
+  const Eigen::Array2d u = ((q.head<2>() - lower_).array() / spacing_.array()).floor();
+  const int i0 = std::clamp(static_cast<int>(u[0]), 0, n_ - 2);
+  const int j0 = std::clamp(static_cast<int>(u[1]), 0, n_ - 2);
+  double best = std::numeric_limits<double>::infinity();
+  const Crossing* nearest = nullptr;
+  for (int corner = 0; corner < 4; ++corner) {
+    const int site = layer.nearestNode[(i0 + corner / 2) * n_ + j0 + corner % 2];
+    const int si = site / n_, sj = site % n_;
+    for (int a = std::max(0, si - 1); a <= std::min(n_ - 1, si + 1); ++a) {
+      for (int b = std::max(0, sj - 1); b <= std::min(n_ - 1, sj + 1); ++b) {
+        const int node = a * n_ + b;
+        for (int k = layer.firstCrossing[node];
+             k >= 0 && k < static_cast<int>(layer.crossings.size()) && layer.crossings[k].node == node;
+             ++k) {
+          const double dist = (q.head<2>() - layer.crossings[k].q).norm();
+          if (dist < best) best = dist, nearest = &layer.crossings[k];
+        }
+      }
+    }
+  }
+  // Polish: project q onto the curve from the nearest grid crossing. The
+  // point reached must lie on the boundary of the whole collision region.
+  thread_local ContactSet::Workspace ws;
+  Eigen::Vector2d contact = nearest->q;
+  const ContactSet::Projection polished =
+      contacts_.project(q, nearest->q, ball, nearest->link, ws, 12, 1e-7, 2 * spacing_.maxCoeff());
+  if (polished.converged && polished.distance < best && clearance(polished.q, ball) > -1e-7) {
+    best = polished.distance;
+    contact = polished.q;
+  }
+  out.distance = sign * best;
+  out.link = sign > 0 ? nearest->link : insideLink;
+  if (best > 1e-12) {
+    out.gradient = sign * (q - contact) / best;
+  } else {
+    // On the curve itself: the clearance's own gradient is the curve normal.
+    contacts_.clearance(q, ball, -1, ws, &out.gradient);
+    if (out.gradient.norm() > 0) out.gradient.normalize();
+  }
+}
+
+}  // namespace cdf_mppi

@@ -1,0 +1,133 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "TestRobots.h"
+#include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/GridCdf.h"
+#include "cdf_mppi/collision/CollisionChecker.h"
+
+using namespace cdf_mppi;
+
+namespace {
+
+std::shared_ptr<const RobotModel> twoLinkRobot() {
+  static const auto robot = std::make_shared<const RobotModel>(test::twoLink());
+  return robot;
+}
+
+/// The paper's two circles, as balls in the arm's plane.
+std::vector<Sphere> paperCircles() {
+  return {{Eigen::Vector3d(2.3, -2.3, 0), 0.3, 0}, {Eigen::Vector3d(0.0, 2.45, 0), 0.3, 1}};
+}
+
+/// Brute-force contact set: along every line q1 = const and q2 = const of an
+/// m x m grid, each sign change of the clearance, located by bisection.
+std::vector<Eigen::Vector2d> denseContacts(const GridCdf& field, const Sphere& ball, int m) {
+  const double lo = -M_PI, h = 2 * M_PI / (m - 1);
+  std::vector<Eigen::Vector2d> points;
+  for (int axis = 0; axis < 2; ++axis) {
+    for (int line = 0; line < m; ++line) {
+      Eigen::VectorXd a(2), b(2);
+      double ga = 0.0;
+      for (int k = 0; k < m; ++k) {
+        b[axis] = lo + k * h;
+        b[1 - axis] = lo + line * h;
+        const double gb = field.clearance(b, ball);
+        if (k > 0 && (ga > 0) != (gb > 0)) {
+          Eigen::VectorXd x = a, y = b;
+          for (int it = 0; it < 50; ++it) {
+            const Eigen::VectorXd mid = (x + y) / 2;
+            ((field.clearance(mid, ball) > 0) == (ga > 0) ? x : y) = mid;
+          }
+          points.emplace_back((x + y) / 2);
+        }
+        a = b;
+        ga = gb;
+      }
+    }
+  }
+  return points;
+}
+
+}  // namespace
+
+TEST(GridCdf, AgreesWithBruteForce) {
+  const GridCdf field(twoLinkRobot(), paperCircles(), 512);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  double worstAbove = 0.0, worstBelow = 0.0;
+  int inside = 0;
+  for (std::size_t o = 0; o < field.obstacles().size(); ++o) {
+    const auto contacts = denseContacts(field, field.obstacles()[o], 1500);
+    ASSERT_GT(contacts.size(), 1000u);
+    for (int trial = 0; trial < 300; ++trial) {
+      const Eigen::VectorXd q = Eigen::Vector2d(angle(rng), angle(rng));
+      double brute = std::numeric_limits<double>::infinity();
+      for (const auto& p : contacts) brute = std::min(brute, (q - p).norm());
+      if (field.clearance(q, field.obstacles()[o]) < 0) brute = -brute, ++inside;
+      const double value = field.evaluate(q, o).distance;
+      // The dense set samples the curve, so it can only overestimate |f|.
+      worstAbove = std::max(worstAbove, std::abs(value) - std::abs(brute));
+      worstBelow = std::max(worstBelow, std::abs(brute) - std::abs(value));
+      EXPECT_EQ(value > 0, brute > 0) << q.transpose();
+    }
+  }
+  std::printf("grid CDF (512 nodes/joint) vs dense brute force on 600 draws (%d inside): "
+              "field above by at most %.2e rad, below by at most %.2e rad\n",
+              inside, worstAbove, worstBelow);
+  // Where the nearest contact is a corner of the collision region (two
+  // links' contact curves meeting), the projection onto one curve is refused
+  // and the value is that of the nearest grid crossing.
+  EXPECT_LT(worstAbove, 1e-3);
+  EXPECT_LT(worstBelow, 5e-3);  // what the brute force's own sampling allows
+  EXPECT_GT(inside, 5);
+}
+
+TEST(GridCdf, GradientIsUnitAndMatchesFiniteDifferences) {
+  const GridCdf field(twoLinkRobot(), paperCircles(), 512);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0);
+  int tested = 0, agreeing = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Eigen::VectorXd q = Eigen::Vector2d(angle(rng), angle(rng));
+    const FieldValue v = field.nearest(q);
+    ASSERT_NEAR(v.gradient.norm(), 1.0, 1e-9);
+    if (std::abs(v.distance) < 0.05) continue;
+    const double h = 1e-5;
+    Eigen::Vector2d fd;
+    for (int k = 0; k < 2; ++k) {
+      Eigen::VectorXd e = Eigen::Vector2d::Zero();
+      e[k] = h;
+      fd[k] = (field.nearest(q + e).distance - field.nearest(q - e).distance) / (2 * h);
+    }
+    ++tested;
+    // Away from the medial set (where two contacts tie) the two agree.
+    agreeing += std::abs(fd.norm() - 1.0) < 1e-3 && fd.dot(v.gradient) / fd.norm() > 0.999;
+  }
+  EXPECT_GT(tested, 200);
+  EXPECT_GT(agreeing, 0.97 * tested) << agreeing << " of " << tested;
+}
+
+TEST(GridCdf, SignMatchesTheExactChecker) {
+  const auto robot = twoLinkRobot();
+  const GridCdf field(robot, paperCircles(), 256);
+  CollisionChecker checker(robot);
+  checker.setObstacles({{Shape::sphere(0.3), Eigen::Isometry3d(Eigen::Translation3d(2.3, -2.3, 0)), "a"},
+                        {Shape::sphere(0.3), Eigen::Isometry3d(Eigen::Translation3d(0, 2.45, 0)), "b"}});
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Eigen::VectorXd q = Eigen::Vector2d(angle(rng), angle(rng));
+    const double d = field.nearest(q).distance;
+    if (std::abs(d) < 1e-6) continue;
+    EXPECT_EQ(d < 0, checker.inCollision(q)) << q.transpose() << " field " << d;
+  }
+}
+
+TEST(GridCdf, RejectsRobotsThatAreNotPlanar2Dof) {
+  const auto panda = std::make_shared<const RobotModel>(test::panda());
+  EXPECT_THROW(GridCdf(panda, paperCircles(), 64), Error);
+  EXPECT_THROW(GridCdf(twoLinkRobot(), paperCircles(), 4), Error);
+}
