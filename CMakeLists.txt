@@ -43,10 +43,20 @@ add_library(cdf_mppi
   src/robot/RobotModel.cpp
   src/collision/CollisionChecker.cpp
   src/scene/Scene.cpp
+  src/scene/Scenarios.cpp
   src/cdf/DistanceField.cpp
   src/cdf/CapsuleModel.cpp
   src/cdf/ContactSet.cpp
   src/cdf/GridCdf.cpp
+  src/control/Controller.cpp
+  src/control/NormalSampler.cpp
+  src/control/GaussianPolicy.cpp
+  src/control/AngleCost.cpp
+  src/control/OneStepMppi.cpp
+  src/control/RandomSampling.cpp
+  src/control/HorizonMppi.cpp
+  src/control/CdfQp.cpp
+  src/control/Episode.cpp
 )
 add_library(cdf_mppi::cdf_mppi ALIAS cdf_mppi)
 target_include_directories(cdf_mppi

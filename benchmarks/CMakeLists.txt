@@ -4,3 +4,13 @@ function(cdf_mppi_program name)
 endfunction()
 
 cdf_mppi_program(fit_capsules)
+
+add_library(cdf_mppi_bench STATIC TrialRunner.cpp)
+target_link_libraries(cdf_mppi_bench PUBLIC cdf_mppi::cdf_mppi nlohmann_json::nlohmann_json)
+
+function(cdf_mppi_benchmark name)
+  cdf_mppi_program(${name})
+  target_link_libraries(${name} PRIVATE cdf_mppi_bench)
+endfunction()
+
+cdf_mppi_benchmark(bench_two_link)

@@ -1,5 +1,7 @@
 #include "cdf_mppi/cdf/DistanceField.h"
 
+#include <algorithm>
+
 namespace cdf_mppi {
 
 void DistanceField::nearest(const Eigen::VectorXd& q, FieldValue& out) const {
@@ -11,6 +13,12 @@ void DistanceField::nearest(const Eigen::VectorXd& q, FieldValue& out) const {
     if (candidate.distance < out.distance) std::swap(out, candidate);
   }
   if (out.obstacle < 0) out.gradient.setZero(q.size());
+}
+
+double DistanceField::collisionDepth(const Eigen::VectorXd& q) const {
+  thread_local FieldValue value;
+  nearest(q, value);
+  return std::min(0.0, value.distance);
 }
 
 FieldValue DistanceField::evaluate(const Eigen::VectorXd& q, std::size_t obstacle) const {

@@ -130,7 +130,41 @@ GridCdf::Layer GridCdf::buildLayer(const Sphere& ball) const {
     distanceTransform1d(f, spacing_[0], d, arg, v, z);
     for (int i = 0; i < n; ++i) layer.nearestNode[i * n + j] = arg[i] * n + columnArg[arg[i] * n + j];
   }
+  layer.nodeDistance.resize(g.size());
+  for (int node = 0; node < n * n; ++node) {
+    const Eigen::Vector2d at = nodePosition(node / n, node % n);
+    double best = std::numeric_limits<double>::infinity();
+    const int site = layer.nearestNode[node];
+    for (int k = layer.firstCrossing[site];
+         k < static_cast<int>(layer.crossings.size()) && layer.crossings[k].node == site; ++k)
+      best = std::min(best, (at - layer.crossings[k].q).norm());
+    layer.nodeDistance[node] = static_cast<float>(g[node] > 0 ? best : -best);
+  }
   return layer;
+}
+
+int GridCdf::nearestNodeIndex(const Eigen::VectorXd& q) const {
+  const auto index = [&](int k) {
+    const double u = (q[k] - lower_[k]) / spacing_[k] + 0.5;
+    return u <= 0.0 ? 0 : std::min(static_cast<int>(u), n_ - 1);
+  };
+  return index(0) * n_ + index(1);
+}
+
+double GridCdf::collisionDepth(const Eigen::VectorXd& q) const {
+  // The field is 1-Lipschitz: a node value above the node's distance from q
+  // (plus the crossings' own error) proves q free without a query.
+  const double margin = 2.0 * spacing_.norm();
+  const int node = nearestNodeIndex(q);
+  double depth = 0.0;
+  for (std::size_t i = 0; i < obstacles().size(); ++i) {
+    const Layer& layer = layers_[i];
+    if (!layer.crossings.empty() && layer.nodeDistance[node] > margin) continue;
+    thread_local FieldValue value;
+    evaluate(q, i, value);
+    depth = std::min(depth, value.distance);
+  }
+  return depth;
 }
 
 void GridCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValue& out) const {

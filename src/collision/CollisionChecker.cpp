@@ -279,4 +279,17 @@ std::string CollisionChecker::describe(const Contact& contact) const {
   return "nothing";
 }
 
+Eigen::VectorXd sampleFreeConfiguration(const CollisionChecker& checker, std::mt19937_64& rng,
+                                        int maxTries) {
+  const RobotModel& robot = checker.robot();
+  Eigen::VectorXd q(robot.dof());
+  for (int attempt = 0; attempt < maxTries; ++attempt) {
+    for (std::size_t i = 0; i < robot.dof(); ++i)
+      q[i] = std::uniform_real_distribution<double>(robot.lowerLimits()[i], robot.upperLimits()[i])(rng);
+    if (!checker.inCollision(q)) return q;
+  }
+  throw Error("no collision-free configuration of '" + robot.name() + "' in " +
+              std::to_string(maxTries) + " draws: is the scene filling the workspace?");
+}
+
 }  // namespace cdf_mppi

@@ -38,6 +38,11 @@ class DistanceField {
   /// default evaluates every ball; implementations may prune.
   virtual void nearest(const Eigen::VectorXd& q, FieldValue& out) const;
 
+  /// min(0, field) over all balls: how deep q is in collision (rad), 0 when
+  /// free. What a collision penalty needs; implementations answer it without
+  /// a full query where q is free.
+  virtual double collisionDepth(const Eigen::VectorXd& q) const;
+
   FieldValue evaluate(const Eigen::VectorXd& q, std::size_t obstacle) const;
   FieldValue nearest(const Eigen::VectorXd& q) const;
 

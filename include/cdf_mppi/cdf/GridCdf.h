@@ -31,6 +31,7 @@ class GridCdf : public DistanceField {
   std::size_t dof() const override { return 2; }
   void evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValue& out) const override;
   using DistanceField::evaluate;
+  double collisionDepth(const Eigen::VectorXd& q) const override;
 
   int resolution() const { return n_; }
   /// Workspace signed distance (m) between the robot's moving capsules and
@@ -47,10 +48,12 @@ class GridCdf : public DistanceField {
     std::vector<Crossing> crossings;  // sorted by node
     std::vector<int> firstCrossing;   // per node, index into crossings or -1
     std::vector<int> nearestNode;     // per node, nearest node that owns crossings
+    std::vector<float> nodeDistance;  // per node, signed distance to that node's crossings
   };
 
   Layer buildLayer(const Sphere& ball) const;
   Eigen::VectorXd nodePosition(int i, int j) const;
+  int nearestNodeIndex(const Eigen::VectorXd& q) const;
 
   std::shared_ptr<const RobotModel> robot_;
   CapsuleModel capsules_;

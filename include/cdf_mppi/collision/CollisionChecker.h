@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -80,5 +81,10 @@ class CollisionChecker {
   std::unique_ptr<Impl> impl_;
   mutable std::size_t checks_ = 0;
 };
+
+/// A configuration drawn uniformly inside the joint limits until the checker
+/// finds it free; throws Error after `maxTries` draws in collision.
+Eigen::VectorXd sampleFreeConfiguration(const CollisionChecker& checker, std::mt19937_64& rng,
+                                        int maxTries = 100000);
 
 }  // namespace cdf_mppi

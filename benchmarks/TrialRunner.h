@@ -1,0 +1,68 @@
+#pragma once
+// What the paper-table benchmark programs share: running a method over a list
+// of trials on worker threads, the statistics of DESIGN.md, the table and the
+// JSON report.
+
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cdf_mppi/collision/CollisionChecker.h"
+#include "cdf_mppi/control/Controller.h"
+#include "cdf_mppi/control/Episode.h"
+
+namespace cdf_mppi::bench {
+
+struct Trial {
+  Eigen::VectorXd start, goal;
+  std::uint64_t seed = 0;  ///< the controller's sample stream for this trial
+};
+
+struct TrialOutcome {
+  EpisodeResult result;
+  std::string contact;  ///< what collided, in words
+};
+
+/// Everything a worker thread needs of its own (FCL objects are not shared).
+struct Worker {
+  std::unique_ptr<Controller> controller;
+  std::unique_ptr<CollisionChecker> judge;
+};
+
+struct MethodReport {
+  std::string name;
+  std::vector<TrialOutcome> outcomes;  ///< one per trial, in trial order
+  nlohmann::json extra = nlohmann::json::object();  ///< method-specific keys
+
+  double successPct() const;
+  double meanPathLength() const;  ///< over successful trials
+  double meanSteps() const;       ///< over successful trials
+  double hzMean() const;          ///< over all trials
+  double hzStd() const;
+  nlohmann::json toJson(const std::vector<Trial>& trials) const;
+};
+
+/// How trials are spread: over threads sharing memory, or over forked
+/// processes for methods whose solvers are not thread-safe (IPOPT's MUMPS).
+struct Parallelism {
+  int workers = 2;
+  bool processes = false;
+};
+
+/// Runs every trial with workers made by `makeWorker` (one per thread or
+/// process), printing progress to stderr.
+MethodReport runMethod(const std::string& name, const std::function<Worker()>& makeWorker,
+                       const std::vector<Trial>& trials, const EpisodeOptions& options,
+                       Parallelism parallelism);
+
+void printTable(const std::vector<MethodReport>& reports);
+void writeJson(const std::string& path, nlohmann::json report);
+
+/// Seed of trial `index` of a run started with `seed`, so that one trial can
+/// be replayed alone.
+std::uint64_t trialSeed(std::uint64_t seed, std::size_t index);
+
+}  // namespace cdf_mppi::bench

@@ -1,0 +1,228 @@
+// bench_two_link: the paper's 2-DoF experiment (Table `tab:method_comparison_1`).
+//
+// 500 start/goal pairs drawn uniformly inside the joint limits and free of the
+// two circles (the same draws for every method, from --seed); each method runs
+// from start to goal; a trial fails on a collision found by the exact FCL
+// checker on any step's segment, on leaving the joint limits, on the step
+// limit, or on stalling. Prints the table and writes --json.
+#include <boost/program_options.hpp>
+#include <cstdio>
+#include <iostream>
+#include <map>
+
+#include "TrialRunner.h"
+#include "cdf_mppi/DataPath.h"
+#include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/GridCdf.h"
+#include "cdf_mppi/control/CdfQp.h"
+#include "cdf_mppi/control/HorizonMppi.h"
+#include "cdf_mppi/control/OneStepMppi.h"
+#include "cdf_mppi/control/RandomSampling.h"
+#include "cdf_mppi/scene/Scenarios.h"
+
+using namespace cdf_mppi;
+namespace po = boost::program_options;
+
+namespace {
+
+/// Table `tab:hyper2d`, "Ours", with the covariance floor of DESIGN.md.
+OneStepMppi::Parameters paperOneStep(double temperature) {
+  OneStepMppi::Parameters p;
+  p.samples = 200;
+  p.timeStep = 0.01;
+  p.maxVelocity = 3.0;
+  p.cost.obstacleAngleWeight = 20.0;
+  p.cost.goalAngleWeight = 10.0;
+  p.cost.activationDistance = 0.5;
+  p.update.temperature = temperature;
+  p.update.meanFilter = 0.5;
+  p.update.covarianceFilter = 0.5;
+  p.update.covarianceFloor = 1e-3;
+  return p;
+}
+
+/// The paper's equations and table taken literally: beta = 1, no floor.
+OneStepMppi::Parameters literalOneStep() {
+  OneStepMppi::Parameters p = paperOneStep(1.0);
+  p.update.covarianceFloor = 0.0;
+  return p;
+}
+
+/// The authors' code: hinge on theta_1, degrees with weights 2000 / 1000,
+/// exp(-(C - min C)), the weighted mean applied.
+OneStepMppi::Parameters authorsCodeOneStep() {
+  OneStepMppi::Parameters p = paperOneStep(1.0);
+  p.cost.hingeObstacleAngle = true;
+  p.cost.degrees = true;
+  p.cost.obstacleAngleWeight = 2000.0;
+  p.cost.goalAngleWeight = 1000.0;
+  p.applyWeightedMean = true;
+  return p;
+}
+
+struct Setup {
+  std::shared_ptr<const RobotModel> robot;
+  std::shared_ptr<const DistanceField> field;
+  Scene scene;
+  double temperature = 0.03;
+};
+
+std::unique_ptr<Controller> makeController(const std::string& method, const Setup& s) {
+  const Eigen::VectorXd lo = s.robot->lowerLimits(), hi = s.robot->upperLimits();
+  if (method == "cdf_mppi")
+    return std::make_unique<OneStepMppi>(s.field, lo, hi, paperOneStep(s.temperature));
+  if (method == "cdf_mppi_literal")
+    return std::make_unique<OneStepMppi>(s.field, lo, hi, literalOneStep());
+  if (method == "cdf_mppi_authors")
+    return std::make_unique<OneStepMppi>(s.field, lo, hi, authorsCodeOneStep());
+  if (method == "random_sampling") {
+    RandomSampling::Parameters p;
+    p.cost = paperOneStep(s.temperature).cost;
+    return std::make_unique<RandomSampling>(s.field, lo, hi, p);
+  }
+  if (method == "mppi_original")
+    return std::make_unique<HorizonMppi>(s.field, lo, hi, HorizonMppi::Parameters());
+  if (method == "mppi_original_code_stay") {
+    HorizonMppi::Parameters p;
+    p.stayTimesGoal = true;
+    p.stayCap = 10.0;
+    return std::make_unique<HorizonMppi>(s.field, lo, hi, p);
+  }
+  if (method == "qp_ipopt") {
+    CdfQp::Parameters p;
+    p.trackingWeights = Eigen::Vector2d(100.0, 35.0);
+    p.effortWeights = Eigen::Vector2d(0.01, 0.01);
+    return std::make_unique<CdfQp>(s.field, lo, hi, p);
+  }
+  throw Error("unknown method '" + method +
+              "' (cdf_mppi, cdf_mppi_literal, cdf_mppi_authors, random_sampling, mppi_original, "
+              "mppi_original_code_stay, qp_ipopt)");
+}
+
+std::vector<std::string> split(const std::string& list) {
+  std::vector<std::string> out;
+  std::size_t begin = 0;
+  while (begin <= list.size()) {
+    const std::size_t end = std::min(list.find(',', begin), list.size());
+    if (end > begin) out.push_back(list.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int trials = 500, resolution = 1024, threads = 2, replay = -1;
+  std::uint64_t seed = 1;
+  std::string json, methods;
+  Setup setup;
+  EpisodeOptions options;
+  options.goalTolerance = 0.1;
+  options.maxSteps = 1000;
+  po::options_description desc("bench_two_link options");
+  desc.add_options()("help", "show this help")(
+      "trials", po::value(&trials)->default_value(500), "start/goal pairs")(
+      "seed", po::value(&seed)->default_value(1), "seed of the draws and the sample streams")(
+      "json", po::value(&json), "write the report to this file")(
+      "methods",
+      po::value(&methods)->default_value(
+          "cdf_mppi,random_sampling,mppi_original,mppi_original_code_stay,qp_ipopt,"
+          "cdf_mppi_literal,cdf_mppi_authors"),
+      "comma-separated methods")(
+      "temperature", po::value(&setup.temperature)->default_value(0.03),
+      "beta of cdf_mppi (chosen on --seed 1000 draws, see README)")(
+      "resolution", po::value(&resolution)->default_value(1024), "grid CDF nodes per joint")(
+      "max-steps", po::value(&options.maxSteps)->default_value(1000), "step limit per trial")(
+      "stall-steps", po::value(&options.stallSteps)->default_value(20),
+      "consecutive steps shorter than 1e-6 rad that end a trial as stalled (0: never)")(
+      "threads", po::value(&threads)->default_value(2), "worker threads (each trial on one)")(
+      "trial", po::value(&replay), "replay only this trial index, printing each step");
+  try {
+    po::variables_map vm;
+    po::store(po::parse_command_line(argc, argv, desc), vm);
+    if (vm.count("help")) {
+      std::cout << desc << "\n";
+      return 0;
+    }
+    po::notify(vm);
+    if (trials < 1) throw Error("--trials must be at least 1");
+
+    setup.robot = std::make_shared<const RobotModel>(
+        RobotModel::loadUrdf(dataPath("robots/two_link/two_link.urdf")));
+    setup.scene = twoLinkScene();
+    std::fprintf(stderr, "building the grid CDF (%d x %d nodes per obstacle)...\n", resolution,
+                 resolution);
+    setup.field = std::make_shared<GridCdf>(setup.robot, setup.scene.spheres(), resolution);
+    const auto makeJudge = [&] {
+      auto judge = std::make_unique<CollisionChecker>(setup.robot);
+      judge->setObstacles(setup.scene.collisionShapes());
+      return judge;
+    };
+
+    // The same draws for every method.
+    std::vector<bench::Trial> draws;
+    {
+      const auto judge = makeJudge();
+      std::mt19937_64 rng(seed);
+      while (static_cast<int>(draws.size()) < trials) {
+        bench::Trial t;
+        t.start = sampleFreeConfiguration(*judge, rng);
+        t.goal = sampleFreeConfiguration(*judge, rng);
+        if ((t.goal - t.start).norm() <= options.goalTolerance) continue;
+        t.seed = bench::trialSeed(seed, draws.size());
+        draws.push_back(t);
+      }
+    }
+    if (replay >= 0) {
+      if (replay >= trials) throw Error("--trial must be below --trials");
+      draws = {draws[replay]};
+      options.recordTrajectory = true;
+      threads = 1;
+    }
+
+    std::vector<bench::MethodReport> reports;
+    for (const std::string& method : split(methods)) {
+      makeController(method, setup);  // unknown names fail before any work
+      // IPOPT's MUMPS solver is not thread-safe: the QP's workers are processes.
+      reports.push_back(bench::runMethod(
+          method,
+          [&] { return bench::Worker{makeController(method, setup), makeJudge()}; },
+          draws, options, {threads, method == "qp_ipopt"}));
+      if (replay >= 0) {
+        const EpisodeResult& r = reports.back().outcomes[0].result;
+        std::printf("%s: %s after %d steps, path %.3f rad %s\n", method.c_str(), toString(r.outcome),
+                    r.steps, r.pathLength, reports.back().outcomes[0].contact.c_str());
+        std::printf("  goal (%+.4f, %+.4f)\n", draws[0].goal[0], draws[0].goal[1]);
+        for (std::size_t t = 0; t < r.trajectory.size(); t += 10) {
+          const FieldValue f = setup.field->nearest(r.trajectory[t]);
+          std::printf("  step %4zu  q = (%+.4f, %+.4f)  field %.3f towards (%+.3f, %+.3f)\n", t,
+                      r.trajectory[t][0], r.trajectory[t][1], f.distance, f.gradient[0],
+                      f.gradient[1]);
+        }
+      }
+    }
+    std::printf("\nTwo-link arm, %d trials, seed %llu, grid CDF %d^2, step limit %d:\n", trials,
+                static_cast<unsigned long long>(seed), resolution, options.maxSteps);
+    bench::printTable(reports);
+    std::printf("paper (Table 1): MPPI (Ours) 99.6%% / 5.17 / 213; MPPI (Original) 71.2%% / 4.40 / "
+                "155; QP (IPOPT) 64.1%% / 3.75 / 107\n");
+    if (!json.empty()) {
+      nlohmann::json report = {{"benchmark", "two_link"},
+                               {"trials", trials},
+                               {"seed", seed},
+                               {"grid_resolution", resolution},
+                               {"max_steps", options.maxSteps},
+                               {"goal_tolerance", options.goalTolerance},
+                               {"check_resolution", options.checkResolution},
+                               {"cdf_mppi_temperature", setup.temperature},
+                               {"methods", nlohmann::json::array()}};
+      for (const auto& r : reports) report["methods"].push_back(r.toJson(draws));
+      bench::writeJson(json, report);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "bench_two_link: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,70 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+
+#include "cdf_mppi/cdf/DistanceField.h"
+#include "cdf_mppi/control/AngleCost.h"
+#include "cdf_mppi/control/Controller.h"
+#include "cdf_mppi/control/NormalSampler.h"
+#include "cdf_mppi/control/GaussianPolicy.h"
+
+namespace cdf_mppi {
+
+/// One-step MPPI driven by a configuration space distance field: Algorithm 1
+/// of Li, Miyazaki and Kawashima, "One-Step Model Predictive Path Integral for
+/// Manipulator Motion Planning Using Configuration Space Distance Fields".
+///
+/// Each control step samples N joint velocities from a Gaussian, scores each
+/// by the angle cost (AngleCost) against the goal direction and the field's
+/// gradient at q_t (one field query per step), updates the Gaussian by the
+/// weighted samples, and applies its mean projected into the joint limits.
+class OneStepMppi : public Controller {
+ public:
+  struct Parameters {
+    int samples = 200;         ///< N
+    double timeStep = 0.01;    ///< dt (s)
+    double maxVelocity = 3.0;  ///< samples are clipped to +-maxVelocity (rad/s)
+    double initialStd = 1.0;   ///< Sigma_0 = initialStd^2 I (rad/s); mu_0 = 0
+    AngleCost cost;
+    PolicyUpdate update;
+    /// Apply this step's weighted sample mean rather than the filtered mean
+    /// mu_{t+1} (the authors' code does; the paper applies mu_{t+1}).
+    bool applyWeightedMean = false;
+  };
+
+  /// `lower`/`upper`: joint limits. Throws Error on invalid parameters.
+  OneStepMppi(std::shared_ptr<const DistanceField> field, Eigen::VectorXd lower,
+              Eigen::VectorXd upper, const Parameters& parameters);
+
+  std::string name() const override { return "cdf_mppi"; }
+  void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, std::uint64_t seed) override;
+  void step(const Eigen::VectorXd& q, Eigen::VectorXd& next) override;
+
+  const Parameters& parameters() const { return parameters_; }
+  const GaussianPolicy& policy() const { return policy_; }
+  /// Field value at the last step's q_t.
+  const FieldValue& lastField() const { return field_; }
+
+  /// Throws Error naming the first invalid parameter.
+  static void validate(const Parameters& parameters, std::size_t dof);
+
+ private:
+  void sampleControls();
+  void queryField(const Eigen::VectorXd& q);
+  void scoreSamples(const Eigen::VectorXd& q);
+  void updatePolicy();
+  void projectAndStep(const Eigen::VectorXd& q, Eigen::VectorXd& next);
+
+  std::shared_ptr<const DistanceField> distanceField_;
+  Eigen::VectorXd lower_, upper_, goal_;
+  Parameters parameters_;
+  GaussianPolicy policy_;
+  NormalSampler rng_;
+  Eigen::MatrixXd samples_;
+  Eigen::VectorXd costs_, weights_, control_, toGoal_;
+  const Eigen::VectorXd* executed_ = nullptr;
+  FieldValue field_;
+};
+
+}  // namespace cdf_mppi

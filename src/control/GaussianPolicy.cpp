@@ -1,0 +1,38 @@
+#include "cdf_mppi/control/GaussianPolicy.h"
+
+#include <cmath>
+
+namespace cdf_mppi {
+
+GaussianPolicy::GaussianPolicy(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance)
+    : mean_(mean), covariance_(covariance) {}
+
+void GaussianPolicy::sample(NormalSampler& rng, double bound, Eigen::MatrixXd& samples) {
+  factor_.compute(covariance_);
+  const Eigen::Index n = mean_.size();
+  for (Eigen::Index i = 0; i < samples.cols(); ++i)
+    for (Eigen::Index k = 0; k < n; ++k) samples(k, i) = rng();
+  samples = (factor_.matrixL() * samples).colwise() + mean_;
+  samples = samples.cwiseMax(-bound).cwiseMin(bound);
+}
+
+void GaussianPolicy::weightsFromCosts(const Eigen::VectorXd& costs, double temperature,
+                                      Eigen::VectorXd& weights) {
+  const double best = costs.minCoeff();
+  weights = (-(costs.array() - best) / temperature).exp();
+  weights /= weights.sum();
+}
+
+const Eigen::VectorXd& GaussianPolicy::update(const Eigen::MatrixXd& samples,
+                                              const Eigen::VectorXd& weights,
+                                              const PolicyUpdate& p) {
+  weightedMean_.noalias() = samples * weights;
+  deviations_ = samples.colwise() - mean_;
+  weightedCovariance_.noalias() = deviations_ * weights.asDiagonal() * deviations_.transpose();
+  mean_ = (1.0 - p.meanFilter) * mean_ + p.meanFilter * weightedMean_;
+  covariance_ = (1.0 - p.covarianceFilter) * covariance_ + p.covarianceFilter * weightedCovariance_;
+  covariance_.diagonal().array() += p.covarianceFloor;
+  return weightedMean_;
+}
+
+}  // namespace cdf_mppi

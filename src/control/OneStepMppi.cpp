@@ -1,0 +1,92 @@
+#include "cdf_mppi/control/OneStepMppi.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "cdf_mppi/Error.h"
+
+namespace cdf_mppi {
+
+namespace {
+void require(bool ok, const char* name, double value, const char* rule) {
+  if (ok) return;
+  std::ostringstream msg;
+  msg << "MPPI parameter '" << name << "' = " << value << " is invalid: " << rule;
+  throw Error(msg.str());
+}
+}  // namespace
+
+void OneStepMppi::validate(const Parameters& p, std::size_t dof) {
+  require(dof > 0, "dof", static_cast<double>(dof), "the robot needs a joint");
+  require(p.samples >= 1, "samples", p.samples, "must be at least 1");
+  require(p.timeStep > 0 && std::isfinite(p.timeStep), "timeStep", p.timeStep, "must be positive");
+  require(p.maxVelocity > 0, "maxVelocity", p.maxVelocity, "must be positive");
+  require(p.initialStd > 0, "initialStd", p.initialStd, "must be positive");
+  require(p.update.temperature > 0 && std::isfinite(p.update.temperature), "temperature",
+          p.update.temperature, "must be positive");
+  require(p.update.meanFilter > 0 && p.update.meanFilter <= 1, "meanFilter", p.update.meanFilter,
+          "must be in (0, 1]");
+  require(p.update.covarianceFilter >= 0 && p.update.covarianceFilter <= 1, "covarianceFilter",
+          p.update.covarianceFilter, "must be in [0, 1]");
+  require(p.update.covarianceFloor >= 0, "covarianceFloor", p.update.covarianceFloor,
+          "must not be negative");
+  require(p.cost.obstacleAngleWeight >= 0, "obstacleAngleWeight", p.cost.obstacleAngleWeight,
+          "must not be negative");
+  require(p.cost.goalAngleWeight >= 0, "goalAngleWeight", p.cost.goalAngleWeight,
+          "must not be negative");
+  require(p.cost.activationDistance >= 0, "activationDistance", p.cost.activationDistance,
+          "must not be negative");
+}
+
+OneStepMppi::OneStepMppi(std::shared_ptr<const DistanceField> field, Eigen::VectorXd lower,
+                         Eigen::VectorXd upper, const Parameters& parameters)
+    : distanceField_(std::move(field)),
+      lower_(std::move(lower)),
+      upper_(std::move(upper)),
+      parameters_(parameters) {
+  validate(parameters_, lower_.size());
+  if (distanceField_->dof() != static_cast<std::size_t>(lower_.size()))
+    throw Error("OneStepMppi: the field has " + std::to_string(distanceField_->dof()) +
+                " joints, the limits " + std::to_string(lower_.size()));
+  samples_.resize(lower_.size(), parameters_.samples);
+  costs_.resize(parameters_.samples);
+}
+
+void OneStepMppi::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std::uint64_t seed) {
+  goal_ = goal;
+  rng_.reseed(seed);
+  const Eigen::Index n = lower_.size();
+  policy_ = GaussianPolicy(Eigen::VectorXd::Zero(n),
+                           Eigen::MatrixXd::Identity(n, n) * std::pow(parameters_.initialStd, 2));
+}
+
+void OneStepMppi::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
+  sampleControls();
+  queryField(q);
+  scoreSamples(q);
+  updatePolicy();
+  projectAndStep(q, next);
+}
+
+void OneStepMppi::sampleControls() { policy_.sample(rng_, parameters_.maxVelocity, samples_); }
+
+void OneStepMppi::queryField(const Eigen::VectorXd& q) { distanceField_->nearest(q, field_); }
+
+void OneStepMppi::scoreSamples(const Eigen::VectorXd& q) {
+  toGoal_ = goal_ - q;
+  parameters_.cost.score(samples_, toGoal_, field_, costs_);
+}
+
+void OneStepMppi::updatePolicy() {
+  GaussianPolicy::weightsFromCosts(costs_, parameters_.update.temperature, weights_);
+  const Eigen::VectorXd& weighted = policy_.update(samples_, weights_, parameters_.update);
+  executed_ = parameters_.applyWeightedMean ? &weighted : &policy_.mean();
+}
+
+void OneStepMppi::projectAndStep(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
+  control_ = *executed_;
+  projectIntoLimits(q, lower_, upper_, parameters_.timeStep, control_);
+  next = q + parameters_.timeStep * control_;
+}
+
+}  // namespace cdf_mppi

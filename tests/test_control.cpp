@@ -1,0 +1,229 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "TestRobots.h"
+#include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/GridCdf.h"
+#include "cdf_mppi/control/CdfQp.h"
+#include "cdf_mppi/control/Episode.h"
+#include "cdf_mppi/control/HorizonMppi.h"
+#include "cdf_mppi/control/NormalSampler.h"
+#include "cdf_mppi/control/OneStepMppi.h"
+#include "cdf_mppi/control/RandomSampling.h"
+#include "cdf_mppi/scene/Scenarios.h"
+
+using namespace cdf_mppi;
+
+namespace {
+
+struct TwoLinkWorld {
+  std::shared_ptr<const RobotModel> robot = std::make_shared<const RobotModel>(test::twoLink());
+  Scene scene = twoLinkScene();
+  std::shared_ptr<const GridCdf> field = std::make_shared<GridCdf>(robot, scene.spheres(), 256);
+  std::unique_ptr<CollisionChecker> judge = [this] {
+    auto c = std::make_unique<CollisionChecker>(robot);
+    c->setObstacles(scene.collisionShapes());
+    return c;
+  }();
+};
+
+const TwoLinkWorld& world() {
+  static const TwoLinkWorld w;
+  return w;
+}
+
+OneStepMppi::Parameters tableParameters() {
+  OneStepMppi::Parameters p;
+  p.update.temperature = 0.03;
+  return p;
+}
+
+FieldValue fieldAt(double distance, const Eigen::Vector2d& gradient) {
+  FieldValue v;
+  v.distance = distance;
+  v.gradient = gradient;
+  v.obstacle = 0;
+  return v;
+}
+
+}  // namespace
+
+TEST(AngleCost, AnglesOfHandMadeVectors) {
+  EXPECT_NEAR(angleFromDot(Eigen::Vector2d(1, 0).dot(Eigen::Vector2d(0, 2)), 1, 2), M_PI / 2, 1e-12);
+  EXPECT_NEAR(angleFromDot(-3.0, std::sqrt(3.0), std::sqrt(3.0)), M_PI, 1e-12);
+  EXPECT_NEAR(angleFromDot(1.0, 1.0, std::sqrt(2.0)), M_PI / 4, 1e-12);
+  EXPECT_DOUBLE_EQ(angleFromDot(0.0, 0.0, 1.0), M_PI / 2);  // a zero motion has no direction
+
+  AngleCost cost;  // alpha_1 = 20, alpha_2 = 10, d_act = 0.5
+  const Eigen::Vector2d toGoal(1, 0);
+  Eigen::MatrixXd motions(2, 3);
+  motions.col(0) << 1, -0.1;  // near the goal direction, slightly away from the obstacle
+  motions.col(1) << 0, 1;   // 90 degrees off the goal, straight at the obstacle
+  motions.col(2) << -1, 1;  // 135 degrees off the goal, 45 degrees into the obstacle
+  Eigen::VectorXd costs;
+  // The obstacle lies in +y: the field grows towards -y.
+  cost.score(motions, toGoal, fieldAt(0.2, Eigen::Vector2d(0, -1)), costs);
+  EXPECT_NEAR(costs[0], 10 * std::atan(0.1), 1e-12);  // theta_1* < 90 degrees: theta_1 = 0
+  EXPECT_NEAR(costs[1], 20 * M_PI + 10 * M_PI / 2, 1e-12);         // theta_1 = 180
+  EXPECT_NEAR(costs[2], 20 * 3 * M_PI / 4 + 10 * 3 * M_PI / 4, 1e-12);
+  cost.hingeObstacleAngle = true;
+  cost.score(motions, toGoal, fieldAt(0.2, Eigen::Vector2d(0, -1)), costs);
+  EXPECT_NEAR(costs[1], 20 * M_PI / 2 + 10 * M_PI / 2, 1e-12);
+  cost.degrees = true;
+  cost.score(motions, toGoal, fieldAt(0.2, Eigen::Vector2d(0, -1)), costs);
+  EXPECT_NEAR(costs[1], 20 * 90.0 + 10 * 90.0, 1e-9);
+}
+
+TEST(AngleCost, ThreeRulesSwitchTheObstacleTermOff) {
+  const AngleCost cost;
+  const Eigen::Vector2d into(0, 1), gradient(0, -1);
+  // Angle rule: a motion leaving the obstacle (theta_1* < 90 degrees) costs nothing.
+  EXPECT_EQ(cost.obstacleAngle(Eigen::Vector2d(1, -1).normalized().dot(gradient)), 0.0);
+  EXPECT_NEAR(cost.obstacleAngle(into.dot(gradient)), M_PI, 1e-12);
+  Eigen::MatrixXd motion = into;
+  Eigen::VectorXd costs;
+  const Eigen::Vector2d farGoal(3, 0), nearGoal(0.1, 0);
+  cost.score(motion, farGoal, fieldAt(0.3, gradient), costs);
+  EXPECT_NEAR(costs[0], 20 * M_PI + 10 * M_PI / 2, 1e-12);  // active
+  // Distance rule: f >= d_act.
+  cost.score(motion, farGoal, fieldAt(0.5, gradient), costs);
+  EXPECT_NEAR(costs[0], 10 * M_PI / 2, 1e-12);
+  // Goal proximity rule: f >= |e|.
+  cost.score(motion, nearGoal, fieldAt(0.3, gradient), costs);
+  EXPECT_NEAR(costs[0], 10 * M_PI / 2, 1e-12);
+  EXPECT_TRUE(cost.obstacleTermInactive(0.3, 0.2));
+  EXPECT_FALSE(cost.obstacleTermInactive(0.3, 0.4));
+}
+
+TEST(Control, ProjectionKeepsTheStepInsideTheLimits) {
+  const Eigen::Vector2d lower(-1, -2), upper(1, 2);
+  const Eigen::Vector2d q(0.99, -1.995);
+  Eigen::VectorXd u = Eigen::Vector2d(3.0, -3.0);
+  projectIntoLimits(q, lower, upper, 0.01, u);
+  const Eigen::Vector2d next = q + 0.01 * u;
+  EXPECT_NEAR(next[0], 1.0, 1e-12);
+  EXPECT_NEAR(next[1], -2.0, 1e-12);
+  Eigen::VectorXd inside = Eigen::Vector2d(-0.5, 0.5);
+  projectIntoLimits(q, lower, upper, 0.01, inside);
+  EXPECT_EQ(inside, Eigen::VectorXd(Eigen::Vector2d(-0.5, 0.5)));  // untouched when feasible
+}
+
+TEST(Control, NormalSamplerIsStandardAndReproducible) {
+  NormalSampler a(42), b(42), c(43);
+  double sum = 0, sum2 = 0, tail = 0;
+  const int n = 400000;
+  for (int i = 0; i < n; ++i) {
+    const double x = a();
+    sum += x, sum2 += x * x, tail += std::abs(x) > 3.0;
+    ASSERT_EQ(x, b());
+  }
+  EXPECT_NEAR(sum / n, 0.0, 0.01);
+  EXPECT_NEAR(sum2 / n, 1.0, 0.01);
+  EXPECT_NEAR(tail / n, 0.0027, 0.0006);  // P(|X| > 3)
+  EXPECT_NE(NormalSampler(42)(), c());
+}
+
+TEST(Control, CovarianceStaysSymmetricPositiveDefinite) {
+  const auto& w = world();
+  OneStepMppi mppi(w.field, w.robot->lowerLimits(), w.robot->upperLimits(), tableParameters());
+  const Eigen::Vector2d start(2.1, 1.2), goal(-2.1, -0.9);
+  mppi.reset(start, goal, 7);
+  Eigen::VectorXd q = start, next;
+  for (int t = 0; t < 300; ++t) {
+    mppi.step(q, next);
+    const Eigen::MatrixXd& cov = mppi.policy().covariance();
+    ASSERT_LT((cov - cov.transpose()).norm(), 1e-12);
+    ASSERT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(cov).eigenvalues().minCoeff(), 0.0);
+    ASSERT_TRUE(w.robot->withinLimits(next));
+    q = next;
+  }
+}
+
+TEST(Control, OneStepMppiReachesThePaperGoalsAndRepeatsItself) {
+  const auto& w = world();
+  OneStepMppi mppi(w.field, w.robot->lowerLimits(), w.robot->upperLimits(), tableParameters());
+  EpisodeOptions options;
+  options.recordTrajectory = true;
+  for (int goal = 0; goal < 2; ++goal) {
+    const EpisodeResult a =
+        runEpisode(mppi, *w.judge, twoLinkPaperStart(), twoLinkPaperGoal(goal), 3, options);
+    const EpisodeResult b =
+        runEpisode(mppi, *w.judge, twoLinkPaperStart(), twoLinkPaperGoal(goal), 3, options);
+    EXPECT_TRUE(a.success()) << toString(a.outcome);
+    ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+    for (std::size_t t = 0; t < a.trajectory.size(); ++t) ASSERT_EQ(a.trajectory[t], b.trajectory[t]);
+    const EpisodeResult c =
+        runEpisode(mppi, *w.judge, twoLinkPaperStart(), twoLinkPaperGoal(goal), 4, options);
+    EXPECT_NE(c.trajectory[5], a.trajectory[5]);  // another seed, another sample stream
+  }
+}
+
+TEST(Control, BaselinesRunAndStayInsideTheLimits) {
+  const auto& w = world();
+  const Eigen::VectorXd lo = w.robot->lowerLimits(), hi = w.robot->upperLimits();
+  CdfQp::Parameters qp;
+  qp.trackingWeights = Eigen::Vector2d(100, 35);
+  qp.effortWeights = Eigen::Vector2d(0.01, 0.01);
+  HorizonMppi::Parameters horizon;
+  horizon.samples = 50;
+  horizon.horizon = 10;
+  std::vector<std::unique_ptr<Controller>> controllers;
+  controllers.push_back(std::make_unique<RandomSampling>(w.field, lo, hi, RandomSampling::Parameters()));
+  controllers.push_back(std::make_unique<HorizonMppi>(w.field, lo, hi, horizon));
+  controllers.push_back(std::make_unique<CdfQp>(w.field, lo, hi, qp));
+  EpisodeOptions options;
+  options.maxSteps = 150;
+  options.recordTrajectory = true;
+  for (auto& c : controllers) {
+    const EpisodeResult r = runEpisode(*c, *w.judge, Eigen::Vector2d(2.5, 0.5),
+                                       Eigen::Vector2d(-2.0, 0.3), 1, options);
+    EXPECT_GT(r.steps, 0) << c->name();
+    for (const auto& q : r.trajectory) ASSERT_TRUE(w.robot->withinLimits(q)) << c->name();
+    EXPECT_GT(r.pathLength, 0.1) << c->name();  // it moves
+  }
+}
+
+// The paper's QP 1 case (start (2.5, 0.5), goal (-2.0, 0.3)) reaches the goal.
+TEST(Control, QpReachesThePaperQp1Goal) {
+  const auto& w = world();
+  CdfQp::Parameters p;
+  p.trackingWeights = Eigen::Vector2d(100, 35);
+  p.effortWeights = Eigen::Vector2d(0.01, 0.01);
+  CdfQp qp(w.field, w.robot->lowerLimits(), w.robot->upperLimits(), p);
+  const EpisodeResult r = runEpisode(qp, *w.judge, Eigen::Vector2d(2.5, 0.5),
+                                     Eigen::Vector2d(-2.0, 0.3), 1, EpisodeOptions());
+  EXPECT_TRUE(r.success()) << toString(r.outcome) << " after " << r.steps;
+  EXPECT_EQ(qp.failedSolves(), 0);
+}
+
+TEST(Control, BadInputIsRejected) {
+  const auto& w = world();
+  const Eigen::VectorXd lo = w.robot->lowerLimits(), hi = w.robot->upperLimits();
+  OneStepMppi::Parameters p = tableParameters();
+  p.samples = 0;
+  EXPECT_THROW(OneStepMppi(w.field, lo, hi, p), Error);
+  p = tableParameters();
+  p.update.temperature = -1.0;
+  try {
+    OneStepMppi(w.field, lo, hi, p);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'temperature' = -1"), std::string::npos) << e.what();
+  }
+  p.update.temperature = std::nan("");
+  EXPECT_THROW(OneStepMppi(w.field, lo, hi, p), Error);
+  OneStepMppi mppi(w.field, lo, hi, tableParameters());
+  const Eigen::Vector2d free(2.1, 1.2);
+  EXPECT_THROW(runEpisode(mppi, *w.judge, Eigen::Vector2d(4.0, 0.0), free, 1, {}), Error);
+  EXPECT_THROW(runEpisode(mppi, *w.judge, free, Eigen::Vector2d(std::nan(""), 0.0), 1, {}), Error);
+  // q = (-pi/4, 0) points the straight arm through the circle at (2.3, -2.3).
+  try {
+    runEpisode(mppi, *w.judge, free, Eigen::Vector2d(-M_PI / 4, 0.0), 1, {});
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("goal is in collision"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(runEpisode(mppi, *w.judge, Eigen::Vector2d(-M_PI / 4, 0.0), free, 1, {}), Error);
+}
