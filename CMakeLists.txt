@@ -41,6 +41,7 @@ add_library(cdf_mppi
   src/robot/MeshLoader.cpp
   src/robot/UrdfReader.cpp
   src/robot/RobotModel.cpp
+  src/robot/KinematicChain.cpp
   src/collision/CollisionChecker.cpp
   src/scene/Scene.cpp
   src/scene/Scenarios.cpp

@@ -6,6 +6,7 @@
 
 #include "TestRobots.h"
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/robot/KinematicChain.h"
 #include "cdf_mppi/robot/RobotModel.h"
 
 using namespace cdf_mppi;
@@ -201,4 +202,34 @@ TEST(RobotModel, BadConfigurationsAreRejectedWithTheirJoint) {
 TEST(RobotModel, HashTellsRobotsApart) {
   EXPECT_EQ(test::panda().hash(), test::panda().hash());
   EXPECT_NE(test::panda().hash(), test::twoLink().hash());
+}
+
+TEST(KinematicChain, MatchesRobotModelAndItsJacobians) {
+  std::mt19937 rng(13);
+  for (const RobotModel& robot : {test::twoLink(), test::panda()}) {
+    const KinematicChain chain(robot);
+    ASSERT_EQ(chain.dof(), static_cast<int>(robot.dof()));
+    KinematicChain::Frame frames[KinematicChain::kMaxJoints];
+    for (int trial = 0; trial < 50; ++trial) {
+      const Eigen::VectorXd q = test::randomConfiguration(robot, rng);
+      const auto poses = robot.forwardKinematics(q);
+      chain.forward(q.data(), chain.dof() - 1, frames);
+      for (std::size_t l = 0; l < robot.links().size(); ++l) {
+        const int j = robot.lastMovingJoint(static_cast<int>(l));
+        if (j < 0) continue;
+        Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+        pose.linear() = frames[j].rotation;
+        pose.translation() = frames[j].origin;
+        pose = pose * chain.linkOffset(static_cast<int>(l));
+        ASSERT_LT((pose.matrix() - poses[l].matrix()).cwiseAbs().maxCoeff(), 1e-12) << robot.name();
+      }
+      const int last = chain.dof() - 1;
+      const Eigen::Vector3d point = frames[last] * Eigen::Vector3d(0.03, 0.02, -0.05);
+      double jacobian[3 * KinematicChain::kMaxJoints];
+      chain.pointJacobian(frames, last, point, jacobian);
+      const Eigen::Matrix3Xd reference = robot.pointJacobian(poses, robot.tipLink(), point);
+      for (int k = 0; k <= last; ++k)
+        ASSERT_LT((Eigen::Vector3d(jacobian + 3 * k) - reference.col(k)).norm(), 1e-12);
+    }
+  }
 }

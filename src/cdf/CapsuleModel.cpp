@@ -68,41 +68,48 @@ Capsule coveringCapsule(const PlacedShape& placed) {
   return {};
 }
 
-CapsuleModel::CapsuleModel(const RobotModel& robot) : capsules_(robot.links().size()) {
+CapsuleModel::CapsuleModel(const RobotModel& robot, const KinematicChain& chain) {
+  std::vector<std::vector<Capsule>> perJoint(chain.dof());
   for (std::size_t l = 0; l < robot.links().size(); ++l) {
+    const int link = static_cast<int>(l);
+    const int joint = robot.lastMovingJoint(link);
+    if (joint < 0) continue;
     std::vector<Capsule> all;
-    for (const PlacedShape& s : robot.links()[l].collision) all.push_back(coveringCapsule(s));
+    for (const PlacedShape& s : robot.links()[l].collision) {
+      Capsule c = coveringCapsule(s);
+      c.a = chain.linkOffset(link) * c.a;
+      c.b = chain.linkOffset(link) * c.b;
+      c.link = link;
+      all.push_back(c);
+    }
     // Largest first, so that a capsule is tested against those that may hold it.
     std::sort(all.begin(), all.end(),
               [](const Capsule& x, const Capsule& y) { return x.volume() > y.volume(); });
-    for (const Capsule& c : all) {
-      const bool covered = std::any_of(capsules_[l].begin(), capsules_[l].end(),
-                                       [&](const Capsule& k) { return k.contains(c); });
-      if (!covered) capsules_[l].push_back(c);
-    }
-    if (!capsules_[l].empty() && robot.lastMovingJoint(static_cast<int>(l)) >= 0)
-      movingLinks_.push_back(static_cast<int>(l));
+    std::vector<Capsule> kept;
+    for (const Capsule& c : all)
+      if (std::none_of(kept.begin(), kept.end(), [&](const Capsule& k) { return k.contains(c); }))
+        kept.push_back(c);
+    perJoint[joint].insert(perJoint[joint].end(), kept.begin(), kept.end());
   }
-}
-
-double CapsuleModel::linkClearance(const Eigen::Isometry3d& pose, int link, const Sphere& ball) const {
-  const Eigen::Vector3d local = pose.inverse() * ball.centre;
-  double best = std::numeric_limits<double>::infinity();
-  for (const Capsule& c : capsules_[link]) best = std::min(best, c.signedDistance(local));
-  return best - ball.radius;
-}
-
-double CapsuleModel::clearance(const std::vector<Eigen::Isometry3d>& poses, const Sphere& ball,
-                               int* link) const {
-  double best = std::numeric_limits<double>::infinity();
-  for (int l : movingLinks_) {
-    const double d = linkClearance(poses[l], l, ball);
-    if (d < best) {
-      best = d;
-      if (link) *link = l;
+  for (int j = 0; j < chain.dof(); ++j) {
+    if (perJoint[j].empty()) continue;
+    CapsuleBody body;
+    body.joint = j;
+    body.capsules = perJoint[j];
+    // A point of the body is at most `extent` from frame j's origin, and that
+    // origin at most the sum of the link lengths from frame i's, which lies on
+    // joint i's axis: so joint i moves it at most reach_i per radian.
+    double extent = 0.0;
+    for (const Capsule& c : body.capsules)
+      extent = std::max(extent, std::max(c.a.norm(), c.b.norm()) + c.radius);
+    double sum = 0.0, reach = extent;
+    for (int i = j; i >= 0; --i) {
+      sum += reach * reach;
+      reach += chain.linkLength(i);
     }
+    body.speedBound = std::sqrt(sum);
+    bodies_.push_back(std::move(body));
   }
-  return best;
 }
 
 }  // namespace cdf_mppi

@@ -5,82 +5,116 @@
 
 namespace cdf_mppi {
 
-ContactSet::ContactSet(const RobotModel& robot, const CapsuleModel& capsules)
-    : robot_(robot), capsules_(capsules) {}
+ContactSet::ContactSet(const RobotModel& robot)
+    : robot_(robot),
+      chain_(robot),
+      capsules_(robot, chain_),
+      lower_(robot.lowerLimits()),
+      upper_(robot.upperLimits()) {}
 
-double ContactSet::linkClearance(const Sphere& ball, int link, Workspace& ws,
-                                 Eigen::VectorXd* gradient) const {
-  const Eigen::Isometry3d& pose = ws.poses[link];
-  const Eigen::Vector3d local = pose.inverse() * ball.centre;
+double ContactSet::bodyClearance(const Sphere& ball, int b, Workspace& ws, double* gradient,
+                                 int* link) const {
+  const CapsuleBody& body = capsules_.bodies()[b];
+  const KinematicChain::Frame& frame = ws.frames[body.joint];
+  const Eigen::Vector3d local = frame.rotation.transpose() * (ball.centre - frame.origin);
   double best = std::numeric_limits<double>::infinity();
-  Eigen::Vector3d nearest = Eigen::Vector3d::Zero();
-  for (const Capsule& c : capsules_.capsules(link)) {
+  const Capsule* nearest = nullptr;
+  Eigen::Vector3d axisPoint = Eigen::Vector3d::Zero();
+  for (const Capsule& c : body.capsules) {
     const Eigen::Vector3d s = c.closestPoint(local);
     const double d = (local - s).norm() - c.radius;
-    if (d < best) best = d, nearest = s;
+    if (d < best) best = d, nearest = &c, axisPoint = s;
   }
+  if (link) *link = nearest->link;
   if (gradient) {
     // Envelope theorem: only the motion of the nearest axis point matters.
-    const Eigen::Vector3d s = pose * nearest;
+    const Eigen::Vector3d s = frame * axisPoint;
     const Eigen::Vector3d offset = ball.centre - s;
     const double norm = offset.norm();
-    if (norm > 1e-12)
-      *gradient = -robot_.pointJacobian(ws.poses, link, s).transpose() * (offset / norm);
-    else
-      gradient->setZero(robot_.dof());
+    const Eigen::Vector3d n = norm > 1e-12 ? Eigen::Vector3d(offset / norm) : Eigen::Vector3d::Zero();
+    for (int j = 0; j <= body.joint; ++j)
+      gradient[j] = -chain_.axis(ws.frames, j).cross(s - ws.frames[j].origin).dot(n);
   }
   return best - ball.radius;
 }
 
-double ContactSet::clearance(const Eigen::VectorXd& q, const Sphere& ball, int link, Workspace& ws,
-                             Eigen::VectorXd* gradient, int* touching) const {
-  robot_.forwardKinematics(q, ws.poses);
-  if (link >= 0) {
-    if (touching) *touching = link;
-    return linkClearance(ball, link, ws, gradient);
-  }
+double ContactSet::clearance(const double* q, const Sphere& ball, int b, Workspace& ws,
+                             double* gradient, int* link) const {
+  chain_.forward(q, body(b).joint, ws.frames);
+  return bodyClearance(ball, b, ws, gradient, link);
+}
+
+double ContactSet::clearance(const double* q, const Sphere& ball, Workspace& ws,
+                             int* bestBody) const {
+  if (bodyCount() == 0) return std::numeric_limits<double>::infinity();
+  chain_.forward(q, capsules_.bodies().back().joint, ws.frames);
   double best = std::numeric_limits<double>::infinity();
-  int bestLink = -1;
-  for (int l : capsules_.movingLinks()) {
-    const double d = linkClearance(ball, l, ws, nullptr);
-    if (d < best) best = d, bestLink = l;
+  for (int b = 0; b < bodyCount(); ++b) {
+    const double d = bodyClearance(ball, b, ws, nullptr, nullptr);
+    if (d < best) {
+      best = d;
+      if (bestBody) *bestBody = b;
+    }
   }
-  if (touching) *touching = bestLink;
-  if (gradient && bestLink >= 0) linkClearance(ball, bestLink, ws, gradient);
   return best;
 }
 
-ContactSet::Projection ContactSet::project(const Eigen::VectorXd& query, const Eigen::VectorXd& start,
-                                           const Sphere& ball, int link, Workspace& ws,
-                                           int iterations, double tolerance, double maxStep) const {
+void ContactSet::sqpStep(const Vector& query, double g, int n, const Vector& lower,
+                         const Vector& upper, Workspace& ws) const {
+  // Minimise the quasi-Newton model of |q - x|^2 / 2 subject to the
+  // linearised contact g + grad g . s = 0, over the coordinates not held by a
+  // limit they push against (found by repeating with those fixed).
+  bool fixed[kMax] = {};
+  for (int pass = 0; pass <= n; ++pass) {
+    ws.residual = query - ws.x;
+    ws.change = ws.gradient;  // the gradient restricted to the free coordinates
+    for (int i = 0; i < n; ++i)
+      if (fixed[i]) ws.residual[i] = ws.change[i] = 0.0;
+    ws.w.noalias() = ws.inverseHessian * ws.residual;
+    ws.v.noalias() = ws.inverseHessian * ws.change;
+    for (int i = 0; i < n; ++i)
+      if (fixed[i]) ws.w[i] = ws.v[i] = 0.0;
+    const double curvature = ws.change.dot(ws.v);
+    const double mu = curvature > 1e-18 ? (ws.change.dot(ws.w) + g) / curvature : 0.0;
+    ws.step = ws.w - mu * ws.v;
+    bool changed = false;
+    for (int i = 0; i < n; ++i) {
+      if (fixed[i]) continue;
+      if ((ws.x[i] <= lower[i] && ws.step[i] < 0) || (ws.x[i] >= upper[i] && ws.step[i] > 0))
+        fixed[i] = changed = true;
+    }
+    if (!changed) return;
+  }
+}
+
+ContactSet::Projection ContactSet::project(const Vector& query, const Vector& start,
+                                           const Sphere& ball, int b, Workspace& ws,
+                                           int iterations, double tolerance,
+                                           double maxStep) const {
+  const int n = dimension(b);
+  const Vector lower = lower_.head(n), upper = upper_.head(n);
   Projection result;
-  const Eigen::Index n = query.size();
-  ws.x = start;
-  double g = clearance(ws.x, ball, link, ws, &ws.gradient);
+  ws.x = start.cwiseMax(lower).cwiseMin(upper);
+  ws.gradient.resize(n);
+  ws.trialGradient.resize(n);
+  double g = clearance(ws.x.data(), ball, b, ws, ws.gradient.data());
   ws.inverseHessian.setIdentity(n, n);
   double radius = maxStep;
-  const auto merit = [&](const Eigen::VectorXd& x, double gx, double gradientNorm) {
+  const auto merit = [&](const Vector& x, double gx, double gradientNorm) {
     // |q - x| plus an exact penalty on the linearised joint-space distance
     // from x to the set; its weight must exceed the multiplier, which is 1.
     return (query - x).norm() + 2.0 * std::abs(gx) / gradientNorm;
   };
   for (int iter = 0; iter < iterations; ++iter) {
     const double norm2 = ws.gradient.squaredNorm();
-    if (norm2 < 1e-18) break;  // a joint-independent link or a degenerate point
-    ws.residual = query - ws.x;
-    const double multiplier = ws.gradient.dot(ws.residual) / norm2;
-    const double along = (ws.residual - multiplier * ws.gradient).norm();
-    if (std::abs(g) < tolerance && along < 1e-10) break;  // q - x normal to the set
-    // SQP step: minimise the quasi-Newton model of |q - x|^2 / 2 subject to
-    // the linearised contact condition g + grad g . s = 0.
-    ws.w.noalias() = ws.inverseHessian * ws.residual;
-    ws.v.noalias() = ws.inverseHessian * ws.gradient;
-    const double mu = (ws.gradient.dot(ws.w) + g) / ws.gradient.dot(ws.v);
-    ws.step = ws.w - mu * ws.v;
+    if (norm2 < 1e-18) break;  // no joint moves the body towards the ball
+    const double multiplier = ws.gradient.dot(query - ws.x) / norm2;
+    sqpStep(query, g, n, lower, upper, ws);
     const double length = ws.step.norm();
+    if (std::abs(g) < tolerance && length < 1e-10) break;  // a local nearest point
     if (length > radius) ws.step *= radius / length;
-    ws.trial = ws.x + ws.step;
-    const double gTrial = clearance(ws.trial, ball, link, ws, &ws.trialGradient);
+    ws.trial = (ws.x + ws.step).cwiseMax(lower).cwiseMin(upper);
+    const double gTrial = clearance(ws.trial.data(), ball, b, ws, ws.trialGradient.data());
     const double trialNorm = ws.trialGradient.norm();
     if (!(trialNorm > 1e-9 &&
           merit(ws.trial, gTrial, trialNorm) <= merit(ws.x, g, std::sqrt(norm2)) + 1e-12)) {
@@ -89,6 +123,7 @@ ContactSet::Projection ContactSet::project(const Eigen::VectorXd& query, const E
       continue;
     }
     // BFGS on the inverse Hessian of the Lagrangian |q - x|^2 / 2 + multiplier g.
+    ws.step = ws.trial - ws.x;
     ws.change = ws.step + multiplier * (ws.trialGradient - ws.gradient);
     const double sy = ws.step.dot(ws.change);
     if (sy > 1e-12 * ws.step.norm() * ws.change.norm()) {

@@ -47,8 +47,7 @@ GridCdf::GridCdf(std::shared_ptr<const RobotModel> robot, std::vector<Sphere> ob
                  int resolution)
     : DistanceField(std::move(obstacles)),
       robot_(std::move(robot)),
-      capsules_(*robot_),
-      contacts_(*robot_, capsules_),
+      contacts_(*robot_),
       n_(resolution) {
   if (robot_->dof() != 2)
     throw Error("GridCdf: robot '" + robot_->name() + "' has " + std::to_string(robot_->dof()) +
@@ -63,9 +62,9 @@ Eigen::VectorXd GridCdf::nodePosition(int i, int j) const {
   return lower_ + Eigen::Vector2d(i * spacing_[0], j * spacing_[1]);
 }
 
-double GridCdf::clearance(const Eigen::VectorXd& q, const Sphere& ball, int* link) const {
+double GridCdf::clearance(const Eigen::VectorXd& q, const Sphere& ball, int* body) const {
   thread_local ContactSet::Workspace ws;
-  return contacts_.clearance(q, ball, -1, ws, nullptr, link);
+  return contacts_.clearance(q.data(), ball, ws, body);
 }
 
 GridCdf::Layer GridCdf::buildLayer(const Sphere& ball) const {
@@ -95,9 +94,11 @@ GridCdf::Layer GridCdf::buildLayer(const Sphere& ball) const {
       }
     }
     const Eigen::Vector2d q = qa + t * (qb - qa);
-    int link = -1;
-    clearance(q, ball, &link);
-    layer.crossings.push_back({q, t < 0.5 ? a : b, link});
+    thread_local ContactSet::Workspace ws;
+    int body = 0, link = -1;
+    clearance(q, ball, &body);
+    contacts_.clearance(q.data(), ball, body, ws, nullptr, &link);
+    layer.crossings.push_back({q, t < 0.5 ? a : b, body, link});
   };
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
@@ -170,14 +171,14 @@ double GridCdf::collisionDepth(const Eigen::VectorXd& q) const {
 void GridCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValue& out) const {
   const Layer& layer = layers_[obstacle];
   const Sphere& ball = obstacles()[obstacle];
-  int insideLink = -1;
-  const double g = clearance(q, ball, &insideLink);
+  int insideBody = 0;
+  const double g = clearance(q, ball, &insideBody);
   const double sign = g > 0 ? 1.0 : -1.0;
   out.obstacle = static_cast<int>(obstacle);
   out.gradient.setZero(2);
   if (layer.crossings.empty()) {  // never in contact, or always
     out.distance = sign * std::numeric_limits<double>::infinity();
-    out.link = insideLink;
+    out.link = contacts_.body(insideBody).capsules.front().link;
     return;
   }
   const Eigen::Array2d u = ((q.head<2>() - lower_).array() / spacing_.array()).floor();
@@ -200,23 +201,28 @@ void GridCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValu
       }
     }
   }
-  // Polish: project q onto the curve from the nearest grid crossing. The
-  // point reached must lie on the boundary of the whole collision region.
+  // Polish: project q onto the curve from the nearest grid crossing, in the
+  // coordinates that move the body in contact. The point reached must lie on
+  // the boundary of the whole collision region.
   thread_local ContactSet::Workspace ws;
+  const int dims = contacts_.dimension(nearest->body);
   Eigen::Vector2d contact = nearest->q;
   const ContactSet::Projection polished =
-      contacts_.project(q, nearest->q, ball, nearest->link, ws, 12, 1e-7, 2 * spacing_.maxCoeff());
-  if (polished.converged && polished.distance < best && clearance(polished.q, ball) > -1e-7) {
-    best = polished.distance;
-    contact = polished.q;
+      contacts_.project(q.head(dims), nearest->q.head(dims), ball, nearest->body, ws, 12, 1e-7,
+                        2 * spacing_.maxCoeff());
+  if (polished.converged && polished.distance < best) {
+    contact.head(dims) = polished.q;
+    contact.tail(2 - dims) = q.tail(2 - dims);
+    if (clearance(contact, ball) > -1e-7) best = polished.distance;
+    else contact = nearest->q;
   }
   out.distance = sign * best;
-  out.link = sign > 0 ? nearest->link : insideLink;
+  out.link = nearest->link;
   if (best > 1e-12) {
     out.gradient = sign * (q - contact) / best;
   } else {
     // On the curve itself: the clearance's own gradient is the curve normal.
-    contacts_.clearance(q, ball, -1, ws, &out.gradient);
+    contacts_.clearance(q.data(), ball, nearest->body, ws, out.gradient.data());
     if (out.gradient.norm() > 0) out.gradient.normalize();
   }
 }

@@ -3,8 +3,8 @@
 #include <Eigen/Geometry>
 #include <vector>
 
+#include "cdf_mppi/robot/KinematicChain.h"
 #include "cdf_mppi/robot/RobotModel.h"
-#include "cdf_mppi/scene/Scene.h"
 
 namespace cdf_mppi {
 
@@ -12,6 +12,7 @@ namespace cdf_mppi {
 struct Capsule {
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
   double radius = 0.0;
+  int link = -1;  ///< robot link it covers
 
   double volume() const;
   /// Point of the segment nearest to p.
@@ -28,30 +29,32 @@ Capsule boundingCapsule(const std::vector<Eigen::Vector3d>& points);
 /// for spheres and capsule-capped cylinders, enclosing for boxes and meshes.
 Capsule coveringCapsule(const PlacedShape& shape);
 
-/// The robot's geometry as the distance fields see it: per link, capsules that
-/// cover the link's URDF collision geometry (so "free" for the field is free
-/// for the exact checker). Balls contained in another capsule of the same
-/// link (the caps of a capsule written as cylinder + two balls) are dropped.
-/// Links that no joint moves are left out: no motion can avoid them.
+/// What moves with exactly joints 0..joint: the capsules of every link whose
+/// last moving joint is `joint`, in that joint's frame (KinematicChain).
+struct CapsuleBody {
+  int joint = -1;
+  std::vector<Capsule> capsules;
+  /// No point of the body moves faster than this (m per rad of joint-space
+  /// motion), in any configuration: a body s metres from a ball is at least
+  /// s / speedBound radians from touching it.
+  double speedBound = 0.0;
+};
+
+/// The robot's geometry as the distance fields see it: capsules that cover the
+/// URDF collision geometry of every link (so "free" for the field is free for
+/// the exact checker), grouped into bodies by the joints that move them.
+/// Balls contained in another capsule of the same link (the caps of a capsule
+/// written as cylinder + two balls) are dropped. Links no joint moves are left
+/// out: no motion can avoid them.
 class CapsuleModel {
  public:
-  explicit CapsuleModel(const RobotModel& robot);
+  CapsuleModel(const RobotModel& robot, const KinematicChain& chain);
 
-  /// Links with capsules that some active joint moves, base first.
-  const std::vector<int>& movingLinks() const { return movingLinks_; }
-  /// Capsules of a link, in its frame.
-  const std::vector<Capsule>& capsules(int link) const { return capsules_[link]; }
-
-  /// Signed distance (m) between the ball and link `link` at the link pose.
-  double linkClearance(const Eigen::Isometry3d& pose, int link, const Sphere& ball) const;
-  /// Smallest signed distance (m) between the ball and any moving link;
-  /// `link` receives which.
-  double clearance(const std::vector<Eigen::Isometry3d>& poses, const Sphere& ball,
-                   int* link = nullptr) const;
+  /// Bodies in joint order; joints that carry no geometry have none.
+  const std::vector<CapsuleBody>& bodies() const { return bodies_; }
 
  private:
-  std::vector<std::vector<Capsule>> capsules_;
-  std::vector<int> movingLinks_;
+  std::vector<CapsuleBody> bodies_;
 };
 
 }  // namespace cdf_mppi

@@ -1,66 +1,85 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <Eigen/Geometry>
-#include <vector>
+#include <memory>
 
 #include "cdf_mppi/cdf/CapsuleModel.h"
+#include "cdf_mppi/robot/KinematicChain.h"
 #include "cdf_mppi/robot/RobotModel.h"
 #include "cdf_mppi/scene/Scene.h"
 
 namespace cdf_mppi {
 
-/// The configurations at which a robot link touches a ball: the zero set of
-/// the workspace clearance g(q) between the link's capsules and the ball.
+/// The configurations at which a body of the robot touches a ball: the zero
+/// set of the workspace clearance g(q) between the body's capsules and the
+/// ball, inside the joint limits.
 ///
-/// Distance fields measure how far q is from this set; this class gives them
-/// g, its gradient in q, and the projection of q onto the set. The
-/// projection iterates the nearest point of the linearised set,
+/// Contact with body b depends only on joints 0..joint(b), so its
+/// configurations are vectors of joint(b) + 1 coordinates. The distance
+/// fields measure how far q is from this set; this class gives them g, its
+/// gradient, and the projection of q onto the set: sequential quadratic
+/// programming on min |q - x|^2 / 2 subject to g(x) = 0 and the limits, with a
+/// BFGS model of the Lagrangian's curvature and a trust radius. Its first step
+/// from x is the nearest point of the linearised set,
 ///     x <- q - (g(x) + grad g(x) . (q - x)) grad g(x) / |grad g(x)|^2,
-/// whose fixed points are the configurations x on the set with q - x normal
-/// to it: the local minima of |q - x|. Which minimum it finds depends on the
-/// start, so callers try several.
+/// and it stops at configurations x on the set with q - x normal to it (or to
+/// the limits that hold it): the local minima of |q - x|. Which one it finds
+/// depends on the start, so callers try several.
 class ContactSet {
  public:
-  /// Buffers one query writes; one per thread, allocated once.
+  static constexpr int kMax = KinematicChain::kMaxJoints;
+  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1>;
+  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMax, kMax>;
+
+  /// Buffers of one query; one per thread. Fixed capacity: no allocation.
   struct Workspace {
-    std::vector<Eigen::Isometry3d> poses;
-    Eigen::VectorXd x, gradient, residual, w, v, step, trial, trialGradient, change;
-    Eigen::MatrixXd inverseHessian;
+    KinematicChain::Frame frames[kMax];
+    double jacobian[3 * kMax];
+    Vector x, gradient, residual, w, v, step, trial, trialGradient, change;
+    Matrix inverseHessian;
   };
 
-  /// Result of a projection.
   struct Projection {
-    Eigen::VectorXd q;       ///< contact configuration reached
-    double distance = 0.0;   ///< |q_query - q| (rad)
-    bool converged = false;  ///< |g| below tolerance at the end
+    Vector q;                ///< contact configuration reached
+    double distance = 0.0;   ///< |query - q| (rad)
+    bool converged = false;  ///< on the set (|g| below tolerance) at the end
   };
 
-  ContactSet(const RobotModel& robot, const CapsuleModel& capsules);
+  explicit ContactSet(const RobotModel& robot);
 
   const RobotModel& robot() const { return robot_; }
-  const CapsuleModel& capsules() const { return capsules_; }
+  const KinematicChain& chain() const { return chain_; }
+  int bodyCount() const { return static_cast<int>(capsules_.bodies().size()); }
+  const CapsuleBody& body(int b) const { return capsules_.bodies()[b]; }
+  /// Number of coordinates of body b's configurations: joint(b) + 1.
+  int dimension(int b) const { return body(b).joint + 1; }
+  const Eigen::VectorXd& lower() const { return lower_; }
+  const Eigen::VectorXd& upper() const { return upper_; }
 
-  /// g(q) (m) for link `link` (or, when -1, the nearest moving link, written
-  /// to `touching`); `gradient` (if given) receives dg/dq.
-  double clearance(const Eigen::VectorXd& q, const Sphere& ball, int link, Workspace& ws,
-                   Eigen::VectorXd* gradient = nullptr, int* touching = nullptr) const;
+  /// g(q) (m) of body b, reading q[0..joint(b)]; `gradient` (if given)
+  /// receives dg/dq in dimension(b) entries, `link` the link in contact.
+  double clearance(const double* q, const Sphere& ball, int b, Workspace& ws,
+                   double* gradient = nullptr, int* link = nullptr) const;
+  /// Smallest g over all bodies; `bestBody` receives which.
+  double clearance(const double* q, const Sphere& ball, Workspace& ws, int* bestBody = nullptr) const;
 
-  /// Projects `query` onto the contact set of `link`, starting from `start`.
-  /// Stops at a local nearest point (|g| < tolerance (m) and a vanishing
-  /// step) or after `iterations`. Steps are limited to `maxStep` (rad) so that
-  /// a start far from the set does not jump across it. Any converged result
-  /// lies on the set, so its distance bounds the field from above.
-  Projection project(const Eigen::VectorXd& query, const Eigen::VectorXd& start, const Sphere& ball,
-                     int link, Workspace& ws, int iterations = 30, double tolerance = 1e-9,
+  /// Projects `query` (dimension(b) coordinates) onto body b's contact set,
+  /// starting from `start`. Any converged result lies on the set, so its
+  /// distance bounds the field from above.
+  Projection project(const Vector& query, const Vector& start, const Sphere& ball, int b,
+                     Workspace& ws, int iterations = 30, double tolerance = 1e-9,
                      double maxStep = 0.5) const;
 
  private:
-  double linkClearance(const Sphere& ball, int link, Workspace& ws,
-                       Eigen::VectorXd* gradient) const;
+  double bodyClearance(const Sphere& ball, int b, Workspace& ws, double* gradient,
+                       int* link) const;
+  void sqpStep(const Vector& query, double g, int n, const Vector& lower, const Vector& upper,
+               Workspace& ws) const;
 
   const RobotModel& robot_;
-  const CapsuleModel& capsules_;
+  KinematicChain chain_;
+  CapsuleModel capsules_;
+  Eigen::VectorXd lower_, upper_;
 };
 
 }  // namespace cdf_mppi

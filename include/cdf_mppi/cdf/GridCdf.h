@@ -4,7 +4,6 @@
 #include <memory>
 #include <vector>
 
-#include "cdf_mppi/cdf/CapsuleModel.h"
 #include "cdf_mppi/cdf/ContactSet.h"
 #include "cdf_mppi/cdf/DistanceField.h"
 #include "cdf_mppi/robot/RobotModel.h"
@@ -36,13 +35,14 @@ class GridCdf : public DistanceField {
   int resolution() const { return n_; }
   /// Workspace signed distance (m) between the robot's moving capsules and
   /// the ball: the function whose zero set is the contact set.
-  double clearance(const Eigen::VectorXd& q, const Sphere& ball, int* link = nullptr) const;
+  double clearance(const Eigen::VectorXd& q, const Sphere& ball, int* body = nullptr) const;
 
  private:
   struct Crossing {
     Eigen::Vector2d q;  // contact configuration on a grid edge
     int node;           // grid node it belongs to
-    int link;           // link in contact there
+    int body;           // ContactSet body in contact there
+    int link;           // and its link
   };
   struct Layer {
     std::vector<Crossing> crossings;  // sorted by node
@@ -56,7 +56,6 @@ class GridCdf : public DistanceField {
   int nearestNodeIndex(const Eigen::VectorXd& q) const;
 
   std::shared_ptr<const RobotModel> robot_;
-  CapsuleModel capsules_;
   ContactSet contacts_;
   int n_;
   Eigen::Vector2d lower_, spacing_;
