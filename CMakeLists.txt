@@ -49,6 +49,8 @@ add_library(cdf_mppi
   src/cdf/CapsuleModel.cpp
   src/cdf/ContactSet.cpp
   src/cdf/GridCdf.cpp
+  src/cdf/ContactLibrary.cpp
+  src/cdf/ContactLibraryCdf.cpp
   src/control/Controller.cpp
   src/control/NormalSampler.cpp
   src/control/GaussianPolicy.cpp

@@ -12,7 +12,11 @@ ContactSet::ContactSet(const RobotModel& robot)
       lower_(robot.lowerLimits()),
       upper_(robot.upperLimits()) {}
 
-double ContactSet::bodyClearance(const Sphere& ball, int b, Workspace& ws, double* gradient,
+void ContactSet::place(const double* q, Workspace& ws) const {
+  if (bodyCount() > 0) chain_.forward(q, capsules_.bodies().back().joint, ws.frames);
+}
+
+double ContactSet::bodyClearance(const Sphere& ball, int b, const Workspace& ws, double* gradient,
                                  int* link) const {
   const CapsuleBody& body = capsules_.bodies()[b];
   const KinematicChain::Frame& frame = ws.frames[body.joint];
@@ -46,8 +50,7 @@ double ContactSet::clearance(const double* q, const Sphere& ball, int b, Workspa
 
 double ContactSet::clearance(const double* q, const Sphere& ball, Workspace& ws,
                              int* bestBody) const {
-  if (bodyCount() == 0) return std::numeric_limits<double>::infinity();
-  chain_.forward(q, capsules_.bodies().back().joint, ws.frames);
+  place(q, ws);
   double best = std::numeric_limits<double>::infinity();
   for (int b = 0; b < bodyCount(); ++b) {
     const double d = bodyClearance(ball, b, ws, nullptr, nullptr);
@@ -100,6 +103,18 @@ ContactSet::Projection ContactSet::project(const Vector& query, const Vector& st
   double g = clearance(ws.x.data(), ball, b, ws, ws.gradient.data());
   ws.inverseHessian.setIdentity(n, n);
   double radius = maxStep;
+  // The nearest iterate on the set so far: what is returned if later
+  // iterations end off the set.
+  const auto record = [&](double gx) {
+    if (std::abs(gx) >= tolerance) return;
+    const double d = (query - ws.x).norm();
+    if (!result.converged || d < result.distance) {
+      result.converged = true;
+      result.distance = d;
+      result.q = ws.x;
+    }
+  };
+  record(g);
   const auto merit = [&](const Vector& x, double gx, double gradientNorm) {
     // |q - x| plus an exact penalty on the linearised joint-space distance
     // from x to the set; its weight must exceed the multiplier, which is 1.
@@ -135,11 +150,10 @@ ContactSet::Projection ContactSet::project(const Vector& query, const Vector& st
     ws.x.swap(ws.trial);
     ws.gradient.swap(ws.trialGradient);
     g = gTrial;
+    record(g);
     radius = std::min(maxStep, 2 * radius);
   }
-  result.converged = std::abs(g) < tolerance;
-  result.q = ws.x;
-  result.distance = (query - ws.x).norm();
+  if (!result.converged) result.q = ws.x, result.distance = (query - ws.x).norm();
   return result;
 }
 

@@ -30,6 +30,20 @@ KinematicChain::KinematicChain(const RobotModel& robot) {
     joint.fixed = previous.inverse() * poses[childLink[j]];
     joint.axis = source.axis;
     joint.axisIsZ = (source.axis - Eigen::Vector3d::UnitZ()).norm() < 1e-15;
+    const Eigen::Matrix3d r = joint.fixed.linear();
+    joint.permutes = true;
+    for (int c = 0; c < 3; ++c) {
+      Eigen::Index row = 0;
+      const double largest = r.col(c).cwiseAbs().maxCoeff(&row);
+      joint.column[c] = static_cast<int>(row);
+      joint.sign[c] = r(row, c) > 0 ? 1.0 : -1.0;
+      joint.permutes = joint.permutes && std::abs(largest - 1.0) < 1e-12;
+    }
+    if (joint.permutes) {  // snap to the exact signed permutation
+      Eigen::Matrix3d exact = Eigen::Matrix3d::Zero();
+      for (int c = 0; c < 3; ++c) exact(joint.column[c], c) = joint.sign[c];
+      joint.fixed.linear() = exact;
+    }
     joints_.push_back(joint);
   }
   linkOffsets_.resize(robot.links().size());
@@ -45,7 +59,12 @@ void KinematicChain::forward(const double* q, int last, Frame* frames) const {
   for (int j = 0; j <= last; ++j) {
     const Step& joint = joints_[j];
     origin += rotation * joint.fixed.translation();
-    rotation = rotation * joint.fixed.linear();
+    if (joint.permutes) {
+      const Eigen::Matrix3d previous = rotation;
+      for (int c = 0; c < 3; ++c) rotation.col(c) = joint.sign[c] * previous.col(joint.column[c]);
+    } else {
+      rotation = rotation * joint.fixed.linear();
+    }
     const double c = std::cos(q[j]), s = std::sin(q[j]);
     if (joint.axisIsZ) {
       // R * Rz(q): mix the first two columns.

@@ -62,6 +62,11 @@ class ContactSet {
                    double* gradient = nullptr, int* link = nullptr) const;
   /// Smallest g over all bodies; `bestBody` receives which.
   double clearance(const double* q, const Sphere& ball, Workspace& ws, int* bestBody = nullptr) const;
+  /// Places every body at q (forward kinematics into ws), for bodyClearance.
+  void place(const double* q, Workspace& ws) const;
+  /// g of body b at the configuration last placed in ws.
+  double bodyClearance(const Sphere& ball, int b, const Workspace& ws, double* gradient = nullptr,
+                       int* link = nullptr) const;
 
   /// Projects `query` (dimension(b) coordinates) onto body b's contact set,
   /// starting from `start`. Any converged result lies on the set, so its
@@ -71,8 +76,6 @@ class ContactSet {
                      double maxStep = 0.5) const;
 
  private:
-  double bodyClearance(const Sphere& ball, int b, Workspace& ws, double* gradient,
-                       int* link) const;
   void sqpStep(const Vector& query, double g, int n, const Vector& lower, const Vector& upper,
                Workspace& ws) const;
 

@@ -53,6 +53,11 @@ class KinematicChain {
     Eigen::Isometry3d fixed;  // from the previous frame (base for joint 0), at q_j = 0
     Eigen::Vector3d axis;     // in the joint's own frame
     bool axisIsZ = false;
+    // Most arms turn by multiples of 90 degrees between joints: then the fixed
+    // rotation only permutes and negates columns.
+    bool permutes = false;
+    int column[3] = {0, 1, 2};
+    double sign[3] = {1, 1, 1};
   };
   std::vector<Step> joints_;
   std::vector<Eigen::Isometry3d> linkOffsets_;
