@@ -22,6 +22,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 #include <thread>
 
 #include "ProgramSupport.h"
@@ -122,7 +123,8 @@ double quantile(std::vector<double> v, double q) {
 
 int main(int argc, char** argv) {
   std::string robotName, json, libraryPath, preset;
-  int pairs = 1000, threads = 2, extra = 300, libraryStarts = 3;
+  int pairs = 1000, threads = 2, extra = 300, libraryStarts = 1, iterations = 25;
+  bool verbose = false;
   std::uint64_t seed = 1;
   double margin = 1e-6;
   po::options_description desc("cdf_accuracy options");
@@ -135,7 +137,9 @@ int main(int argc, char** argv) {
       "preset", po::value(&preset)->default_value("full"), "library preset if it must be built")(
       "reference-starts", po::value(&extra)->default_value(300),
       "random starts per body of the reference, besides the field's and the library cell's")(
-      "library-starts", po::value(&libraryStarts)->default_value(3), "the field's library starts")(
+      "library-starts", po::value(&libraryStarts)->default_value(1), "the field's library starts")(
+      "iterations", po::value(&iterations)->default_value(25), "the field's SQP iterations")(
+      "verbose", po::bool_switch(&verbose), "print every pair the field misses by over 0.05 rad")(
       "margin", po::value(&margin)->default_value(1e-6), "field value above which q counts as free")(
       "threads", po::value(&threads)->default_value(2), "worker threads");
   try {
@@ -181,7 +185,7 @@ int main(int argc, char** argv) {
         const Pair& pair = draws[i];
         ContactLibraryCdf::Options options;
         options.libraryStarts = libraryStarts;
-        if (const char* it = std::getenv("CDF_ITER")) options.iterations = std::atoi(it);
+        options.iterations = iterations;
         const ContactLibraryCdf field(robot, library, {pair.point}, options);
         Measured& m = results[i];
         FieldValue value;
@@ -220,8 +224,8 @@ int main(int argc, char** argv) {
       errors.push_back(std::abs(m.field - m.reference));
       cosines.push_back(m.cosine);
       misses += m.field < m.reference - 1e-4;
-      if (std::getenv("CDF_DEBUG") && (m.field < m.reference - 1e-4 || std::abs(m.field - m.reference) > 0.05))
-        std::fprintf(stderr, "pair %zu: field %.4f reference %.4f cos %.3f\n", &m - results.data(), m.field, m.reference, m.cosine);
+      if (verbose && std::abs(m.field - m.reference) > 0.05)
+        std::fprintf(stderr, "pair %zu: field %.4f reference %.4f cos %.3f q %s p %s\n", &m - results.data(), m.field, m.reference, m.cosine, [&]{std::ostringstream o; o << draws[&m - results.data()].q.transpose(); return o.str();}().c_str(), [&]{std::ostringstream o; o << draws[&m - results.data()].point.centre.transpose(); return o.str();}().c_str());
     }
     double meanTime = 0.0;
     for (double t : times) meanTime += t / times.size();

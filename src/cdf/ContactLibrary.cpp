@@ -32,10 +32,11 @@ std::vector<int> farthestPoints(const std::vector<ContactSet::Vector>& points, i
   std::vector<double> nearest(points.size(), std::numeric_limits<double>::infinity());
   int next = 0;
   while (static_cast<int>(chosen.size()) < keep) {
-    chosen.push_back(next);
+    const int added = next;
+    chosen.push_back(added);
     double farthest = -1.0;
     for (std::size_t i = 0; i < points.size(); ++i) {
-      nearest[i] = std::min(nearest[i], (points[i] - points[next]).squaredNorm());
+      nearest[i] = std::min(nearest[i], (points[i] - points[added]).squaredNorm());
       if (nearest[i] > farthest) farthest = nearest[i], next = static_cast<int>(i);
     }
     if (farthest <= 1e-12) break;  // everything left duplicates a chosen one

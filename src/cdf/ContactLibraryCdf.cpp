@@ -69,9 +69,20 @@ void ContactLibraryCdf::starts(const Eigen::VectorXd& q, const Sphere& ball, int
   out.clear();
   out.emplace_back(q.head(n));
   if (wanted == 0) return;
-  // The library stores the ball's cell at azimuth 0: compare q turned back by
-  // the ball's azimuth about joint 0, then turn the chosen ones forward.
-  const Eigen::Vector3d local = contacts_.chain().firstJointFrame().inverse() * ball.centre;
+  // The library holds contacts with points: a ball is touched first at its
+  // surface point facing the body, so that point's cell is the one to read.
+  Eigen::Vector3d target = ball.centre;
+  if (ball.radius > 0) {
+    ContactSet::Workspace& ws = buffers().ws;
+    contacts_.place(q.data(), ws);
+    Eigen::Vector3d nearest;
+    contacts_.bodyClearance(ball, body, ws, nullptr, nullptr, &nearest);
+    const Eigen::Vector3d towards = nearest - ball.centre;
+    if (towards.norm() > 1e-9) target += ball.radius * towards.normalized();
+  }
+  // The library stores the cell at azimuth 0: compare q turned back by the
+  // point's azimuth about joint 0, then turn the chosen ones forward.
+  const Eigen::Vector3d local = contacts_.chain().firstJointFrame().inverse() * target;
   const double azimuth = std::atan2(local.y(), local.x());
   int count = 0;
   const float* stored = library_->cell(body, std::hypot(local.x(), local.y()), local.z(), &count);

@@ -17,7 +17,7 @@ void ContactSet::place(const double* q, Workspace& ws) const {
 }
 
 double ContactSet::bodyClearance(const Sphere& ball, int b, const Workspace& ws, double* gradient,
-                                 int* link) const {
+                                 int* link, Eigen::Vector3d* nearestPoint) const {
   const CapsuleBody& body = capsules_.bodies()[b];
   const KinematicChain::Frame& frame = ws.frames[body.joint];
   const Eigen::Vector3d local = frame.rotation.transpose() * (ball.centre - frame.origin);
@@ -30,6 +30,7 @@ double ContactSet::bodyClearance(const Sphere& ball, int b, const Workspace& ws,
     if (d < best) best = d, nearest = &c, axisPoint = s;
   }
   if (link) *link = nearest->link;
+  if (nearestPoint) *nearestPoint = frame * axisPoint;
   if (gradient) {
     // Envelope theorem: only the motion of the nearest axis point matters.
     const Eigen::Vector3d s = frame * axisPoint;
@@ -115,10 +116,11 @@ ContactSet::Projection ContactSet::project(const Vector& query, const Vector& st
     }
   };
   record(g);
-  const auto merit = [&](const Vector& x, double gx, double gradientNorm) {
-    // |q - x| plus an exact penalty on the linearised joint-space distance
-    // from x to the set; its weight must exceed the multiplier, which is 1.
-    return (query - x).norm() + 2.0 * std::abs(gx) / gradientNorm;
+  const auto merit = [&](const Vector& x, double gx, double scale) {
+    // |q - x| plus an exact penalty on |g| scaled to joint-space distance by
+    // the current |grad g| (the same scale for both sides of a comparison);
+    // its weight must exceed the multiplier, which is 1.
+    return (query - x).norm() + 2.0 * std::abs(gx) / scale;
   };
   for (int iter = 0; iter < iterations; ++iter) {
     const double norm2 = ws.gradient.squaredNorm();
@@ -130,9 +132,8 @@ ContactSet::Projection ContactSet::project(const Vector& query, const Vector& st
     if (length > radius) ws.step *= radius / length;
     ws.trial = (ws.x + ws.step).cwiseMax(lower).cwiseMin(upper);
     const double gTrial = clearance(ws.trial.data(), ball, b, ws, ws.trialGradient.data());
-    const double trialNorm = ws.trialGradient.norm();
-    if (!(trialNorm > 1e-9 &&
-          merit(ws.trial, gTrial, trialNorm) <= merit(ws.x, g, std::sqrt(norm2)) + 1e-12)) {
+    const double scale = std::sqrt(norm2);
+    if (!(merit(ws.trial, gTrial, scale) <= merit(ws.x, g, scale) + 1e-12)) {
       radius = std::min(radius, length) / 4;
       if (radius < 1e-12) break;
       continue;

@@ -27,7 +27,7 @@ namespace cdf_mppi {
 class ContactLibraryCdf : public DistanceField {
  public:
   struct Options {
-    int libraryStarts = 3;    ///< stored configurations refined per body
+    int libraryStarts = 1;    ///< stored configurations refined per body
     int iterations = 25;      ///< SQP iterations per projection
     double tolerance = 1e-7;  ///< |clearance| (m) that counts as contact
   };

@@ -64,9 +64,10 @@ class ContactSet {
   double clearance(const double* q, const Sphere& ball, Workspace& ws, int* bestBody = nullptr) const;
   /// Places every body at q (forward kinematics into ws), for bodyClearance.
   void place(const double* q, Workspace& ws) const;
-  /// g of body b at the configuration last placed in ws.
+  /// g of body b at the configuration last placed in ws; `nearest`
+  /// receives the body's axis point nearest to the ball (world frame).
   double bodyClearance(const Sphere& ball, int b, const Workspace& ws, double* gradient = nullptr,
-                       int* link = nullptr) const;
+                       int* link = nullptr, Eigen::Vector3d* nearest = nullptr) const;
 
   /// Projects `query` (dimension(b) coordinates) onto body b's contact set,
   /// starting from `start`. Any converged result lies on the set, so its

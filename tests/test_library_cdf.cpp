@@ -1,0 +1,246 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "TestRobots.h"
+#include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/ContactLibraryCdf.h"
+#include "cdf_mppi/cdf/GridCdf.h"
+#include "cdf_mppi/collision/CollisionChecker.h"
+#include "cdf_mppi/scene/Scenarios.h"
+
+using namespace cdf_mppi;
+
+namespace {
+
+struct Arm {
+  std::shared_ptr<const RobotModel> robot;
+  std::shared_ptr<const ContactLibrary> library;
+};
+
+/// The small preset, built once per robot for the whole suite.
+const Arm& panda() {
+  static const Arm arm = [] {
+    auto robot = std::make_shared<const RobotModel>(test::panda());
+    return Arm{robot, std::make_shared<const ContactLibrary>(
+                          ContactLibrary::build(*robot, ContactLibrary::Options::small()))};
+  }();
+  return arm;
+}
+
+const Arm& twoLink() {
+  static const Arm arm = [] {
+    auto robot = std::make_shared<const RobotModel>(test::twoLink());
+    return Arm{robot, std::make_shared<const ContactLibrary>(
+                          ContactLibrary::build(*robot, ContactLibrary::Options::small()))};
+  }();
+  return arm;
+}
+
+/// A point near the Panda's hand at a random configuration: a reachable one.
+Sphere pointNearTheArm(const RobotModel& robot, std::mt19937& rng, double offset) {
+  const auto poses = robot.forwardKinematics(test::randomConfiguration(robot, rng));
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const int link = robot.findLink(rng() % 2 ? "panda_hand" : "panda_link5");
+  return {poses[link] * Eigen::Vector3d(offset * unit(rng), offset * unit(rng), offset * unit(rng)),
+          0.0, 0};
+}
+
+std::string temporaryPath(const std::string& name) { return testing::TempDir() + "/" + name; }
+
+}  // namespace
+
+TEST(ContactLibraryCdf, GradientHasUnitNormAndMatchesFiniteDifferences) {
+  const Arm& arm = panda();
+  std::mt19937 rng(21);
+  int tested = 0, agreeing = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const ContactLibraryCdf field(arm.robot, arm.library, {pointNearTheArm(*arm.robot, rng, 0.15)});
+    const Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
+    const FieldValue v = field.nearest(q);
+    if (!(std::abs(v.distance) > 0.02 && v.distance < 1.5)) continue;
+    EXPECT_NEAR(v.gradient.norm(), 1.0, 1e-9);
+    // Away from the medial set a small step along the gradient changes the
+    // value by the step (the field is an exact distance there).
+    const double h = 1e-3;
+    const double ahead = field.nearest(q + h * v.gradient).distance;
+    const double behind = field.nearest(q - h * v.gradient).distance;
+    ++tested;
+    agreeing += std::abs((ahead - behind) / (2 * h) - 1.0) < 1e-2;
+  }
+  EXPECT_GT(tested, 20);
+  EXPECT_GT(agreeing, 0.9 * tested) << agreeing << " of " << tested;
+}
+
+TEST(ContactLibraryCdf, SignFlipsWhereTheExactCheckerFindsContact) {
+  const Arm& arm = panda();
+  CollisionChecker::Options noSelf;
+  noSelf.selfCollision = false;
+  CollisionChecker checker(arm.robot, noSelf);
+  std::mt19937 rng(4);
+  int crossings = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    // A point on the hand at q1: the segment from a random q0 to q1 ends in collision.
+    const Eigen::VectorXd q0 = test::randomConfiguration(*arm.robot, rng);
+    const Eigen::VectorXd q1 = test::randomConfiguration(*arm.robot, rng);
+    const int hand = arm.robot->findLink("panda_hand");
+    const Sphere point{arm.robot->forwardKinematics(q1)[hand].translation(), 0.0, 0};
+    const ContactLibraryCdf field(arm.robot, arm.library, {point});
+    checker.setObstacles({{Shape::sphere(1e-9), Eigen::Isometry3d(Eigen::Translation3d(point.centre)), "p"}});
+    if (checker.inCollision(q0)) continue;
+    double previous = field.nearest(q0).distance;
+    for (int k = 1; k <= 50; ++k) {
+      const Eigen::VectorXd q = q0 + (k / 50.0) * (q1 - q0);
+      const double value = field.nearest(q).distance;
+      const bool collides = checker.inCollision(q);
+      if (std::abs(value) > 1e-6) {
+        EXPECT_EQ(value < 0, collides) << "step " << k << " value " << value;
+      }
+      crossings += previous > 0 && value <= 0;
+      previous = value;
+    }
+  }
+  EXPECT_GT(crossings, 20);
+}
+
+TEST(ContactLibraryCdf, SymmetricAboutTheFirstJoint) {
+  const Arm& arm = panda();
+  std::mt19937 rng(8);
+  int compared = 0;
+  for (int trial = 0; trial < 80; ++trial) {
+    const Sphere point = pointNearTheArm(*arm.robot, rng, 0.1);
+    Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
+    q[0] = std::uniform_real_distribution<double>(-1.0, 1.0)(rng);
+    const double turn = std::uniform_real_distribution<double>(-1.0, 1.0)(rng);
+    Sphere turned = point;
+    turned.centre = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()) * point.centre;
+    Eigen::VectorXd qTurned = q;
+    qTurned[0] += turn;
+    const FieldValue a = ContactLibraryCdf(arm.robot, arm.library, {point}).nearest(q);
+    const FieldValue b = ContactLibraryCdf(arm.robot, arm.library, {turned}).nearest(qTurned);
+    if (!(a.distance < 0.8)) continue;  // a nearest contact far away may sit at a joint-1 limit
+    ++compared;
+    EXPECT_NEAR(a.distance, b.distance, 1e-5) << trial;
+  }
+  EXPECT_GT(compared, 10);
+}
+
+TEST(ContactLibraryCdf, TwoLinkAgreesWithTheExactGridField) {
+  const Arm& arm = twoLink();
+  const Scene scene = twoLinkScene();
+  const GridCdf grid(arm.robot, scene.spheres(), 512);
+  const ContactLibraryCdf field(arm.robot, arm.library, scene.spheres());
+  std::mt19937 rng(3);
+  std::vector<double> differences;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
+    differences.push_back(std::abs(grid.nearest(q).distance - field.nearest(q).distance));
+  }
+  std::sort(differences.begin(), differences.end());
+  const double median = differences[differences.size() / 2];
+  const double p95 = differences[differences.size() * 95 / 100];
+  std::printf("two-link: |library field - grid field| on 400 draws: median %.1e, p95 %.1e, max %.1e rad\n",
+              median, p95, differences.back());
+  EXPECT_LT(median, 1e-4);
+  EXPECT_LT(p95, 1e-3);
+}
+
+TEST(ContactLibraryCdf, BallsOfARadiusAreFartherThanTheirCentres) {
+  const Arm& arm = panda();
+  std::mt19937 rng(6);
+  for (int trial = 0; trial < 30; ++trial) {
+    Sphere point = pointNearTheArm(*arm.robot, rng, 0.2);
+    Sphere ball = point;
+    ball.radius = 0.05;
+    const Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
+    const double p = ContactLibraryCdf(arm.robot, arm.library, {point}).nearest(q).distance;
+    const double b = ContactLibraryCdf(arm.robot, arm.library, {ball}).nearest(q).distance;
+    if (std::isfinite(p) && std::isfinite(b) && p < 1.0) {
+      EXPECT_LE(b, p + 1e-6);
+    }
+  }
+}
+
+TEST(ContactLibrary, SavedLibraryLoadsBackIdentically) {
+  const Arm& arm = panda();
+  const std::string path = temporaryPath("roundtrip.cdflib");
+  arm.library->save(path);
+  const ContactLibrary loaded = ContactLibrary::load(path, *arm.robot);
+  EXPECT_EQ(loaded.size(), arm.library->size());
+  EXPECT_TRUE(loaded.builtWith(ContactLibrary::Options::small()));
+  EXPECT_FALSE(loaded.builtWith(ContactLibrary::Options::full()));
+  int a = 0, b = 0;
+  const float* x = arm.library->cell(6, 0.5, 0.2, &a);
+  const float* y = loaded.cell(6, 0.5, 0.2, &b);
+  ASSERT_EQ(a, b);
+  ASSERT_GT(a, 0);
+  EXPECT_EQ(std::vector<float>(x, x + a * 7), std::vector<float>(y, y + b * 7));
+}
+
+TEST(ContactLibrary, BadCachesAreRefusedWithTheReason) {
+  const Arm& arm = panda();
+  const std::string path = temporaryPath("bad.cdflib");
+  arm.library->save(path);
+  const auto expectRefusal = [&](const std::string& file, const RobotModel& robot,
+                                 const std::string& reason) {
+    try {
+      ContactLibrary::load(file, robot);
+      FAIL() << "no error for " << reason;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(reason), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(file), std::string::npos) << e.what();
+    }
+  };
+  // Built for another robot.
+  expectRefusal(path, test::twoLink(), "was built for another robot model");
+  // Truncated.
+  const std::string truncated = temporaryPath("truncated.cdflib");
+  std::filesystem::copy_file(path, truncated, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::resize_file(truncated, std::filesystem::file_size(path) / 2);
+  expectRefusal(truncated, *arm.robot, "truncated");
+  // A flipped byte in the data.
+  const std::string corrupt = temporaryPath("corrupt.cdflib");
+  std::filesystem::copy_file(path, corrupt, std::filesystem::copy_options::overwrite_existing);
+  {
+    std::fstream f(corrupt, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(std::filesystem::file_size(path) - 100));
+    f.put('\x7f');
+  }
+  expectRefusal(corrupt, *arm.robot, "checksum");
+  // Not a library, and another format version.
+  const std::string other = temporaryPath("other.cdflib");
+  std::ofstream(other) << "not a library at all";
+  expectRefusal(other, *arm.robot, "is not a contact library file");
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  bytes[8] = static_cast<char>(ContactLibrary::kVersion + 1);
+  const std::string future = temporaryPath("future.cdflib");
+  std::ofstream(future, std::ios::binary) << bytes;
+  expectRefusal(future, *arm.robot, "format version");
+}
+
+TEST(ContactLibrary, LoadOrBuildRebuildsAStaleCache) {
+  const Arm& arm = twoLink();
+  const std::string path = temporaryPath("stale.cdflib");
+  panda().library->save(path);  // a cache of the wrong robot
+  std::ostringstream log;
+  const ContactLibrary rebuilt =
+      ContactLibrary::loadOrBuild(path, *arm.robot, ContactLibrary::Options::small(), log);
+  EXPECT_NE(log.str().find("was built for another robot model"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("rebuilding"), std::string::npos);
+  EXPECT_EQ(rebuilt.robotHash(), arm.robot->hash());
+  std::ostringstream second;
+  ContactLibrary::loadOrBuild(path, *arm.robot, ContactLibrary::Options::small(), second);
+  EXPECT_NE(second.str().find("loaded"), std::string::npos) << second.str();
+}
+
+TEST(ContactLibraryCdf, RejectsALibraryOfAnotherRobot) {
+  EXPECT_THROW(ContactLibraryCdf(panda().robot, twoLink().library, {}), Error);
+}
