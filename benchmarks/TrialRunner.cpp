@@ -48,14 +48,14 @@ double MethodReport::hzStd() const {
       meanOver(outcomes, false, [&](const EpisodeResult& r) { return std::pow(r.hz() - mean, 2); }));
 }
 
-nlohmann::json MethodReport::toJson(const std::vector<Trial>& trials) const {
+nlohmann::json MethodReport::toJson(const std::vector<std::uint64_t>& seeds) const {
   nlohmann::json causes = nlohmann::json::object();
   nlohmann::json failures = nlohmann::json::array();
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     const EpisodeResult& r = outcomes[i].result;
     causes[toString(r.outcome)] = causes.value(toString(r.outcome), 0) + 1;
     if (r.success()) continue;
-    nlohmann::json f = {{"trial", i}, {"seed", trials[i].seed}, {"cause", toString(r.outcome)},
+    nlohmann::json f = {{"trial", i}, {"seed", seeds[i]}, {"cause", toString(r.outcome)},
                         {"steps", r.steps}};
     if (!outcomes[i].contact.empty()) f["contact"] = outcomes[i].contact;
     failures.push_back(f);
@@ -97,22 +97,13 @@ class Progress {
   std::mutex mutex_;
 };
 
-TrialOutcome runTrial(Worker& worker, const Trial& trial, const EpisodeOptions& options) {
-  TrialOutcome out;
-  out.result = runEpisode(*worker.controller, *worker.judge, trial.start, trial.goal, trial.seed,
-                          options);
-  if (out.result.outcome == Outcome::Collision) out.contact = worker.judge->describe(out.result.contact);
-  return out;
-}
-
-void runOnThreads(const std::function<Worker()>& makeWorker, const std::vector<Trial>& trials,
-                  const EpisodeOptions& options, int threads, MethodReport& report,
-                  Progress& progress) {
+void runOnThreads(const std::function<TrialFunction()>& makeWorker, std::size_t count,
+                  int threads, MethodReport& report, Progress& progress) {
   std::atomic<std::size_t> nextTrial{0};
   const auto work = [&] {
-    Worker worker = makeWorker();
-    for (std::size_t i = nextTrial++; i < trials.size(); i = nextTrial++) {
-      report.outcomes[i] = runTrial(worker, trials[i], options);
+    const TrialFunction run = makeWorker();
+    for (std::size_t i = nextTrial++; i < count; i = nextTrial++) {
+      report.outcomes[i] = run(i);
       progress.advance();
     }
   };
@@ -123,9 +114,8 @@ void runOnThreads(const std::function<Worker()>& makeWorker, const std::vector<T
 }
 
 /// Each child runs every k-th trial and writes one line per trial to its pipe.
-void runInProcesses(const std::function<Worker()>& makeWorker, const std::vector<Trial>& trials,
-                    const EpisodeOptions& options, int processes, MethodReport& report,
-                    Progress& progress) {
+void runInProcesses(const std::function<TrialFunction()>& makeWorker, std::size_t count,
+                    int processes, MethodReport& report, Progress& progress) {
   std::vector<FILE*> pipes;
   std::vector<pid_t> children;
   std::fflush(nullptr);
@@ -137,9 +127,9 @@ void runInProcesses(const std::function<Worker()>& makeWorker, const std::vector
     if (pid == 0) {
       close(fds[0]);
       FILE* out = fdopen(fds[1], "w");
-      Worker worker = makeWorker();
-      for (std::size_t i = p; i < trials.size(); i += processes) {
-        const TrialOutcome o = runTrial(worker, trials[i], options);
+      const TrialFunction run = makeWorker();
+      for (std::size_t i = p; i < count; i += processes) {
+        const TrialOutcome o = run(i);
         const EpisodeResult& r = o.result;
         std::fprintf(out, "%zu %d %d %.17g %.17g %d %d %d %s\n", i, static_cast<int>(r.outcome),
                      r.steps, r.pathLength, r.controlSeconds, r.contact.link, r.contact.otherLink,
@@ -163,7 +153,7 @@ void runInProcesses(const std::function<Worker()>& makeWorker, const std::vector
       EpisodeResult& r = o.result;
       if (std::sscanf(line, "%zu %d %d %lg %lg %d %d %d %n", &i, &outcome, &r.steps, &r.pathLength,
                       &r.controlSeconds, &r.contact.link, &r.contact.otherLink, &r.contact.obstacle,
-                      &consumed) < 8 || i >= trials.size())
+                      &consumed) < 8 || i >= count)
         throw Error("a worker process sent a malformed result");
       r.outcome = static_cast<Outcome>(outcome);
       o.contact = std::string(line + consumed);
@@ -179,23 +169,30 @@ void runInProcesses(const std::function<Worker()>& makeWorker, const std::vector
     waitpid(pid, &status, 0);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw Error("a worker process failed");
   }
-  if (received != trials.size()) throw Error("worker processes returned too few trials");
+  if (received != count) throw Error("worker processes returned too few trials");
 }
 
 }  // namespace
 
-MethodReport runMethod(const std::string& name, const std::function<Worker()>& makeWorker,
-                       const std::vector<Trial>& trials, const EpisodeOptions& options,
-                       Parallelism parallelism) {
+TrialOutcome runTrial(Controller& controller, CollisionChecker& judge, const Trial& trial,
+                      const EpisodeOptions& options) {
+  TrialOutcome out;
+  out.result = runEpisode(controller, judge, trial.start, trial.goal, trial.seed, options);
+  if (out.result.outcome == Outcome::Collision) out.contact = judge.describe(out.result.contact);
+  return out;
+}
+
+MethodReport runMethod(const std::string& name, const std::function<TrialFunction()>& makeWorker,
+                       std::size_t count, Parallelism parallelism) {
   MethodReport report;
   report.name = name;
-  report.outcomes.resize(trials.size());
-  Progress progress(name, trials.size());
-  const int workers = std::max(1, std::min<int>(parallelism.workers, trials.size()));
+  report.outcomes.resize(count);
+  Progress progress(name, count);
+  const int workers = std::max(1, std::min<int>(parallelism.workers, count));
   if (parallelism.processes && workers > 1)
-    runInProcesses(makeWorker, trials, options, workers, report, progress);
+    runInProcesses(makeWorker, count, workers, report, progress);
   else
-    runOnThreads(makeWorker, trials, options, workers, report, progress);
+    runOnThreads(makeWorker, count, workers, report, progress);
   return report;
 }
 

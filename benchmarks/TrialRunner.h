@@ -26,11 +26,13 @@ struct TrialOutcome {
   std::string contact;  ///< what collided, in words
 };
 
-/// Everything a worker thread needs of its own (FCL objects are not shared).
-struct Worker {
-  std::unique_ptr<Controller> controller;
-  std::unique_ptr<CollisionChecker> judge;
-};
+/// Runs trial `index` and reports it. Each worker thread or process makes
+/// its own (FCL objects and IPOPT are not shared).
+using TrialFunction = std::function<TrialOutcome(std::size_t index)>;
+
+/// One episode of `controller` on `trial`, judged by `judge`.
+TrialOutcome runTrial(Controller& controller, CollisionChecker& judge, const Trial& trial,
+                      const EpisodeOptions& options);
 
 struct MethodReport {
   std::string name;
@@ -42,7 +44,8 @@ struct MethodReport {
   double meanSteps() const;       ///< over successful trials
   double hzMean() const;          ///< over all trials
   double hzStd() const;
-  nlohmann::json toJson(const std::vector<Trial>& trials) const;
+  /// `seeds[i]` regenerates trial i; listed with each failure.
+  nlohmann::json toJson(const std::vector<std::uint64_t>& seeds) const;
 };
 
 /// How trials are spread: over threads sharing memory, or over forked
@@ -52,11 +55,10 @@ struct Parallelism {
   bool processes = false;
 };
 
-/// Runs every trial with workers made by `makeWorker` (one per thread or
-/// process), printing progress to stderr.
-MethodReport runMethod(const std::string& name, const std::function<Worker()>& makeWorker,
-                       const std::vector<Trial>& trials, const EpisodeOptions& options,
-                       Parallelism parallelism);
+/// Runs trials 0..count-1 with workers made by `makeWorker` (one per thread
+/// or process), printing progress to stderr.
+MethodReport runMethod(const std::string& name, const std::function<TrialFunction()>& makeWorker,
+                       std::size_t count, Parallelism parallelism);
 
 void printTable(const std::vector<MethodReport>& reports);
 void writeJson(const std::string& path, nlohmann::json report);

@@ -78,15 +78,15 @@ std::unique_ptr<Controller> makeController(const std::string& method, const Setu
   if (method == "random_sampling") {
     RandomSampling::Parameters p;
     p.cost = paperOneStep(s.temperature).cost;
-    return std::make_unique<RandomSampling>(s.field, lo, hi, p);
+    return std::make_unique<RandomSampling>(DistanceFields{s.field}, lo, hi, p);
   }
   if (method == "mppi_original")
-    return std::make_unique<HorizonMppi>(s.field, lo, hi, HorizonMppi::Parameters());
+    return std::make_unique<HorizonMppi>(DistanceFields{s.field}, lo, hi, HorizonMppi::Parameters());
   if (method == "mppi_original_code_stay") {
     HorizonMppi::Parameters p;
     p.stayTimesGoal = true;
     p.stayCap = 10.0;
-    return std::make_unique<HorizonMppi>(s.field, lo, hi, p);
+    return std::make_unique<HorizonMppi>(DistanceFields{s.field}, lo, hi, p);
   }
   if (method == "qp_ipopt") {
     CdfQp::Parameters p;
@@ -185,10 +185,15 @@ int main(int argc, char** argv) {
     for (const std::string& method : split(methods)) {
       makeController(method, setup);  // unknown names fail before any work
       // IPOPT's MUMPS solver is not thread-safe: the QP's workers are processes.
-      reports.push_back(bench::runMethod(
-          method,
-          [&] { return bench::Worker{makeController(method, setup), makeJudge()}; },
-          draws, options, {threads, method == "qp_ipopt"}));
+      const auto makeWorker = [&]() -> bench::TrialFunction {
+        std::shared_ptr<Controller> controller = makeController(method, setup);
+        std::shared_ptr<CollisionChecker> judge = makeJudge();
+        return [=, &draws, &options](std::size_t i) {
+          return bench::runTrial(*controller, *judge, draws[i], options);
+        };
+      };
+      reports.push_back(
+          bench::runMethod(method, makeWorker, draws.size(), {threads, method == "qp_ipopt"}));
       if (replay >= 0) {
         const EpisodeResult& r = reports.back().outcomes[0].result;
         std::printf("%s: %s after %d steps, path %.3f rad %s\n", method.c_str(), toString(r.outcome),
@@ -217,7 +222,9 @@ int main(int argc, char** argv) {
                                {"check_resolution", options.checkResolution},
                                {"cdf_mppi_temperature", setup.temperature},
                                {"methods", nlohmann::json::array()}};
-      for (const auto& r : reports) report["methods"].push_back(r.toJson(draws));
+      std::vector<std::uint64_t> seeds;
+      for (const bench::Trial& t : draws) seeds.push_back(t.seed);
+      for (const auto& r : reports) report["methods"].push_back(r.toJson(seeds));
       bench::writeJson(json, report);
     }
   } catch (const std::exception& e) {

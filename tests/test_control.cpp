@@ -170,8 +170,9 @@ TEST(Control, BaselinesRunAndStayInsideTheLimits) {
   horizon.samples = 50;
   horizon.horizon = 10;
   std::vector<std::unique_ptr<Controller>> controllers;
-  controllers.push_back(std::make_unique<RandomSampling>(w.field, lo, hi, RandomSampling::Parameters()));
-  controllers.push_back(std::make_unique<HorizonMppi>(w.field, lo, hi, horizon));
+  controllers.push_back(
+      std::make_unique<RandomSampling>(DistanceFields{w.field}, lo, hi, RandomSampling::Parameters()));
+  controllers.push_back(std::make_unique<HorizonMppi>(DistanceFields{w.field}, lo, hi, horizon));
   controllers.push_back(std::make_unique<CdfQp>(w.field, lo, hi, qp));
   EpisodeOptions options;
   options.maxSteps = 150;

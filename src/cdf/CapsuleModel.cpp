@@ -18,12 +18,6 @@ Eigen::Vector3d Capsule::closestPoint(const Eigen::Vector3d& p) const {
   return a + t * ab;
 }
 
-bool Capsule::contains(const Capsule& other) const {
-  // Capsules are convex: containing both end balls means containing the whole.
-  return signedDistance(other.a) + other.radius <= 1e-12 &&
-         signedDistance(other.b) + other.radius <= 1e-12;
-}
-
 Capsule boundingCapsule(const std::vector<Eigen::Vector3d>& points) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& p : points) mean += p;
@@ -68,27 +62,45 @@ Capsule coveringCapsule(const PlacedShape& placed) {
   return {};
 }
 
+std::vector<Capsule> linkCapsules(const RobotModel& robot, int link) {
+  std::vector<Capsule> all;
+  for (const PlacedShape& s : robot.links()[link].collision) {
+    Capsule c = coveringCapsule(s);
+    c.link = link;
+    all.push_back(c);
+  }
+  // Largest first, so that a capsule is tested against those that may hold
+  // it. A capsule written as a cylinder and two balls comes back as three,
+  // its balls sticking out by rounding (a URDF stores 5 digits): a ball
+  // within 0.1 mm of a capsule is dropped and the capsule grown to hold it.
+  std::sort(all.begin(), all.end(),
+            [](const Capsule& x, const Capsule& y) { return x.volume() > y.volume(); });
+  std::vector<Capsule> kept;
+  for (const Capsule& c : all) {
+    const auto holder = std::find_if(kept.begin(), kept.end(), [&](const Capsule& k) {
+      return k.signedDistance(c.a) + c.radius <= 1e-4 && k.signedDistance(c.b) + c.radius <= 1e-4;
+    });
+    if (holder == kept.end()) {
+      kept.push_back(c);
+      continue;
+    }
+    holder->radius += std::max({0.0, holder->signedDistance(c.a) + c.radius,
+                                holder->signedDistance(c.b) + c.radius});
+  }
+  return kept;
+}
+
 CapsuleModel::CapsuleModel(const RobotModel& robot, const KinematicChain& chain) {
   std::vector<std::vector<Capsule>> perJoint(chain.dof());
   for (std::size_t l = 0; l < robot.links().size(); ++l) {
     const int link = static_cast<int>(l);
     const int joint = robot.lastMovingJoint(link);
     if (joint < 0) continue;
-    std::vector<Capsule> all;
-    for (const PlacedShape& s : robot.links()[l].collision) {
-      Capsule c = coveringCapsule(s);
+    std::vector<Capsule> kept = linkCapsules(robot, link);
+    for (Capsule& c : kept) {
       c.a = chain.linkOffset(link) * c.a;
       c.b = chain.linkOffset(link) * c.b;
-      c.link = link;
-      all.push_back(c);
     }
-    // Largest first, so that a capsule is tested against those that may hold it.
-    std::sort(all.begin(), all.end(),
-              [](const Capsule& x, const Capsule& y) { return x.volume() > y.volume(); });
-    std::vector<Capsule> kept;
-    for (const Capsule& c : all)
-      if (std::none_of(kept.begin(), kept.end(), [&](const Capsule& k) { return k.contains(c); }))
-        kept.push_back(c);
     perJoint[joint].insert(perJoint[joint].end(), kept.begin(), kept.end());
   }
   for (int j = 0; j < chain.dof(); ++j) {

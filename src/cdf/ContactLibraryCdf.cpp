@@ -15,27 +15,45 @@ constexpr int kMaxStarts = 64;
 
 double wrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
 
+}  // namespace
+
+/// The nearest contact found for one term (a ball or a self pair).
+struct ContactLibraryCdf::Found {
+  double distance = kInf;  ///< signed; the lower bound when body < 0
+  int body = -1;           ///< body (ball) or -1 when no contact was reached
+  ContactSet::Vector contact;
+  /// Every body was searched (the caller's bound cut nothing short), so the
+  /// distance may be remembered as the term's value.
+  bool complete = true;
+};
+
+/// Per term: where its contact was at the last query, to warm-start from and
+/// to bound the field by the Lipschitz property.
+struct ContactLibraryCdf::Memory : FieldMemory {
+  struct Term {
+    bool valid = false;
+    Eigen::VectorXd q;
+    Found found;
+    int age = 0;        // warm-only searches since the last full one
+    long stored = 0;    // query at which it was stored
+  };
+  std::vector<Term> terms;
+  long queries = 0;
+};
+
+namespace {
+
 /// Per-thread buffers of a query.
 struct QueryBuffers {
   ContactSet::Workspace ws;
   std::vector<ContactSet::Vector> starts;
-  std::vector<double> clearances;  // obstacle-major: [obstacle * bodies + body]
+  std::vector<double> clearances;  // balls x bodies, then one per self pair
   std::vector<std::pair<double, int>> order;
 };
 
 QueryBuffers& buffers() {
   thread_local QueryBuffers b;
   return b;
-}
-
-/// Writes the field value of a contact configuration (of body b's
-/// coordinates) at distance `distance`, signed by `sign`.
-void setValue(const Eigen::VectorXd& q, const ContactSet::Vector& contact, double distance,
-              double sign, FieldValue& out) {
-  out.distance = sign * distance;
-  out.gradient.setZero(q.size());
-  if (distance > 1e-12)
-    out.gradient.head(contact.size()) = sign * (q.head(contact.size()) - contact) / distance;
 }
 
 }  // namespace
@@ -46,16 +64,26 @@ ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
     : DistanceField(std::move(obstacles)),
       robot_(std::move(robot)),
       library_(std::move(library)),
-      contacts_(*robot_),
+      contacts_(*robot_, options.selfPairs),
       options_(options) {
   if (library_->robotHash() != robot_->hash() || library_->bodyCount() != contacts_.bodyCount())
     throw Error("ContactLibraryCdf: the contact library was built for another robot than '" +
                 robot_->name() + "'");
-  if (options_.libraryStarts < 0 || options_.iterations < 1 || !(options_.tolerance > 0))
-    throw Error("ContactLibraryCdf: libraryStarts >= 0, iterations >= 1 and tolerance > 0 needed");
+  if (options_.libraryStarts < 0 || options_.iterations < 1 || !(options_.tolerance > 0) ||
+      options_.refreshSteps < 0)
+    throw Error("ContactLibraryCdf: libraryStarts >= 0, iterations >= 1, tolerance > 0 and "
+                "refreshSteps >= 0 needed");
   for (const Sphere& s : this->obstacles())
     if (!s.centre.allFinite() || !(s.radius >= 0))
       throw Error("ContactLibraryCdf: an obstacle ball has a non-finite centre or negative radius");
+}
+
+ContactLibraryCdf::~ContactLibraryCdf() = default;
+
+std::unique_ptr<FieldMemory> ContactLibraryCdf::newMemory() const {
+  auto memory = std::make_unique<Memory>();
+  memory->terms.resize(obstacles().size() + contacts_.selfPairs().size());
+  return memory;
 }
 
 void ContactLibraryCdf::starts(const Eigen::VectorXd& q, const Sphere& ball, int body,
@@ -113,64 +141,58 @@ void ContactLibraryCdf::starts(const Eigen::VectorXd& q, const Sphere& ball, int
   }
 }
 
-void ContactLibraryCdf::evaluateFree(const Eigen::VectorXd& q, std::size_t obstacle,
-                                     const double* clearances, double bound,
-                                     FieldValue& out) const {
+ContactLibraryCdf::Found ContactLibraryCdf::searchBall(const Eigen::VectorXd& q, std::size_t i,
+                                                       const double* clearances, double bound,
+                                                       const Found* warm) const {
   QueryBuffers& buf = buffers();
-  const Sphere& ball = obstacles()[obstacle];
+  const Sphere& ball = obstacles()[i];
   const int bodies = contacts_.bodyCount();
+  Found best;
+  const auto consider = [&](int b, const ContactSet::Vector& start, int iterations) {
+    const ContactSet::Projection p = contacts_.project(q.head(contacts_.dimension(b)), start, ball, b,
+                                                       buf.ws, iterations, options_.tolerance);
+    if (p.converged && p.distance < best.distance) best = {p.distance, b, p.q};
+  };
+  if (warm && warm->body >= 0) consider(warm->body, warm->contact, options_.iterations);
   // Bodies in order of their lower bound; stop once it exceeds the best found.
   std::pair<double, int> order[ContactSet::kMax];
   for (int b = 0; b < bodies; ++b) order[b] = {clearances[b] / contacts_.body(b).speedBound, b};
   std::sort(order, order + bodies);
-  double best = kInf;
-  int bestBody = -1;
   bool pruned = false;
-  ContactSet::Vector contact;
   // A second, wider round (more stored starts, more iterations) only when the
   // first found no contact at all.
-  for (int round = 0; round < 2 && bestBody < 0; ++round) {
-    const int starts = round == 0 ? options_.libraryStarts : 4 * options_.libraryStarts + 4;
+  for (int round = 0; round < 2 && best.body < 0; ++round) {
+    const int stored = round == 0 ? options_.libraryStarts : 4 * options_.libraryStarts + 4;
     const int iterations = round == 0 ? options_.iterations : 3 * options_.iterations;
     for (int k = 0; k < bodies; ++k) {
       const auto [lowerBound, b] = order[k];
-      if (lowerBound >= std::min(best, bound)) {
+      if (lowerBound >= std::min(best.distance, bound)) {
         pruned = lowerBound >= bound;
         break;
       }
-      this->starts(q, ball, b, starts, buf.starts);
-      const ContactSet::Vector query = q.head(contacts_.dimension(b));
-      for (const ContactSet::Vector& start : buf.starts) {
-        const ContactSet::Projection p =
-            contacts_.project(query, start, ball, b, buf.ws, iterations, options_.tolerance);
-        if (p.converged && p.distance < best) best = p.distance, bestBody = b, contact = p.q;
-      }
+      starts(q, ball, b, stored, buf.starts);
+      for (const ContactSet::Vector& start : buf.starts) consider(b, start, iterations);
     }
     if (pruned) break;
   }
-  out.obstacle = static_cast<int>(obstacle);
-  if (bestBody < 0) {
-    // No contact found: report what is certain, the lower bound (not below
-    // the caller's bound when that is what stopped the search), no direction.
+  best.complete = !pruned;
+  if (best.body < 0) {
+    // No contact found: what is certain is the lower bound (not below the
+    // caller's bound when that is what stopped the search).
     const double lowerBound = bodies > 0 ? order[0].first : kInf;
-    out.distance = pruned ? std::max(lowerBound, bound) : lowerBound;
-    out.gradient.setZero(q.size());
-    out.link = -1;
-    return;
+    best.distance = pruned ? std::max(lowerBound, bound) : lowerBound;
   }
-  setValue(q, contact, best, 1.0, out);
-  contacts_.clearance(contact.data(), ball, bestBody, buf.ws, nullptr, &out.link);
+  return best;
 }
 
-void ContactLibraryCdf::evaluateInside(const Eigen::VectorXd& q, std::size_t obstacle,
-                                       const double* clearances, FieldValue& out) const {
+ContactLibraryCdf::Found ContactLibraryCdf::searchInside(const Eigen::VectorXd& q, std::size_t i,
+                                                         const double* clearances) const {
   QueryBuffers& buf = buffers();
-  const Sphere& ball = obstacles()[obstacle];
+  const Sphere& ball = obstacles()[i];
   // Leaving the collision means leaving every body q is inside: the distance
-  // to the contact set of the deepest is the honest lower bound.
-  double deepest = -1.0;
-  ContactSet::Vector contact;
-  int link = -1;
+  // to the contact set of the deepest is the honest bound.
+  Found deepest;
+  deepest.distance = 1.0;  // replaced by the first body inside
   for (int b = 0; b < contacts_.bodyCount(); ++b) {
     if (clearances[b] > 0) continue;
     const ContactSet::Vector query = q.head(contacts_.dimension(b));
@@ -184,87 +206,169 @@ void ContactLibraryCdf::evaluateInside(const Eigen::VectorXd& q, std::size_t obs
       const double norm = Eigen::Map<const Eigen::VectorXd>(gradient, query.size()).norm();
       depth = norm > 1e-12 ? std::abs(g) / norm : 0.0;
     }
-    if (depth > deepest) {
-      deepest = depth;
-      contact = p.converged ? p.q : query;
-      contacts_.clearance(query.data(), ball, b, buf.ws, nullptr, &link);
-    }
+    if (-depth < deepest.distance) deepest = {-depth, b, p.converged ? p.q : query};
   }
-  out.obstacle = static_cast<int>(obstacle);
-  out.link = link;
-  setValue(q, contact, deepest, -1.0, out);
+  return deepest;
 }
 
-void ContactLibraryCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle,
-                                 FieldValue& out) const {
+ContactLibraryCdf::Found ContactLibraryCdf::searchPair(const Eigen::VectorXd& q, std::size_t k,
+                                                       double clearance, const Found* warm) const {
   QueryBuffers& buf = buffers();
-  const int bodies = contacts_.bodyCount();
-  buf.clearances.resize(bodies);
-  contacts_.place(q.data(), buf.ws);
-  bool inside = false;
-  for (int b = 0; b < bodies; ++b) {
-    buf.clearances[b] = contacts_.bodyClearance(obstacles()[obstacle], b, buf.ws);
-    inside = inside || buf.clearances[b] <= 0;
-  }
-  if (inside)
-    evaluateInside(q, obstacle, buf.clearances.data(), out);
-  else
-    evaluateFree(q, obstacle, buf.clearances.data(), kInf, out);
+  const ContactSet::Condition condition{nullptr, static_cast<int>(k)};
+  const ContactSet::Vector query = q.head(contacts_.dimension(condition));
+  Found best;
+  const auto consider = [&](const ContactSet::Vector& start) {
+    const ContactSet::Projection p =
+        contacts_.project(query, start, condition, buf.ws, options_.iterations, options_.tolerance);
+    if (p.converged && p.distance < std::abs(best.distance))
+      best = {clearance > 0 ? p.distance : -p.distance, 0, p.q};
+  };
+  if (warm && warm->body >= 0) consider(warm->contact);
+  consider(query);
+  if (best.body < 0)  // no contact found from q: what is certain is the speed bound
+    best.distance = clearance / contacts_.body(contacts_.selfPairs()[k].distal).speedBound;
+  return best;
 }
 
-void ContactLibraryCdf::nearest(const Eigen::VectorXd& q, FieldValue& out) const {
+void ContactLibraryCdf::report(const Eigen::VectorXd& q, std::size_t term, const Found& found,
+                               FieldValue& out) const {
+  const std::size_t balls = obstacles().size();
+  out.obstacle = term < balls ? static_cast<int>(term) : -1;
+  out.selfPair = term < balls ? -1 : static_cast<int>(term - balls);
+  out.distance = found.distance;
+  out.gradient.setZero(q.size());
+  out.link = -1;
+  if (found.body < 0) return;
+  const int n = static_cast<int>(found.contact.size());
+  const double length = (q.head(n) - found.contact).norm();
+  if (length > 1e-12)
+    out.gradient.head(n) = (found.distance > 0 ? 1.0 : -1.0) * (q.head(n) - found.contact) / length;
+  // The link in contact, at the contact configuration.
+  ContactSet::Workspace& ws = buffers().ws;
+  if (term < balls) {
+    contacts_.clearance(found.contact.data(), obstacles()[term], found.body, ws, nullptr, &out.link);
+  } else {
+    std::pair<int, int> links;
+    contacts_.chain().forward(found.contact.data(), n - 1, ws.frames);
+    contacts_.pairClearance(static_cast<int>(term - balls), ws, nullptr, &links);
+    out.link = links.second;
+  }
+}
+
+double ContactLibraryCdf::placeAndBound(const Eigen::VectorXd& q) const {
   QueryBuffers& buf = buffers();
   const int bodies = contacts_.bodyCount();
-  const std::size_t count = obstacles().size();
-  buf.clearances.resize(count * bodies);
+  const std::size_t balls = obstacles().size(), pairs = contacts_.selfPairs().size();
+  buf.clearances.resize(balls * bodies + pairs);
   buf.order.clear();
   contacts_.place(q.data(), buf.ws);
-  bool inside = false;
-  for (std::size_t i = 0; i < count; ++i) {
+  double least = kInf;
+  for (std::size_t i = 0; i < balls; ++i) {
     double lowerBound = kInf;
     for (int b = 0; b < bodies; ++b) {
       const double g = contacts_.bodyClearance(obstacles()[i], b, buf.ws);
       buf.clearances[i * bodies + b] = g;
       lowerBound = std::min(lowerBound, g / contacts_.body(b).speedBound);
     }
-    inside = inside || lowerBound <= 0;
     buf.order.emplace_back(lowerBound, static_cast<int>(i));
+    least = std::min(least, lowerBound);
   }
+  for (std::size_t k = 0; k < pairs; ++k) {
+    const double g = contacts_.pairClearance(static_cast<int>(k), buf.ws);
+    buf.clearances[balls * bodies + k] = g;
+    const double lowerBound = g / contacts_.body(contacts_.selfPairs()[k].distal).speedBound;
+    buf.order.emplace_back(lowerBound, static_cast<int>(balls + k));
+    least = std::min(least, lowerBound);
+  }
+  return least;
+}
+
+ContactLibraryCdf::Found ContactLibraryCdf::searchTerm(const Eigen::VectorXd& q, std::size_t term,
+                                                       bool inside, double bound,
+                                                       const Found* warm) const {
+  const QueryBuffers& buf = buffers();
+  const int bodies = contacts_.bodyCount();
+  const std::size_t balls = obstacles().size();
+  if (term >= balls)
+    return searchPair(q, term - balls, buf.clearances[balls * bodies + (term - balls)], warm);
+  const double* clearances = buf.clearances.data() + term * bodies;
+  return inside ? searchInside(q, term, clearances) : searchBall(q, term, clearances, bound, warm);
+}
+
+void ContactLibraryCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle,
+                                 FieldValue& out) const {
+  placeAndBound(q);
+  const int bodies = contacts_.bodyCount();
+  const double* clearances = buffers().clearances.data() + obstacle * bodies;
+  const bool inside = std::any_of(clearances, clearances + bodies, [](double g) { return g <= 0; });
+  report(q, obstacle, searchTerm(q, obstacle, inside, kInf, nullptr), out);
+}
+
+void ContactLibraryCdf::evaluateSelfPair(const Eigen::VectorXd& q, std::size_t k,
+                                         FieldValue& out) const {
+  placeAndBound(q);
+  const std::size_t term = obstacles().size() + k;
+  report(q, term, searchTerm(q, term, false, kInf, nullptr), out);
+}
+
+void ContactLibraryCdf::nearest(const Eigen::VectorXd& q, FieldValue& out) const {
+  nearest(q, nullptr, out);
+}
+
+void ContactLibraryCdf::nearest(const Eigen::VectorXd& q, FieldMemory* memoryBase,
+                                FieldValue& out) const {
+  QueryBuffers& buf = buffers();
+  Memory* memory = static_cast<Memory*>(memoryBase);
+  const bool inside = placeAndBound(q) <= 0;
+  // A remembered distance d at q' bounds the field at q by d - |q - q'|, for
+  // refreshSteps queries: a distance that missed a nearer basin would
+  // otherwise keep its ball from ever being searched again.
+  if (memory) ++memory->queries;
+  if (memory && !inside)
+    for (auto& [lowerBound, term] : buf.order) {
+      const Memory::Term& m = memory->terms[term];
+      if (m.valid && memory->queries - m.stored <= options_.refreshSteps)
+        lowerBound = std::max(lowerBound, m.found.distance - (q - m.q).norm());
+    }
   std::sort(buf.order.begin(), buf.order.end());
-  const double* clearances = buf.clearances.data();
-  out.distance = kInf;
-  out.obstacle = out.link = -1;
-  out.gradient.setZero(q.size());
-  FieldValue candidate;
-  for (const auto& [lowerBound, i] : buf.order) {
-    if (inside && lowerBound > 0) break;  // in collision: only the colliding balls matter
-    if (!inside && lowerBound >= out.distance) break;
-    if (inside)
-      evaluateInside(q, i, clearances + i * bodies, candidate);
-    else
-      evaluateFree(q, i, clearances + i * bodies, out.distance, candidate);
-    if (candidate.distance < out.distance) std::swap(out, candidate);
+  // The terms in order of their bound, until the bound passes the best value.
+  // A term whose contact set no projection reached has only its lower bound
+  // and no direction: it is the answer only if no term with a contact is.
+  Found best, boundOnly;
+  std::size_t bestTerm = 0, boundTerm = 0;
+  for (const auto& [lowerBound, term] : buf.order) {
+    if (inside ? lowerBound > 0 : lowerBound >= best.distance) break;
+    Memory::Term* m = memory ? &memory->terms[term] : nullptr;
+    const bool warmOnly = m && m->valid && !inside && m->age < options_.refreshSteps;
+    Found found;
+    if (warmOnly) found = searchTerm(q, term, false, kInf, &m->found);  // warm start first
+    if (!warmOnly || found.body < 0)
+      found = searchTerm(q, term, inside, best.distance, m && m->valid ? &m->found : nullptr);
+    if (m) {
+      m->valid = !inside && found.body >= 0 && found.complete;
+      m->age = warmOnly && found.body >= 0 ? m->age + 1 : 0;
+      m->q = q;
+      m->found = found;
+      m->stored = memory->queries;
+    }
+    if (found.body < 0) {
+      if (found.distance < boundOnly.distance) boundOnly = found, boundTerm = term;
+    } else if (found.distance < best.distance) {
+      best = found, bestTerm = term;
+    }
   }
+  if (best.body < 0 && boundOnly.distance < kInf) best = boundOnly, bestTerm = boundTerm;
+  report(q, bestTerm, best, out);
+  if (best.distance == kInf) out.obstacle = out.selfPair = -1;
 }
 
 double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q) const {
-  QueryBuffers& buf = buffers();
-  const int bodies = contacts_.bodyCount();
-  buf.clearances.resize(bodies);
-  contacts_.place(q.data(), buf.ws);
+  const QueryBuffers& buf = buffers();
+  if (placeAndBound(q) > 0) return 0.0;
   double depth = 0.0;
-  for (std::size_t i = 0; i < obstacles().size(); ++i) {
-    bool inside = false;
-    for (int b = 0; b < bodies; ++b) {
-      buf.clearances[b] = contacts_.bodyClearance(obstacles()[i], b, buf.ws);
-      inside = inside || buf.clearances[b] <= 0;
-    }
-    if (!inside) continue;
-    thread_local FieldValue value;
-    evaluateInside(q, i, buf.clearances.data(), value);
-    depth = std::min(depth, value.distance);
-    contacts_.place(q.data(), buf.ws);  // the projection moved the frames
-  }
+  for (const auto& [lowerBound, term] : buf.order)
+    if (lowerBound <= 0)
+      depth = std::min(depth, searchTerm(q, term, true, kInf, nullptr).distance);
   return depth;
 }
 

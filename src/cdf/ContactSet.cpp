@@ -1,16 +1,139 @@
 #include "cdf_mppi/cdf/ContactSet.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace cdf_mppi {
 
-ContactSet::ContactSet(const RobotModel& robot)
+namespace {
+
+/// Closest points of segments [p1, q1] and [p2, q2] (Ericson, Real-Time
+/// Collision Detection, 5.1.9): parameters s and t along them.
+void closestSegmentParameters(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
+                              const Eigen::Vector3d& p2, const Eigen::Vector3d& q2, double& s,
+                              double& t) {
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  constexpr double eps = 1e-18;
+  if (a <= eps && e <= eps) {
+    s = t = 0.0;
+    return;
+  }
+  if (a <= eps) {
+    s = 0.0;
+    t = std::clamp(f / e, 0.0, 1.0);
+    return;
+  }
+  const double c = d1.dot(r);
+  if (e <= eps) {
+    t = 0.0;
+    s = std::clamp(-c / a, 0.0, 1.0);
+    return;
+  }
+  const double b = d1.dot(d2), denominator = a * e - b * b;
+  s = denominator > eps ? std::clamp((b * f - c * e) / denominator, 0.0, 1.0) : 0.0;
+  t = (b * s + f) / e;
+  if (t < 0.0) {
+    t = 0.0;
+    s = std::clamp(-c / a, 0.0, 1.0);
+  } else if (t > 1.0) {
+    t = 1.0;
+    s = std::clamp((b - c) / a, 0.0, 1.0);
+  }
+}
+
+}  // namespace
+
+ContactSet::ContactSet(const RobotModel& robot, const std::vector<std::pair<int, int>>& selfPairs)
     : robot_(robot),
       chain_(robot),
       capsules_(robot, chain_),
       lower_(robot.lowerLimits()),
-      upper_(robot.upperLimits()) {}
+      upper_(robot.upperLimits()) {
+  for (std::size_t l = 0; l < robot.links().size(); ++l) {
+    const int link = static_cast<int>(l);
+    if (robot.lastMovingJoint(link) >= 0) continue;
+    for (Capsule c : linkCapsules(robot, link)) {
+      c.a = chain_.linkOffset(link) * c.a;
+      c.b = chain_.linkOffset(link) * c.b;
+      static_.push_back(c);
+    }
+  }
+  // Where does each link's geometry live: (body or -1 for static, capsule index).
+  const auto capsulesOf = [&](int link) {
+    std::vector<std::pair<int, int>> found;
+    for (std::size_t k = 0; k < static_.size(); ++k)
+      if (static_[k].link == link) found.emplace_back(-1, static_cast<int>(k));
+    for (int b = 0; b < bodyCount(); ++b)
+      for (std::size_t k = 0; k < body(b).capsules.size(); ++k)
+        if (body(b).capsules[k].link == link) found.emplace_back(b, static_cast<int>(k));
+    return found;
+  };
+  for (const auto& [linkA, linkB] : selfPairs) {
+    for (const auto& [bodyA, capsuleA] : capsulesOf(linkA)) {
+      for (const auto& [bodyB, capsuleB] : capsulesOf(linkB)) {
+        if (bodyA == bodyB) continue;  // rigidly joined: their distance never changes
+        const bool aFirst = bodyA < bodyB;
+        const int proximal = aFirst ? bodyA : bodyB, distal = aFirst ? bodyB : bodyA;
+        const std::pair<int, int> pair = aFirst ? std::make_pair(capsuleA, capsuleB)
+                                                : std::make_pair(capsuleB, capsuleA);
+        auto it = std::find_if(selfPairs_.begin(), selfPairs_.end(), [&](const SelfPair& p) {
+          return p.proximal == proximal && p.distal == distal;
+        });
+        if (it == selfPairs_.end()) it = selfPairs_.insert(selfPairs_.end(), SelfPair{proximal, distal, {}});
+        it->capsules.push_back(pair);
+      }
+    }
+  }
+}
+
+double ContactSet::pairClearance(int k, const Workspace& ws, double* gradient,
+                                 std::pair<int, int>* links) const {
+  const SelfPair& pair = selfPairs_[k];
+  const CapsuleBody& distal = body(pair.distal);
+  const KinematicChain::Frame& fd = ws.frames[distal.joint];
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d bestA = Eigen::Vector3d::Zero(), bestB = Eigen::Vector3d::Zero();
+  for (const auto& [ia, ib] : pair.capsules) {
+    const Capsule& ca = pair.proximal < 0 ? static_[ia] : body(pair.proximal).capsules[ia];
+    Eigen::Vector3d a0 = ca.a, a1 = ca.b;
+    if (pair.proximal >= 0) {
+      const KinematicChain::Frame& fp = ws.frames[body(pair.proximal).joint];
+      a0 = fp * a0;
+      a1 = fp * a1;
+    }
+    const Capsule& cb = distal.capsules[ib];
+    const Eigen::Vector3d b0 = fd * cb.a, b1 = fd * cb.b;
+    double s = 0.0, t = 0.0;
+    closestSegmentParameters(a0, a1, b0, b1, s, t);
+    const Eigen::Vector3d pa = a0 + s * (a1 - a0), pb = b0 + t * (b1 - b0);
+    const double d = (pb - pa).norm() - ca.radius - cb.radius;
+    if (d < best) {
+      best = d, bestA = pa, bestB = pb;
+      if (links) *links = {ca.link, cb.link};
+    }
+  }
+  if (gradient) {
+    // Joints that move both parts leave their distance alone; the others
+    // move only the distal point.
+    const Eigen::Vector3d offset = bestB - bestA;
+    const double norm = offset.norm();
+    const Eigen::Vector3d n = norm > 1e-12 ? Eigen::Vector3d(offset / norm) : Eigen::Vector3d::Zero();
+    const int shared = pair.proximal < 0 ? -1 : body(pair.proximal).joint;
+    for (int j = 0; j <= distal.joint; ++j)
+      gradient[j] = j <= shared ? 0.0
+                                : chain_.axis(ws.frames, j).cross(bestB - ws.frames[j].origin).dot(n);
+  }
+  return best;
+}
+
+double ContactSet::clearance(const Condition& c, const double* x, Workspace& ws,
+                             double* gradient) const {
+  if (c.ball) return clearance(x, *c.ball, c.body, ws, gradient);
+  chain_.forward(x, body(selfPairs_[c.body].distal).joint, ws.frames);
+  return pairClearance(c.body, ws, gradient);
+}
 
 void ContactSet::place(const double* q, Workspace& ws) const {
   if (bodyCount() > 0) chain_.forward(q, capsules_.bodies().back().joint, ws.frames);
@@ -92,16 +215,16 @@ void ContactSet::sqpStep(const Vector& query, double g, int n, const Vector& low
 }
 
 ContactSet::Projection ContactSet::project(const Vector& query, const Vector& start,
-                                           const Sphere& ball, int b, Workspace& ws,
+                                           const Condition& condition, Workspace& ws,
                                            int iterations, double tolerance,
                                            double maxStep) const {
-  const int n = dimension(b);
+  const int n = dimension(condition);
   const Vector lower = lower_.head(n), upper = upper_.head(n);
   Projection result;
   ws.x = start.cwiseMax(lower).cwiseMin(upper);
   ws.gradient.resize(n);
   ws.trialGradient.resize(n);
-  double g = clearance(ws.x.data(), ball, b, ws, ws.gradient.data());
+  double g = clearance(condition, ws.x.data(), ws, ws.gradient.data());
   ws.inverseHessian.setIdentity(n, n);
   double radius = maxStep;
   // The nearest iterate on the set so far: what is returned if later
@@ -131,7 +254,7 @@ ContactSet::Projection ContactSet::project(const Vector& query, const Vector& st
     if (std::abs(g) < tolerance && length < 1e-10) break;  // a local nearest point
     if (length > radius) ws.step *= radius / length;
     ws.trial = (ws.x + ws.step).cwiseMax(lower).cwiseMin(upper);
-    const double gTrial = clearance(ws.trial.data(), ball, b, ws, ws.trialGradient.data());
+    const double gTrial = clearance(condition, ws.trial.data(), ws, ws.trialGradient.data());
     const double scale = std::sqrt(norm2);
     if (!(merit(ws.trial, gTrial, scale) <= merit(ws.x, g, scale) + 1e-12)) {
       radius = std::min(radius, length) / 4;

@@ -6,7 +6,7 @@ namespace cdf_mppi {
 
 void DistanceField::nearest(const Eigen::VectorXd& q, FieldValue& out) const {
   out.distance = std::numeric_limits<double>::infinity();
-  out.obstacle = out.link = -1;
+  out.obstacle = out.selfPair = out.link = -1;
   FieldValue candidate;
   for (std::size_t i = 0; i < obstacles_.size(); ++i) {
     evaluate(q, i, candidate);

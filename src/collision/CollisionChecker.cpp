@@ -149,6 +149,17 @@ CollisionChecker::~CollisionChecker() = default;
 
 bool CollisionChecker::allowed(int linkA, int linkB) const { return allowed_[linkA][linkB]; }
 
+std::vector<std::pair<int, int>> CollisionChecker::selfCollisionPairs() const {
+  std::vector<std::pair<int, int>> pairs;
+  if (!options_.selfCollision) return pairs;
+  const std::vector<Link>& links = robot_->links();
+  for (std::size_t a = 0; a < links.size(); ++a)
+    for (std::size_t b = a + 1; b < links.size(); ++b)
+      if (!allowed_[a][b] && !links[a].collision.empty() && !links[b].collision.empty())
+        pairs.emplace_back(static_cast<int>(a), static_cast<int>(b));
+  return pairs;
+}
+
 void CollisionChecker::setObstacles(std::vector<PlacedShape> obstacles) {
   for (std::size_t i = 0; i < obstacles.size(); ++i)
     obstacles[i].shape.validate("obstacle '" + obstacles[i].name + "'");

@@ -21,16 +21,36 @@ double AngleCost::obstacleAngle(double cosine) const {
 
 void AngleCost::score(const Eigen::MatrixXd& motions, const Eigen::VectorXd& toGoal,
                       const FieldValue& field, Eigen::VectorXd& costs) const {
+  score(motions, toGoal, &field, 1, costs);
+}
+
+void AngleCost::score(const Eigen::MatrixXd& motions, const Eigen::VectorXd& toGoal,
+                      const std::vector<FieldValue>& fields, Eigen::VectorXd& costs) const {
+  score(motions, toGoal, fields.data(), static_cast<int>(fields.size()), costs);
+}
+
+void AngleCost::score(const Eigen::MatrixXd& motions, const Eigen::VectorXd& toGoal,
+                      const FieldValue* fields, int fieldCount, Eigen::VectorXd& costs) const {
   const double goalDistance = toGoal.norm();
-  const bool obstacleOff = field.obstacle < 0 || obstacleTermInactive(field.distance, goalDistance);
-  const double gradientNorm = field.gradient.norm();
+  // The fields whose obstacle term is on at this state, with |grad|.
+  const FieldValue* active[8];
+  double gradientNorms[8];
+  int count = 0;
+  for (int k = 0; k < fieldCount; ++k) {
+    const FieldValue& f = fields[k];
+    const double norm = f.gradient.size() == toGoal.size() ? f.gradient.norm() : 0.0;
+    if (count < 8 && norm > 0 && !obstacleTermInactive(f.distance, goalDistance))
+      active[count] = &f, gradientNorms[count++] = norm;
+  }
   costs.resize(motions.cols());
   for (Eigen::Index i = 0; i < motions.cols(); ++i) {
     const auto u = motions.col(i);
     const double norm = u.norm();
     double c = goalAngleWeight * unit(angleFromDot(u.dot(toGoal), norm, goalDistance));
-    if (!obstacleOff && norm > 0 && gradientNorm > 0)
-      c += obstacleAngleWeight * obstacleAngle(u.dot(field.gradient) / (norm * gradientNorm));
+    if (norm > 0)
+      for (int k = 0; k < count; ++k)
+        c += obstacleAngleWeight *
+             obstacleAngle(u.dot(active[k]->gradient) / (norm * gradientNorms[k]));
     costs[i] = c;
   }
 }

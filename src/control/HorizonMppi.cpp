@@ -7,9 +7,9 @@
 
 namespace cdf_mppi {
 
-HorizonMppi::HorizonMppi(std::shared_ptr<const DistanceField> field, Eigen::VectorXd lower,
-                         Eigen::VectorXd upper, const Parameters& parameters)
-    : distanceField_(std::move(field)),
+HorizonMppi::HorizonMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::VectorXd upper,
+                         const Parameters& parameters)
+    : fields_(std::move(fields)),
       lower_(std::move(lower)),
       upper_(std::move(upper)),
       parameters_(parameters) {
@@ -36,7 +36,7 @@ double HorizonMppi::rolloutCost(const Eigen::VectorXd& q, int i) {
   double collision = 0.0, joint = 0.0, discount = 1.0;
   for (int h = 0; h < p.horizon; ++h) {
     state_ += p.timeStep * samples_[h].col(i);
-    collision -= discount * distanceField_->collisionDepth(state_);
+    for (const auto& field : fields_) collision -= discount * field->collisionDepth(state_);
     joint += discount * ((lower_ - state_).cwiseMax(0.0) + (state_ - upper_).cwiseMax(0.0)).squaredNorm();
     if (h + 1 < p.horizon) discount *= p.discount;
   }

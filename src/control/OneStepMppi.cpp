@@ -40,14 +40,22 @@ void OneStepMppi::validate(const Parameters& p, std::size_t dof) {
 
 OneStepMppi::OneStepMppi(std::shared_ptr<const DistanceField> field, Eigen::VectorXd lower,
                          Eigen::VectorXd upper, const Parameters& parameters)
-    : distanceField_(std::move(field)),
+    : OneStepMppi(DistanceFields{std::move(field)}, std::move(lower), std::move(upper),
+                  parameters) {}
+
+OneStepMppi::OneStepMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::VectorXd upper,
+                         const Parameters& parameters)
+    : fields_(std::move(fields)),
       lower_(std::move(lower)),
       upper_(std::move(upper)),
-      parameters_(parameters) {
+      parameters_(parameters),
+      values_(fields_.size()) {
   validate(parameters_, lower_.size());
-  if (distanceField_->dof() != static_cast<std::size_t>(lower_.size()))
-    throw Error("OneStepMppi: the field has " + std::to_string(distanceField_->dof()) +
-                " joints, the limits " + std::to_string(lower_.size()));
+  if (fields_.empty()) throw Error("OneStepMppi: at least one distance field is needed");
+  for (const auto& field : fields_)
+    if (field->dof() != static_cast<std::size_t>(lower_.size()))
+      throw Error("OneStepMppi: a field has " + std::to_string(field->dof()) +
+                  " joints, the limits " + std::to_string(lower_.size()));
   samples_.resize(lower_.size(), parameters_.samples);
   costs_.resize(parameters_.samples);
 }
@@ -55,6 +63,8 @@ OneStepMppi::OneStepMppi(std::shared_ptr<const DistanceField> field, Eigen::Vect
 void OneStepMppi::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std::uint64_t seed) {
   goal_ = goal;
   rng_.reseed(seed);
+  memories_.clear();
+  for (const auto& field : fields_) memories_.push_back(field->newMemory());
   const Eigen::Index n = lower_.size();
   policy_ = GaussianPolicy(Eigen::VectorXd::Zero(n),
                            Eigen::MatrixXd::Identity(n, n) * std::pow(parameters_.initialStd, 2));
@@ -70,11 +80,14 @@ void OneStepMppi::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
 
 void OneStepMppi::sampleControls() { policy_.sample(rng_, parameters_.maxVelocity, samples_); }
 
-void OneStepMppi::queryField(const Eigen::VectorXd& q) { distanceField_->nearest(q, field_); }
+void OneStepMppi::queryField(const Eigen::VectorXd& q) {
+  for (std::size_t k = 0; k < fields_.size(); ++k)
+    fields_[k]->nearest(q, memories_[k].get(), values_[k]);
+}
 
 void OneStepMppi::scoreSamples(const Eigen::VectorXd& q) {
   toGoal_ = goal_ - q;
-  parameters_.cost.score(samples_, toGoal_, field_, costs_);
+  parameters_.cost.score(samples_, toGoal_, values_, costs_);
 }
 
 void OneStepMppi::updatePolicy() {
@@ -85,8 +98,22 @@ void OneStepMppi::updatePolicy() {
 
 void OneStepMppi::projectAndStep(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
   control_ = *executed_;
+  if (parameters_.safetyRate > 0) applyBarrier();
   projectIntoLimits(q, lower_, upper_, parameters_.timeStep, control_);
   next = q + parameters_.timeStep * control_;
+}
+
+void OneStepMppi::applyBarrier() {
+  // Alternating projections onto the half-spaces grad f . u >= -kappa f.
+  for (int pass = 0; pass < 3; ++pass) {
+    for (const FieldValue& v : values_) {
+      if (!std::isfinite(v.distance) || v.gradient.size() != control_.size()) continue;
+      const double norm2 = v.gradient.squaredNorm();
+      if (norm2 < 1e-12) continue;
+      const double slack = v.gradient.dot(control_) + parameters_.safetyRate * v.distance;
+      if (slack < 0) control_ -= (slack / norm2) * v.gradient;
+    }
+  }
 }
 
 }  // namespace cdf_mppi

@@ -4,12 +4,13 @@
 
 namespace cdf_mppi {
 
-RandomSampling::RandomSampling(std::shared_ptr<const DistanceField> field, Eigen::VectorXd lower,
-                               Eigen::VectorXd upper, const Parameters& parameters)
-    : distanceField_(std::move(field)),
+RandomSampling::RandomSampling(DistanceFields fields, Eigen::VectorXd lower, Eigen::VectorXd upper,
+                               const Parameters& parameters)
+    : fields_(std::move(fields)),
       lower_(std::move(lower)),
       upper_(std::move(upper)),
-      parameters_(parameters) {
+      parameters_(parameters),
+      values_(fields_.size()) {
   if (parameters_.samples < 1) throw Error("random sampling: 'samples' must be at least 1");
   if (!(parameters_.timeStep > 0)) throw Error("random sampling: 'timeStep' must be positive");
   samples_.resize(lower_.size(), parameters_.samples);
@@ -24,9 +25,9 @@ void RandomSampling::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
   for (Eigen::Index i = 0; i < samples_.size(); ++i)
     samples_.data()[i] = std::clamp(parameters_.initialStd * rng_(), -parameters_.maxVelocity,
                                     parameters_.maxVelocity);
-  distanceField_->nearest(q, field_);
+  for (std::size_t k = 0; k < fields_.size(); ++k) fields_[k]->nearest(q, values_[k]);
   toGoal_ = goal_ - q;
-  parameters_.cost.score(samples_, toGoal_, field_, costs_);
+  parameters_.cost.score(samples_, toGoal_, values_, costs_);
   Eigen::Index best = 0;
   costs_.minCoeff(&best);
   control_ = samples_.col(best);

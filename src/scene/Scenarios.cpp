@@ -1,8 +1,31 @@
 #include "cdf_mppi/scene/Scenarios.h"
 
+#include <cmath>
+#include <random>
+#include <string>
+
 #include "cdf_mppi/Error.h"
 
 namespace cdf_mppi {
+
+namespace {
+
+constexpr double kBallRadius = 0.05;
+constexpr double kLineResolution = 0.01;  // rad, for the linear input's collision check
+
+std::uint64_t mix(std::uint64_t seed, std::size_t index) {
+  std::uint64_t z = seed * 0x9E3779B97F4A7C15ull + index + 0x632BE59BD9B4E019ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+bool lineCollides(CollisionChecker& checker, const ScenarioTrial& t) {
+  checker.setObstacles(t.scene.collisionShapes());
+  return checker.segmentInCollision(t.start, t.goal, kLineResolution);
+}
+
+}  // namespace
 
 Scene twoLinkScene() {
   return Scene({Obstacle::sphere("circle_1", Eigen::Vector3d(2.3, -2.3, 0.0), 0.3),
@@ -15,6 +38,85 @@ Eigen::Vector2d twoLinkPaperGoal(int which) {
   if (which == 0) return {-2.1, -0.9};
   if (which == 1) return {-0.5, 0.0};
   throw Error("the paper's two-link experiment has goals 0 and 1");
+}
+
+Eigen::VectorXd pandaScenario1Start() {
+  Eigen::VectorXd q(7);
+  q << -1.57, 0.40, 0.0, -1.2708, 0.0, 1.8675, 0.0;
+  return q;
+}
+
+Eigen::VectorXd pandaScenario1Goal() {
+  Eigen::VectorXd q = pandaScenario1Start();
+  q[0] = 1.57;
+  return q;
+}
+
+Scene pandaCross(const Eigen::Vector3d& offset) {
+  Scene scene;
+  const Eigen::Vector3d centre = Eigen::Vector3d(0.53, 0.0, 0.9) + offset;
+  const int perBar = 30;
+  const double step = 0.02;
+  for (int i = 0; i < perBar; ++i) {
+    const double along = (i - (perBar - 1) / 2.0) * step;
+    scene.add(Obstacle::sphere("cross_h" + std::to_string(i), centre + Eigen::Vector3d(0, along, 0),
+                               kBallRadius));
+    scene.add(Obstacle::sphere("cross_v" + std::to_string(i), centre + Eigen::Vector3d(0, 0, along),
+                               kBallRadius));
+  }
+  return scene;
+}
+
+ScenarioTrial pandaScenario1Trial(CollisionChecker& checker, std::uint64_t seed, std::size_t index) {
+  std::mt19937_64 rng(mix(seed, index));
+  std::uniform_real_distribution<double> dx(0.0, 0.06), dz(-0.45, 0.0);
+  ScenarioTrial t;
+  t.seed = mix(seed, index);
+  t.start = pandaScenario1Start();
+  t.goal = pandaScenario1Goal();
+  for (int attempt = 0; attempt < 10000; ++attempt) {
+    t.scene = pandaCross(Eigen::Vector3d(dx(rng), 0.0, dz(rng)));
+    checker.setObstacles(t.scene.collisionShapes());
+    if (checker.inCollision(t.start) || checker.inCollision(t.goal)) continue;
+    if (lineCollides(checker, t)) return t;
+  }
+  throw Error("scenario 1: no cross position blocks the linear input");
+}
+
+Scene pandaWallsAndRing() {
+  Scene scene;
+  for (double side : {1.0, -1.0}) {
+    for (int i = 0; i < 6; ++i) {
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3d centre(0.25 + 0.09 * i, 0.5 * side, 0.1 + 0.1 * k);
+        scene.add(Obstacle::sphere(std::string(side > 0 ? "wall_left_" : "wall_right_") +
+                                       std::to_string(i * 8 + k),
+                                   centre, kBallRadius));
+      }
+    }
+  }
+  const int ring = 27;
+  for (int i = 0; i < ring; ++i) {
+    const double a = 2 * M_PI * i / ring;
+    scene.add(Obstacle::sphere("ring_" + std::to_string(i),
+                               Eigen::Vector3d(0.55, 0.2 * std::cos(a), 0.5 + 0.2 * std::sin(a)),
+                               kBallRadius));
+  }
+  return scene;
+}
+
+ScenarioTrial pandaScenario2Trial(CollisionChecker& checker, std::uint64_t seed, std::size_t index) {
+  std::mt19937_64 rng(mix(seed, index));
+  ScenarioTrial t;
+  t.seed = mix(seed, index);
+  t.scene = pandaWallsAndRing();
+  checker.setObstacles(t.scene.collisionShapes());
+  for (int attempt = 0; attempt < 10000; ++attempt) {
+    t.start = sampleFreeConfiguration(checker, rng);
+    t.goal = sampleFreeConfiguration(checker, rng);
+    if (lineCollides(checker, t)) return t;
+  }
+  throw Error("scenario 2: no start and goal whose linear input collides");
 }
 
 }  // namespace cdf_mppi

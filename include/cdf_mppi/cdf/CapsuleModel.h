@@ -19,7 +19,6 @@ struct Capsule {
   Eigen::Vector3d closestPoint(const Eigen::Vector3d& p) const;
   /// Signed distance from p to the capsule's surface (negative inside).
   double signedDistance(const Eigen::Vector3d& p) const { return (closestPoint(p) - p).norm() - radius; }
-  bool contains(const Capsule& other) const;
 };
 
 /// Capsule around the points along their principal axis, just large enough.
@@ -28,6 +27,11 @@ Capsule boundingCapsule(const std::vector<Eigen::Vector3d>& points);
 /// Capsule that covers a collision shape, in the shape's parent frame: exact
 /// for spheres and capsule-capped cylinders, enclosing for boxes and meshes.
 Capsule coveringCapsule(const PlacedShape& shape);
+
+/// Capsules covering one link's collision geometry, in the link frame.
+/// Balls within 0.1 mm of another capsule of the link (the caps of a capsule
+/// written as cylinder + two balls) are dropped, that capsule grown to hold them.
+std::vector<Capsule> linkCapsules(const RobotModel& robot, int link);
 
 /// What moves with exactly joints 0..joint: the capsules of every link whose
 /// last moving joint is `joint`, in that joint's frame (KinematicChain).
@@ -42,10 +46,8 @@ struct CapsuleBody {
 
 /// The robot's geometry as the distance fields see it: capsules that cover the
 /// URDF collision geometry of every link (so "free" for the field is free for
-/// the exact checker), grouped into bodies by the joints that move them.
-/// Balls contained in another capsule of the same link (the caps of a capsule
-/// written as cylinder + two balls) are dropped. Links no joint moves are left
-/// out: no motion can avoid them.
+/// the exact checker), grouped into bodies by the joints that move them
+/// (linkCapsules). Links no joint moves are left out: no motion can avoid them.
 class CapsuleModel {
  public:
   CapsuleModel(const RobotModel& robot, const KinematicChain& chain);

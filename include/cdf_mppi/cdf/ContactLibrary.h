@@ -51,7 +51,7 @@ class ContactLibrary {
   static ContactLibrary loadOrBuild(const std::string& path, const RobotModel& robot,
                                     const Options& options, std::ostream& log);
 
-  static constexpr std::uint32_t kVersion = 2;
+  static constexpr std::uint32_t kVersion = 3;
 
   std::uint64_t robotHash() const { return robotHash_; }
   /// Whether it was built with these options (progress and threads aside).

@@ -21,8 +21,10 @@ namespace cdf_mppi {
 /// direction from it to q, the gradient (a wider second round runs when no
 /// projection converges). Every value is the distance to a
 /// configuration that really is in contact, so the field can only err
-/// upwards, by missing the nearest basin. A q in collision gets minus the
-/// distance to leave the deepest body it is in. Balls of radius r are
+/// upwards, by missing the nearest basin. A ball or pair whose contact set no
+/// projection reaches has only its lower bound, with no direction: nearest()
+/// answers with it only when nothing with a contact is nearer. A q in
+/// collision gets minus the distance to leave the deepest body it is in. Balls of radius r are
 /// handled exactly (the paper uses points; its future work asks for balls).
 class ContactLibraryCdf : public DistanceField {
  public:
@@ -30,6 +32,15 @@ class ContactLibraryCdf : public DistanceField {
     int libraryStarts = 1;    ///< stored configurations refined per body
     int iterations = 25;      ///< SQP iterations per projection
     double tolerance = 1e-7;  ///< |clearance| (m) that counts as contact
+    /// Link pairs whose contact is a self-collision
+    /// (CollisionChecker::selfCollisionPairs): the robot as its own
+    /// obstacle, as the paper asks. Each is projected from q itself.
+    std::vector<std::pair<int, int>> selfPairs;
+    /// With a memory (nearest(q, memory, out)), a ball or pair whose contact
+    /// is remembered is first projected from that contact alone, and searched
+    /// afresh from every start once every refreshSteps queries (0: always).
+    /// Remembered distances also bound the others by the Lipschitz property.
+    int refreshSteps = 10;
   };
 
   ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
@@ -38,15 +49,20 @@ class ContactLibraryCdf : public DistanceField {
   ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
                     std::shared_ptr<const ContactLibrary> library, std::vector<Sphere> obstacles)
       : ContactLibraryCdf(std::move(robot), std::move(library), std::move(obstacles), Options()) {}
+  ~ContactLibraryCdf() override;
 
   std::size_t dof() const override { return robot_->dof(); }
   void evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValue& out) const override;
   using DistanceField::evaluate;
   void nearest(const Eigen::VectorXd& q, FieldValue& out) const override;
+  void nearest(const Eigen::VectorXd& q, FieldMemory* memory, FieldValue& out) const override;
   using DistanceField::nearest;
+  std::unique_ptr<FieldMemory> newMemory() const override;
   double collisionDepth(const Eigen::VectorXd& q) const override;
 
   const ContactSet& contacts() const { return contacts_; }
+  /// The field of self pair k alone (FieldValue::selfPair = k).
+  void evaluateSelfPair(const Eigen::VectorXd& q, std::size_t k, FieldValue& out) const;
   /// The starts the field projects from first for (q, ball, body): q itself,
   /// then the nearest stored configurations. When none reaches the contact
   /// set (for any body), a second round uses 4 libraryStarts + 4 of them and
@@ -58,10 +74,20 @@ class ContactLibraryCdf : public DistanceField {
               std::vector<ContactSet::Vector>& out) const;
 
  private:
-  void evaluateFree(const Eigen::VectorXd& q, std::size_t obstacle, const double* clearances,
-                    double bound, FieldValue& out) const;
-  void evaluateInside(const Eigen::VectorXd& q, std::size_t obstacle, const double* clearances,
-                      FieldValue& out) const;
+  struct Found;
+  struct Memory;
+  /// Places the robot at q and computes every term's clearance and lower
+  /// bound (into the thread's buffers); returns the least bound.
+  double placeAndBound(const Eigen::VectorXd& q) const;
+  /// Term: a ball (index < obstacles().size()) or a self pair after them.
+  Found searchTerm(const Eigen::VectorXd& q, std::size_t term, bool inside, double bound,
+                   const Found* warm) const;
+  Found searchBall(const Eigen::VectorXd& q, std::size_t i, const double* clearances, double bound,
+                   const Found* warm) const;
+  Found searchInside(const Eigen::VectorXd& q, std::size_t i, const double* clearances) const;
+  Found searchPair(const Eigen::VectorXd& q, std::size_t k, double clearance,
+                   const Found* warm) const;
+  void report(const Eigen::VectorXd& q, std::size_t term, const Found& found, FieldValue& out) const;
 
   std::shared_ptr<const RobotModel> robot_;
   std::shared_ptr<const ContactLibrary> library_;

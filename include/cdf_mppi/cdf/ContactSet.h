@@ -45,7 +45,24 @@ class ContactSet {
     bool converged = false;  ///< on the set (|g| below tolerance) at the end
   };
 
-  explicit ContactSet(const RobotModel& robot);
+  /// Two parts of the robot that must not touch: body `distal` and body
+  /// `proximal` (-1: the links no joint moves, such as the base), restricted
+  /// to the capsule pairs of link pairs that the exact checker tests.
+  struct SelfPair {
+    int proximal = -1, distal = -1;
+    std::vector<std::pair<int, int>> capsules;  // (index in proximal, index in distal)
+  };
+
+  /// What a contact set is defined by: a ball touching a body, or a self pair touching.
+  struct Condition {
+    const Sphere* ball = nullptr;  ///< the ball; null for a self pair
+    int body = -1;                 ///< body for a ball, self pair index otherwise
+  };
+
+  /// `selfPairs`: link pairs whose contact counts as self-collision (the
+  /// exact checker's non-allowed pairs); none by default.
+  explicit ContactSet(const RobotModel& robot,
+                      const std::vector<std::pair<int, int>>& selfPairs = {});
 
   const RobotModel& robot() const { return robot_; }
   const KinematicChain& chain() const { return chain_; }
@@ -69,12 +86,31 @@ class ContactSet {
   double bodyClearance(const Sphere& ball, int b, const Workspace& ws, double* gradient = nullptr,
                        int* link = nullptr, Eigen::Vector3d* nearest = nullptr) const;
 
-  /// Projects `query` (dimension(b) coordinates) onto body b's contact set,
-  /// starting from `start`. Any converged result lies on the set, so its
+  const std::vector<SelfPair>& selfPairs() const { return selfPairs_; }
+  /// Capsules of the links no joint moves, in the base frame.
+  const std::vector<Capsule>& staticCapsules() const { return static_; }
+  /// Clearance (m) of self pair k at the configuration placed in ws;
+  /// `gradient` receives dimension(distal) entries, `links` the two links.
+  double pairClearance(int k, const Workspace& ws, double* gradient = nullptr,
+                       std::pair<int, int>* links = nullptr) const;
+  /// Coordinates a condition's configurations have.
+  int dimension(const Condition& c) const {
+    return dimension(c.ball ? c.body : selfPairs_[c.body].distal);
+  }
+  /// g of a condition at x (dimension(c) coordinates, places ws).
+  double clearance(const Condition& c, const double* x, Workspace& ws,
+                   double* gradient = nullptr) const;
+
+  /// Projects `query` (dimension(c) coordinates) onto the condition's contact
+  /// set, starting from `start`. Any converged result lies on the set, so its
   /// distance bounds the field from above.
+  Projection project(const Vector& query, const Vector& start, const Condition& c, Workspace& ws,
+                     int iterations = 30, double tolerance = 1e-9, double maxStep = 0.5) const;
   Projection project(const Vector& query, const Vector& start, const Sphere& ball, int b,
                      Workspace& ws, int iterations = 30, double tolerance = 1e-9,
-                     double maxStep = 0.5) const;
+                     double maxStep = 0.5) const {
+    return project(query, start, Condition{&ball, b}, ws, iterations, tolerance, maxStep);
+  }
 
  private:
   void sqpStep(const Vector& query, double g, int n, const Vector& lower, const Vector& upper,
@@ -84,6 +120,8 @@ class ContactSet {
   KinematicChain chain_;
   CapsuleModel capsules_;
   Eigen::VectorXd lower_, upper_;
+  std::vector<Capsule> static_;
+  std::vector<SelfPair> selfPairs_;
 };
 
 }  // namespace cdf_mppi

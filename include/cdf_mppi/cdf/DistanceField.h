@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "cdf_mppi/scene/Scene.h"
@@ -15,8 +16,16 @@ struct FieldValue {
   double distance = std::numeric_limits<double>::infinity();
   /// Unit vector (almost everywhere) pointing away from the contact set.
   Eigen::VectorXd gradient;
-  int obstacle = -1;  ///< index of the ball in contact, into obstacles()
+  int obstacle = -1;  ///< index of the ball in contact, into obstacles(), or -1
+  int selfPair = -1;  ///< self-collision pair in contact instead, or -1
   int link = -1;      ///< robot link in contact
+};
+
+/// What a field may keep between queries at nearby configurations (warm
+/// starts, Lipschitz bounds): one per caller, such as a controller's episode.
+class FieldMemory {
+ public:
+  virtual ~FieldMemory() = default;
 };
 
 /// Configuration space distance field (CDF) of one robot against a fixed set
@@ -43,6 +52,15 @@ class DistanceField {
   /// a full query where q is free.
   virtual double collisionDepth(const Eigen::VectorXd& q) const;
 
+  /// A memory for nearest(q, memory, out), or null when the field keeps none.
+  virtual std::unique_ptr<FieldMemory> newMemory() const { return nullptr; }
+  /// nearest() for a caller whose successive q are close: implementations
+  /// may use what `memory` holds from earlier queries (it may be null).
+  virtual void nearest(const Eigen::VectorXd& q, FieldMemory* memory, FieldValue& out) const {
+    (void)memory;
+    nearest(q, out);
+  }
+
   FieldValue evaluate(const Eigen::VectorXd& q, std::size_t obstacle) const;
   FieldValue nearest(const Eigen::VectorXd& q) const;
 
@@ -52,5 +70,8 @@ class DistanceField {
  private:
   std::vector<Sphere> obstacles_;
 };
+
+/// The fields a controller consults together: obstacles, the robot itself.
+using DistanceFields = std::vector<std::shared_ptr<const DistanceField>>;
 
 }  // namespace cdf_mppi

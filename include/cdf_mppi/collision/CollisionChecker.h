@@ -65,6 +65,9 @@ class CollisionChecker {
 
   /// Whether the self-collision of these two links is ignored.
   bool allowed(int linkA, int linkB) const;
+  /// Link pairs (a < b, both with geometry) whose contact is a self-collision;
+  /// empty when self-collision is off.
+  std::vector<std::pair<int, int>> selfCollisionPairs() const;
   /// Number of configurations checked since construction.
   std::size_t checkCount() const { return checks_; }
   /// "link 'panda_link5' and obstacle 'sphere_12'", for reports.

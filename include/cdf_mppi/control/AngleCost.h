@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "cdf_mppi/cdf/DistanceField.h"
 
@@ -36,6 +37,14 @@ struct AngleCost {
   /// direction is `toGoal` and whose field value is `field`.
   void score(const Eigen::MatrixXd& motions, const Eigen::VectorXd& toGoal,
              const FieldValue& field, Eigen::VectorXd& costs) const;
+  /// The same with several fields (obstacles, the robot itself): one theta_1
+  /// term per field, each under the three rules. With one field, the paper.
+  void score(const Eigen::MatrixXd& motions, const Eigen::VectorXd& toGoal,
+             const std::vector<FieldValue>& fields, Eigen::VectorXd& costs) const;
+
+ private:
+  void score(const Eigen::MatrixXd& motions, const Eigen::VectorXd& toGoal,
+             const FieldValue* fields, int count, Eigen::VectorXd& costs) const;
 };
 
 /// Angle in [0, pi] between two vectors from their dot product and norms;

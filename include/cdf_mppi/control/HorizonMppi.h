@@ -42,8 +42,9 @@ class HorizonMppi : public Controller {
     PolicyUpdate update{2.0, 0.5, 0.3, 1e-3};
   };
 
-  HorizonMppi(std::shared_ptr<const DistanceField> field, Eigen::VectorXd lower,
-              Eigen::VectorXd upper, const Parameters& parameters);
+  /// The collision cost sums the depths of every field (obstacles, the robot itself).
+  HorizonMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::VectorXd upper,
+              const Parameters& parameters);
 
   std::string name() const override { return "mppi_original"; }
   void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, std::uint64_t seed) override;
@@ -53,7 +54,7 @@ class HorizonMppi : public Controller {
   double rolloutCost(const Eigen::VectorXd& q, int sample);
   void shiftPolicies();
 
-  std::shared_ptr<const DistanceField> distanceField_;
+  DistanceFields fields_;
   Eigen::VectorXd lower_, upper_, goal_;
   Parameters parameters_;
   std::vector<GaussianPolicy> policies_;  // one per horizon step

@@ -31,11 +31,19 @@ class OneStepMppi : public Controller {
     /// Apply this step's weighted sample mean rather than the filtered mean
     /// mu_{t+1} (the authors' code does; the paper applies mu_{t+1}).
     bool applyWeightedMean = false;
+    /// Beyond the paper: kappa (1/s) of a barrier on the applied control,
+    /// grad f . u >= -kappa f for every field, so that f can fall no faster
+    /// than exp(-kappa t) (a control barrier function). 0: off, the paper.
+    double safetyRate = 0.0;
   };
 
   /// `lower`/`upper`: joint limits. Throws Error on invalid parameters.
   OneStepMppi(std::shared_ptr<const DistanceField> field, Eigen::VectorXd lower,
               Eigen::VectorXd upper, const Parameters& parameters);
+  /// Several fields (obstacles, the robot itself), each queried once a step
+  /// and each with its own theta_1 term (AngleCost).
+  OneStepMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::VectorXd upper,
+              const Parameters& parameters);
 
   std::string name() const override { return "cdf_mppi"; }
   void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, std::uint64_t seed) override;
@@ -43,8 +51,8 @@ class OneStepMppi : public Controller {
 
   const Parameters& parameters() const { return parameters_; }
   const GaussianPolicy& policy() const { return policy_; }
-  /// Field value at the last step's q_t.
-  const FieldValue& lastField() const { return field_; }
+  /// Value of the first field at the last step's q_t.
+  const FieldValue& lastField() const { return values_.front(); }
 
   /// Throws Error naming the first invalid parameter.
   static void validate(const Parameters& parameters, std::size_t dof);
@@ -55,8 +63,9 @@ class OneStepMppi : public Controller {
   void scoreSamples(const Eigen::VectorXd& q);
   void updatePolicy();
   void projectAndStep(const Eigen::VectorXd& q, Eigen::VectorXd& next);
+  void applyBarrier();
 
-  std::shared_ptr<const DistanceField> distanceField_;
+  DistanceFields fields_;
   Eigen::VectorXd lower_, upper_, goal_;
   Parameters parameters_;
   GaussianPolicy policy_;
@@ -64,7 +73,8 @@ class OneStepMppi : public Controller {
   Eigen::MatrixXd samples_;
   Eigen::VectorXd costs_, weights_, control_, toGoal_;
   const Eigen::VectorXd* executed_ = nullptr;
-  FieldValue field_;
+  std::vector<FieldValue> values_;
+  std::vector<std::unique_ptr<FieldMemory>> memories_;  // one per field, per episode
 };
 
 }  // namespace cdf_mppi

@@ -24,21 +24,21 @@ class RandomSampling : public Controller {
     AngleCost cost;
   };
 
-  RandomSampling(std::shared_ptr<const DistanceField> field, Eigen::VectorXd lower,
-                 Eigen::VectorXd upper, const Parameters& parameters);
+  RandomSampling(DistanceFields fields, Eigen::VectorXd lower, Eigen::VectorXd upper,
+                 const Parameters& parameters);
 
   std::string name() const override { return "random_sampling"; }
   void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, std::uint64_t seed) override;
   void step(const Eigen::VectorXd& q, Eigen::VectorXd& next) override;
 
  private:
-  std::shared_ptr<const DistanceField> distanceField_;
+  DistanceFields fields_;
   Eigen::VectorXd lower_, upper_, goal_;
   Parameters parameters_;
   NormalSampler rng_;
   Eigen::MatrixXd samples_;
   Eigen::VectorXd costs_, control_, toGoal_;
-  FieldValue field_;
+  std::vector<FieldValue> values_;
 };
 
 }  // namespace cdf_mppi

@@ -1,0 +1,243 @@
+// bench_panda: the paper's 7-DoF experiments (Table `tab:method_comparison`).
+//
+// Scenario 1: the fixed start and goal, a cross of 60 balls shifted per trial
+// so that the linear input collides. Scenario 2: 123 balls in walls and a
+// ring, random free start and goal whose linear input collides. Each method
+// runs from start to goal; a trial fails on a collision the exact FCL checker
+// finds on any step's segment (self-collision included), on leaving the
+// limits, on the step limit, or on coming to rest. The field sees the balls'
+// centres (the paper) or the balls themselves (`_spheres` methods).
+#include <boost/program_options.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "ProgramSupport.h"
+#include "TrialRunner.h"
+#include "cdf_mppi/DataPath.h"
+#include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/ContactLibraryCdf.h"
+#include "cdf_mppi/control/CdfQp.h"
+#include "cdf_mppi/control/HorizonMppi.h"
+#include "cdf_mppi/control/OneStepMppi.h"
+#include "cdf_mppi/scene/Scenarios.h"
+
+using namespace cdf_mppi;
+namespace po = boost::program_options;
+
+namespace {
+
+struct Setup {
+  std::shared_ptr<const RobotModel> robot;
+  std::shared_ptr<const ContactLibrary> library;
+  std::string srdf;
+  std::vector<std::pair<int, int>> selfPairs;  // what the judge calls self-collision
+  int scenario = 1;
+  std::uint64_t seed = 1;
+  double temperature = 0.03;
+  double covarianceFloor = 1e-3;
+  double safetyRate = 5.0;
+  int refreshSteps = 10;
+};
+
+/// Table `tab:hyper7d`, "Ours", with the covariance floor of DESIGN.md.
+OneStepMppi::Parameters pandaOneStep(double temperature, double floor) {
+  OneStepMppi::Parameters p;
+  p.samples = 200;
+  p.timeStep = 0.01;
+  p.maxVelocity = 2.7;
+  p.cost.obstacleAngleWeight = 20.0;
+  p.cost.goalAngleWeight = 10.0;
+  p.cost.activationDistance = 1.0;
+  p.update.temperature = temperature;
+  p.update.meanFilter = 0.5;
+  p.update.covarianceFilter = 0.5;
+  p.update.covarianceFloor = floor;
+  return p;
+}
+
+/// What a method sees: the obstacle field (ball centres, or the balls with
+/// their radii for `_spheres` methods) and the robot's own field (its self
+/// pairs, including the base), as separate fields so that the nearest of one
+/// does not hide the other.
+DistanceFields fieldsFor(const std::string& method, const Setup& s, const Scene& scene) {
+  std::vector<Sphere> balls = scene.spheres();
+  const bool spheres = method.size() > 8 && method.substr(method.size() - 8) == "_spheres";
+  if (!spheres)
+    for (Sphere& b : balls) b.radius = 0.0;
+  ContactLibraryCdf::Options options;
+  options.refreshSteps = s.refreshSteps;
+  ContactLibraryCdf::Options self = options;
+  self.selfPairs = s.selfPairs;
+  return {std::make_shared<ContactLibraryCdf>(s.robot, s.library, balls, options),
+          std::make_shared<ContactLibraryCdf>(s.robot, s.library, std::vector<Sphere>{}, self)};
+}
+
+std::unique_ptr<Controller> makeController(const std::string& method, const Setup& s,
+                                           const DistanceFields& fields) {
+  const Eigen::VectorXd lo = s.robot->lowerLimits(), hi = s.robot->upperLimits();
+  if (method == "cdf_mppi" || method == "cdf_mppi_spheres")
+    return std::make_unique<OneStepMppi>(fields, lo, hi, pandaOneStep(s.temperature, s.covarianceFloor));
+  if (method == "cdf_mppi_safe" || method == "cdf_mppi_safe_spheres") {
+    OneStepMppi::Parameters p = pandaOneStep(s.temperature, s.covarianceFloor);
+    p.safetyRate = s.safetyRate;
+    return std::make_unique<OneStepMppi>(fields, lo, hi, p);
+  }
+  if (method == "mppi_original" || method == "mppi_original_code_stay") {
+    HorizonMppi::Parameters p;
+    p.maxVelocity = 2.7;
+    if (method == "mppi_original_code_stay") p.stayTimesGoal = true, p.stayCap = 10.0;
+    return std::make_unique<HorizonMppi>(fields, lo, hi, p);
+  }
+  if (method == "qp_ipopt") {
+    CdfQp::Parameters p;
+    p.trackingWeights.resize(7);
+    p.trackingWeights << 150, 190, 80, 70, 70, 90, 100;
+    p.effortWeights = Eigen::VectorXd::Constant(7, 0.01);
+    p.maxVelocity = 2.7;
+    return std::make_unique<CdfQp>(fields.front(), lo, hi, p);  // the paper's QP: obstacles
+  }
+  throw Error("unknown method '" + method +
+              "' (cdf_mppi, cdf_mppi_spheres, cdf_mppi_safe, cdf_mppi_safe_spheres, qp_ipopt, "
+              "mppi_original, mppi_original_code_stay)");
+}
+
+ScenarioTrial makeTrial(const Setup& s, CollisionChecker& judge, std::size_t index) {
+  return s.scenario == 1 ? pandaScenario1Trial(judge, s.seed, index)
+                         : pandaScenario2Trial(judge, s.seed, index);
+}
+
+std::unique_ptr<CollisionChecker> makeJudge(const Setup& s) {
+  CollisionChecker::Options options;
+  options.srdfPath = s.srdf;
+  return std::make_unique<CollisionChecker>(s.robot, options);
+}
+
+std::vector<std::string> split(const std::string& list) {
+  std::vector<std::string> out;
+  std::size_t begin = 0;
+  while (begin <= list.size()) {
+    const std::size_t end = std::min(list.find(',', begin), list.size());
+    if (end > begin) out.push_back(list.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int trials = 100, threads = 2, replay = -1;
+  std::string json, methods, libraryPath;
+  Setup setup;
+  EpisodeOptions options;
+  options.goalTolerance = 0.03;
+  options.maxSteps = 1000;
+  po::options_description desc("bench_panda options");
+  desc.add_options()("help", "show this help")(
+      "scenario", po::value(&setup.scenario)->default_value(1), "1 (cross) or 2 (walls and ring)")(
+      "trials", po::value(&trials)->default_value(100), "trials")(
+      "seed", po::value(&setup.seed)->default_value(1), "seed of the scenes, starts and goals")(
+      "json", po::value(&json), "write the report to this file")(
+      "methods", po::value(&methods)->default_value("cdf_mppi,cdf_mppi_spheres,qp_ipopt,mppi_original"),
+      "comma-separated methods")(
+      "temperature", po::value(&setup.temperature)->default_value(0.03), "beta of cdf_mppi")(
+      "covariance-floor", po::value(&setup.covarianceFloor)->default_value(1e-3),
+      "added to cdf_mppi's covariance each step")(
+      "safety-rate", po::value(&setup.safetyRate)->default_value(5.0),
+      "kappa (1/s) of the barrier of the _safe methods")(
+      "refresh-steps", po::value(&setup.refreshSteps)->default_value(10),
+      "queries between full searches of a remembered contact (0: always full)")(
+      "max-steps", po::value(&options.maxSteps)->default_value(1000), "step limit per trial")(
+      "library", po::value(&libraryPath)->default_value("cache/panda_full.cdflib"),
+      "contact library (built there if missing or stale)")(
+      "threads", po::value(&threads)->default_value(2), "worker threads or processes")(
+      "trial", po::value(&replay), "run only this trial index, printing its states");
+  try {
+    po::variables_map vm;
+    po::store(po::parse_command_line(argc, argv, desc), vm);
+    if (vm.count("help")) {
+      std::cout << desc << "\n";
+      return 0;
+    }
+    po::notify(vm);
+    if (setup.scenario != 1 && setup.scenario != 2) throw Error("--scenario must be 1 or 2");
+    if (trials < 1) throw Error("--trials must be at least 1");
+    setup.robot = std::make_shared<const RobotModel>(bench::loadRobot("panda"));
+    setup.srdf = dataPath("robots/panda/panda.srdf");
+    setup.library = bench::cachedLibrary(*setup.robot, libraryPath, "full", threads);
+
+    // Draw the trials once: every method sees the same scenes, starts and goals.
+    std::vector<ScenarioTrial> scenario;
+    {
+      const auto judge = makeJudge(setup);
+      setup.selfPairs = judge->selfCollisionPairs();
+      for (int i = 0; i < trials; ++i) scenario.push_back(makeTrial(setup, *judge, i));
+    }
+    std::vector<std::size_t> indices;
+    for (int i = 0; i < trials; ++i) indices.push_back(i);
+    if (replay >= 0) {
+      if (replay >= trials) throw Error("--trial must be below --trials");
+      indices = {static_cast<std::size_t>(replay)};
+      options.recordTrajectory = true;
+      threads = 1;
+    }
+
+    std::vector<bench::MethodReport> reports;
+    for (const std::string& method : split(methods)) {
+      makeController(method, setup, fieldsFor(method, setup, scenario[0].scene));  // names first
+      const auto makeWorker = [&]() -> bench::TrialFunction {
+        std::shared_ptr<CollisionChecker> judge = makeJudge(setup);
+        return [=, &scenario, &indices, &options](std::size_t k) {
+          const ScenarioTrial& t = scenario[indices[k]];
+          const auto controller = makeController(method, setup, fieldsFor(method, setup, t.scene));
+          judge->setObstacles(t.scene.collisionShapes());
+          return bench::runTrial(*controller, *judge, {t.start, t.goal, t.seed}, options);
+        };
+      };
+      reports.push_back(
+          bench::runMethod(method, makeWorker, indices.size(), {threads, method == "qp_ipopt"}));
+      if (replay >= 0) {
+        const EpisodeResult& r = reports.back().outcomes[0].result;
+        std::printf("%s: %s after %d steps, path %.3f rad %s\n", method.c_str(), toString(r.outcome),
+                    r.steps, r.pathLength, reports.back().outcomes[0].contact.c_str());
+        for (std::size_t t = 0; t < r.trajectory.size(); t += 20) {
+          std::printf("  step %4zu  q =", t);
+          for (int j = 0; j < 7; ++j) std::printf(" %+.3f", r.trajectory[t][j]);
+          std::printf("\n");
+        }
+      }
+    }
+    std::printf("\nPanda scenario %d, %d trials, seed %llu, step limit %d:\n", setup.scenario, trials,
+                static_cast<unsigned long long>(setup.seed), options.maxSteps);
+    bench::printTable(reports);
+    double oneStep = 0.0, horizon = 0.0;
+    for (const auto& r : reports) {
+      if (r.name == "cdf_mppi") oneStep = r.hzMean();
+      if (r.name == "mppi_original") horizon = r.hzMean();
+    }
+    if (oneStep > 0 && horizon > 0)
+      std::printf("control rate cdf_mppi / mppi_original: %.1fx\n", oneStep / horizon);
+    std::printf("paper (Table 2): scenario 1 MPPI (Ours) 100%% / 4.57 / 776 Hz, QP 13%% / 4.30; "
+                "scenario 2 MPPI (Ours) 86%% / 7.85 / 718 Hz, QP 14%% / 6.74 (desktop GPU)\n");
+    if (!json.empty()) {
+      nlohmann::json report = {{"benchmark", "panda_scenario_" + std::to_string(setup.scenario)},
+                               {"trials", trials},
+                               {"seed", setup.seed},
+                               {"max_steps", options.maxSteps},
+                               {"goal_tolerance", options.goalTolerance},
+                               {"check_resolution", options.checkResolution},
+                               {"cdf_mppi_temperature", setup.temperature},
+                               {"library", libraryPath},
+                               {"methods", nlohmann::json::array()}};
+      if (oneStep > 0 && horizon > 0) report["hz_ratio_cdf_mppi_to_mppi_original"] = oneStep / horizon;
+      std::vector<std::uint64_t> seeds;
+      for (std::size_t i : indices) seeds.push_back(scenario[i].seed);
+      for (const auto& r : reports) report["methods"].push_back(r.toJson(seeds));
+      bench::writeJson(json, report);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "bench_panda: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
