@@ -362,6 +362,10 @@ void ContactLibraryCdf::nearest(const Eigen::VectorXd& q, FieldMemory* memoryBas
   if (best.distance == kInf) out.obstacle = out.selfPair = -1;
 }
 
+double ContactLibraryCdf::certifiedDistance(const Eigen::VectorXd& q) const {
+  return placeAndBound(q);
+}
+
 double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q) const {
   const QueryBuffers& buf = buffers();
   if (placeAndBound(q) > 0) return 0.0;

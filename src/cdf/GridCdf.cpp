@@ -152,6 +152,12 @@ int GridCdf::nearestNodeIndex(const Eigen::VectorXd& q) const {
   return index(0) * n_ + index(1);
 }
 
+double GridCdf::certifiedDistance(const Eigen::VectorXd& q) const {
+  thread_local FieldValue value;
+  nearest(q, value);
+  return value.distance - spacing_.norm();
+}
+
 double GridCdf::collisionDepth(const Eigen::VectorXd& q) const {
   // The field is 1-Lipschitz: a node value above the node's distance from q
   // (plus the crossings' own error) proves q free without a query.

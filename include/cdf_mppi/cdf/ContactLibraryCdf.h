@@ -59,6 +59,9 @@ class ContactLibraryCdf : public DistanceField {
   using DistanceField::nearest;
   std::unique_ptr<FieldMemory> newMemory() const override;
   double collisionDepth(const Eigen::VectorXd& q) const override;
+  /// The workspace bound: least clearance / speedBound over every ball, body
+  /// and self pair (negative when q is in collision).
+  double certifiedDistance(const Eigen::VectorXd& q) const override;
 
   const ContactSet& contacts() const { return contacts_; }
   /// The field of self pair k alone (FieldValue::selfPair = k).

@@ -52,6 +52,15 @@ class DistanceField {
   /// a full query where q is free.
   virtual double collisionDepth(const Eigen::VectorXd& q) const;
 
+  /// A value the field is certain does not exceed the true distance (rad):
+  /// the robot is free within a joint-space ball of this radius around q (when
+  /// positive). Motion validators step by it. Cheaper and more conservative
+  /// than nearest(); the default is 0 (certifies nothing).
+  virtual double certifiedDistance(const Eigen::VectorXd& q) const {
+    (void)q;
+    return 0.0;
+  }
+
   /// A memory for nearest(q, memory, out), or null when the field keeps none.
   virtual std::unique_ptr<FieldMemory> newMemory() const { return nullptr; }
   /// nearest() for a caller whose successive q are close: implementations

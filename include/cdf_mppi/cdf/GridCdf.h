@@ -31,6 +31,8 @@ class GridCdf : public DistanceField {
   void evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValue& out) const override;
   using DistanceField::evaluate;
   double collisionDepth(const Eigen::VectorXd& q) const override;
+  /// The value less a cell's diagonal, far above the value's own error.
+  double certifiedDistance(const Eigen::VectorXd& q) const override;
 
   int resolution() const { return n_; }
   /// Workspace signed distance (m) between the robot's moving capsules and
