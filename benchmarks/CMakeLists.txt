@@ -5,7 +5,7 @@ endfunction()
 
 cdf_mppi_program(fit_capsules)
 
-add_library(cdf_mppi_bench STATIC TrialRunner.cpp ProgramSupport.cpp)
+add_library(cdf_mppi_bench STATIC TrialRunner.cpp ProgramSupport.cpp TwoLinkMethods.cpp)
 target_link_libraries(cdf_mppi_bench PUBLIC cdf_mppi::cdf_mppi nlohmann_json::nlohmann_json)
 
 function(cdf_mppi_benchmark name)

@@ -11,93 +11,13 @@
 #include <map>
 
 #include "TrialRunner.h"
-#include "cdf_mppi/DataPath.h"
+#include "TwoLinkMethods.h"
 #include "cdf_mppi/Error.h"
-#include "cdf_mppi/cdf/GridCdf.h"
-#include "cdf_mppi/control/CdfQp.h"
-#include "cdf_mppi/control/HorizonMppi.h"
-#include "cdf_mppi/control/OneStepMppi.h"
-#include "cdf_mppi/control/RandomSampling.h"
-#include "cdf_mppi/scene/Scenarios.h"
 
 using namespace cdf_mppi;
 namespace po = boost::program_options;
 
 namespace {
-
-/// Table `tab:hyper2d`, "Ours", with the covariance floor of DESIGN.md.
-OneStepMppi::Parameters paperOneStep(double temperature) {
-  OneStepMppi::Parameters p;
-  p.samples = 200;
-  p.timeStep = 0.01;
-  p.maxVelocity = 3.0;
-  p.cost.obstacleAngleWeight = 20.0;
-  p.cost.goalAngleWeight = 10.0;
-  p.cost.activationDistance = 0.5;
-  p.update.temperature = temperature;
-  p.update.meanFilter = 0.5;
-  p.update.covarianceFilter = 0.5;
-  p.update.covarianceFloor = 1e-3;
-  return p;
-}
-
-/// The paper's equations and table taken literally: beta = 1, no floor.
-OneStepMppi::Parameters literalOneStep() {
-  OneStepMppi::Parameters p = paperOneStep(1.0);
-  p.update.covarianceFloor = 0.0;
-  return p;
-}
-
-/// The authors' code: hinge on theta_1, degrees with weights 2000 / 1000,
-/// exp(-(C - min C)), the weighted mean applied.
-OneStepMppi::Parameters authorsCodeOneStep() {
-  OneStepMppi::Parameters p = paperOneStep(1.0);
-  p.cost.hingeObstacleAngle = true;
-  p.cost.degrees = true;
-  p.cost.obstacleAngleWeight = 2000.0;
-  p.cost.goalAngleWeight = 1000.0;
-  p.applyWeightedMean = true;
-  return p;
-}
-
-struct Setup {
-  std::shared_ptr<const RobotModel> robot;
-  std::shared_ptr<const DistanceField> field;
-  Scene scene;
-  double temperature = 0.03;
-};
-
-std::unique_ptr<Controller> makeController(const std::string& method, const Setup& s) {
-  const Eigen::VectorXd lo = s.robot->lowerLimits(), hi = s.robot->upperLimits();
-  if (method == "cdf_mppi")
-    return std::make_unique<OneStepMppi>(s.field, lo, hi, paperOneStep(s.temperature));
-  if (method == "cdf_mppi_literal")
-    return std::make_unique<OneStepMppi>(s.field, lo, hi, literalOneStep());
-  if (method == "cdf_mppi_authors")
-    return std::make_unique<OneStepMppi>(s.field, lo, hi, authorsCodeOneStep());
-  if (method == "random_sampling") {
-    RandomSampling::Parameters p;
-    p.cost = paperOneStep(s.temperature).cost;
-    return std::make_unique<RandomSampling>(DistanceFields{s.field}, lo, hi, p);
-  }
-  if (method == "mppi_original")
-    return std::make_unique<HorizonMppi>(DistanceFields{s.field}, lo, hi, HorizonMppi::Parameters());
-  if (method == "mppi_original_code_stay") {
-    HorizonMppi::Parameters p;
-    p.stayTimesGoal = true;
-    p.stayCap = 10.0;
-    return std::make_unique<HorizonMppi>(DistanceFields{s.field}, lo, hi, p);
-  }
-  if (method == "qp_ipopt") {
-    CdfQp::Parameters p;
-    p.trackingWeights = Eigen::Vector2d(100.0, 35.0);
-    p.effortWeights = Eigen::Vector2d(0.01, 0.01);
-    return std::make_unique<CdfQp>(s.field, lo, hi, p);
-  }
-  throw Error("unknown method '" + method +
-              "' (cdf_mppi, cdf_mppi_literal, cdf_mppi_authors, random_sampling, mppi_original, "
-              "mppi_original_code_stay, qp_ipopt)");
-}
 
 std::vector<std::string> split(const std::string& list) {
   std::vector<std::string> out;
@@ -116,10 +36,8 @@ int main(int argc, char** argv) {
   int trials = 500, resolution = 1024, threads = 2, replay = -1;
   std::uint64_t seed = 1;
   std::string json, methods;
-  Setup setup;
-  EpisodeOptions options;
-  options.goalTolerance = 0.1;
-  options.maxSteps = 1000;
+  double temperature = 0.03;
+  EpisodeOptions options = bench::twoLinkEpisodeOptions();
   po::options_description desc("bench_two_link options");
   desc.add_options()("help", "show this help")(
       "trials", po::value(&trials)->default_value(500), "start/goal pairs")(
@@ -130,10 +48,11 @@ int main(int argc, char** argv) {
           "cdf_mppi,random_sampling,mppi_original,mppi_original_code_stay,qp_ipopt,"
           "cdf_mppi_literal,cdf_mppi_authors"),
       "comma-separated methods")(
-      "temperature", po::value(&setup.temperature)->default_value(0.03),
+      "temperature", po::value(&temperature)->default_value(0.03),
       "beta of cdf_mppi (chosen on --seed 1000 draws, see README)")(
       "resolution", po::value(&resolution)->default_value(1024), "grid CDF nodes per joint")(
-      "max-steps", po::value(&options.maxSteps)->default_value(1000), "step limit per trial")(
+      "max-steps", po::value(&options.maxSteps)->default_value(options.maxSteps),
+      "step limit per trial")(
       "stall-steps", po::value(&options.stallSteps)->default_value(20),
       "consecutive steps shorter than 1e-6 rad that end a trial as stalled (0: never)")(
       "threads", po::value(&threads)->default_value(2), "worker threads (each trial on one)")(
@@ -148,22 +67,14 @@ int main(int argc, char** argv) {
     po::notify(vm);
     if (trials < 1) throw Error("--trials must be at least 1");
 
-    setup.robot = std::make_shared<const RobotModel>(
-        RobotModel::loadUrdf(dataPath("robots/two_link/two_link.urdf")));
-    setup.scene = twoLinkScene();
     std::fprintf(stderr, "building the grid CDF (%d x %d nodes per obstacle)...\n", resolution,
                  resolution);
-    setup.field = std::make_shared<GridCdf>(setup.robot, setup.scene.spheres(), resolution);
-    const auto makeJudge = [&] {
-      auto judge = std::make_unique<CollisionChecker>(setup.robot);
-      judge->setObstacles(setup.scene.collisionShapes());
-      return judge;
-    };
+    const bench::Setup setup = bench::twoLinkSetup(resolution, temperature);
 
     // The same draws for every method.
     std::vector<bench::Trial> draws;
     {
-      const auto judge = makeJudge();
+      const auto judge = bench::makeJudge(setup);
       std::mt19937_64 rng(seed);
       while (static_cast<int>(draws.size()) < trials) {
         bench::Trial t;
@@ -183,11 +94,11 @@ int main(int argc, char** argv) {
 
     std::vector<bench::MethodReport> reports;
     for (const std::string& method : split(methods)) {
-      makeController(method, setup);  // unknown names fail before any work
+      bench::makeController(method, setup);  // unknown names fail before any work
       // IPOPT's MUMPS solver is not thread-safe: the QP's workers are processes.
       const auto makeWorker = [&]() -> bench::TrialFunction {
-        std::shared_ptr<Controller> controller = makeController(method, setup);
-        std::shared_ptr<CollisionChecker> judge = makeJudge();
+        std::shared_ptr<Controller> controller = bench::makeController(method, setup);
+        std::shared_ptr<CollisionChecker> judge = bench::makeJudge(setup);
         return [=, &draws, &options](std::size_t i) {
           return bench::runTrial(*controller, *judge, draws[i], options);
         };

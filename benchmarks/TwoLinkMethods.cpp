@@ -1,0 +1,100 @@
+#include "TwoLinkMethods.h"
+
+#include "cdf_mppi/DataPath.h"
+#include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/GridCdf.h"
+#include "cdf_mppi/control/CdfQp.h"
+#include "cdf_mppi/control/HorizonMppi.h"
+#include "cdf_mppi/control/RandomSampling.h"
+#include "cdf_mppi/scene/Scenarios.h"
+
+namespace cdf_mppi::bench {
+
+OneStepMppi::Parameters paperOneStep(double temperature) {
+  OneStepMppi::Parameters p;
+  p.samples = 200;
+  p.timeStep = 0.01;
+  p.maxVelocity = 3.0;
+  p.cost.obstacleAngleWeight = 20.0;
+  p.cost.goalAngleWeight = 10.0;
+  p.cost.activationDistance = 0.5;
+  p.update.temperature = temperature;
+  p.update.meanFilter = 0.5;
+  p.update.covarianceFilter = 0.5;
+  p.update.covarianceFloor = 1e-3;
+  return p;
+}
+
+OneStepMppi::Parameters literalOneStep() {
+  OneStepMppi::Parameters p = paperOneStep(1.0);
+  p.update.covarianceFloor = 0.0;
+  return p;
+}
+
+OneStepMppi::Parameters authorsCodeOneStep() {
+  OneStepMppi::Parameters p = paperOneStep(1.0);
+  p.cost.hingeObstacleAngle = true;
+  p.cost.degrees = true;
+  p.cost.obstacleAngleWeight = 2000.0;
+  p.cost.goalAngleWeight = 1000.0;
+  p.applyWeightedMean = true;
+  return p;
+}
+
+Setup twoLinkSetup(int resolution, double temperature) {
+  Setup s;
+  s.robot = std::make_shared<const RobotModel>(
+      RobotModel::loadUrdf(dataPath("robots/two_link/two_link.urdf")));
+  s.scene = twoLinkScene();
+  s.field = std::make_shared<GridCdf>(s.robot, s.scene.spheres(), resolution);
+  s.temperature = temperature;
+  return s;
+}
+
+EpisodeOptions twoLinkEpisodeOptions() {
+  EpisodeOptions options;
+  options.goalTolerance = 0.1;
+  options.maxSteps = 1000;
+  return options;
+}
+
+std::unique_ptr<CollisionChecker> makeJudge(const Setup& setup) {
+  auto judge = std::make_unique<CollisionChecker>(setup.robot);
+  judge->setObstacles(setup.scene.collisionShapes());
+  return judge;
+}
+
+std::unique_ptr<Controller> makeController(const std::string& method, const Setup& s) {
+  const Eigen::VectorXd lo = s.robot->lowerLimits(), hi = s.robot->upperLimits();
+  if (method == "cdf_mppi")
+    return std::make_unique<OneStepMppi>(s.field, lo, hi, paperOneStep(s.temperature));
+  if (method == "cdf_mppi_literal")
+    return std::make_unique<OneStepMppi>(s.field, lo, hi, literalOneStep());
+  if (method == "cdf_mppi_authors")
+    return std::make_unique<OneStepMppi>(s.field, lo, hi, authorsCodeOneStep());
+  if (method == "random_sampling") {
+    RandomSampling::Parameters p;
+    p.cost = paperOneStep(s.temperature).cost;
+    return std::make_unique<RandomSampling>(DistanceFields{s.field}, lo, hi, p);
+  }
+  if (method == "mppi_original")
+    return std::make_unique<HorizonMppi>(DistanceFields{s.field}, lo, hi,
+                                         HorizonMppi::Parameters());
+  if (method == "mppi_original_code_stay") {
+    HorizonMppi::Parameters p;
+    p.stayTimesGoal = true;
+    p.stayCap = 10.0;
+    return std::make_unique<HorizonMppi>(DistanceFields{s.field}, lo, hi, p);
+  }
+  if (method == "qp_ipopt") {
+    CdfQp::Parameters p;
+    p.trackingWeights = Eigen::Vector2d(100.0, 35.0);
+    p.effortWeights = Eigen::Vector2d(0.01, 0.01);
+    return std::make_unique<CdfQp>(s.field, lo, hi, p);
+  }
+  throw Error("unknown method '" + method +
+              "' (cdf_mppi, cdf_mppi_literal, cdf_mppi_authors, random_sampling, mppi_original, "
+              "mppi_original_code_stay, qp_ipopt)");
+}
+
+}  // namespace cdf_mppi::bench

@@ -1,0 +1,53 @@
+#pragma once
+// The two-link experiment's methods, configured once for every program that
+// runs them (bench_two_link's table, plot_two_link's figure), so that a
+// picture always shows the controllers the table measured.
+
+#include <memory>
+#include <string>
+
+#include "cdf_mppi/cdf/DistanceField.h"
+#include "cdf_mppi/collision/CollisionChecker.h"
+#include "cdf_mppi/control/Controller.h"
+#include "cdf_mppi/control/Episode.h"
+#include "cdf_mppi/control/OneStepMppi.h"
+#include "cdf_mppi/robot/RobotModel.h"
+#include "cdf_mppi/scene/Scene.h"
+
+namespace cdf_mppi::bench {
+
+/// Table `tab:hyper2d`, "Ours", with the covariance floor of DESIGN.md.
+OneStepMppi::Parameters paperOneStep(double temperature);
+
+/// The paper's equations and table taken literally: beta = 1, no floor.
+OneStepMppi::Parameters literalOneStep();
+
+/// The authors' code: hinge on theta_1, degrees with weights 2000 / 1000,
+/// exp(-(C - min C)), the weighted mean applied.
+OneStepMppi::Parameters authorsCodeOneStep();
+
+/// What the two-link methods run on: the paper's arm, its two circles and
+/// their exact grid CDF.
+struct Setup {
+  std::shared_ptr<const RobotModel> robot;
+  std::shared_ptr<const DistanceField> field;
+  Scene scene;
+  double temperature = 0.03;  ///< beta of cdf_mppi
+};
+
+/// Loads robots/two_link, makes twoLinkScene() and its GridCdf with
+/// `resolution` nodes per joint (seconds at 1024).
+Setup twoLinkSetup(int resolution, double temperature);
+
+/// How bench_two_link referees an episode: allow_range 0.1 rad, 1000 steps.
+EpisodeOptions twoLinkEpisodeOptions();
+
+/// The exact checker over the setup's circles: the judge of every episode.
+std::unique_ptr<CollisionChecker> makeJudge(const Setup& setup);
+
+/// A fresh controller of `method`: cdf_mppi, cdf_mppi_literal,
+/// cdf_mppi_authors, random_sampling, mppi_original, mppi_original_code_stay
+/// or qp_ipopt. Throws Error on any other name.
+std::unique_ptr<Controller> makeController(const std::string& method, const Setup& setup);
+
+}  // namespace cdf_mppi::bench
