@@ -60,6 +60,10 @@ add_library(cdf_mppi
   src/control/HorizonMppi.cpp
   src/control/CdfQp.cpp
   src/control/Episode.cpp
+  ompl_plugin/src/CdfStateValidityChecker.cpp
+  ompl_plugin/src/CdfMotionValidator.cpp
+  ompl_plugin/src/CdfMppiPlanner.cpp
+  ompl_plugin/src/ProblemFactory.cpp
 )
 add_library(cdf_mppi::cdf_mppi ALIAS cdf_mppi)
 target_include_directories(cdf_mppi

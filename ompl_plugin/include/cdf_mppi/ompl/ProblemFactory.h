@@ -1,0 +1,104 @@
+#pragma once
+
+#include <ompl/base/MotionValidator.h>
+#include <ompl/base/Planner.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cdf_mppi/cdf/ContactLibrary.h"
+#include "cdf_mppi/cdf/DistanceField.h"
+#include "cdf_mppi/collision/CollisionChecker.h"
+#include "cdf_mppi/control/OneStepMppi.h"
+#include "cdf_mppi/robot/RobotModel.h"
+#include "cdf_mppi/scene/Scene.h"
+
+namespace cdf_mppi::ompl {
+
+/// One planning problem, set up the same way for every planner: OMPL's
+/// SimpleSetup (a RealVectorStateSpace bounded by the joint limits, a
+/// CdfStateValidityChecker that judges with the exact checker, the start,
+/// and a GoalState whose threshold is the goal tolerance) together with what
+/// made it and what CdfMppiPlanner needs.
+struct Problem {
+  std::string name;  ///< "two_link", "panda_s1 trial 3", ...
+  std::shared_ptr<const RobotModel> robot;
+  Scene scene;
+  /// Options of the exact checker (SRDF, self-collision) the problem is judged with.
+  CollisionChecker::Options checkerOptions;
+  /// The fields: obstacles (the scene's balls with their radii) and, for a
+  /// robot with self-collision, the robot itself. Together they cover what
+  /// the checker judges, so CdfMotionValidator and the validity checker's
+  /// shortcut are sound with them.
+  DistanceFields fields;
+  OneStepMppi::Parameters parameters;  ///< CdfMppiPlanner's defaults for this robot
+  double goalTolerance = 0.1;          ///< rad, also the GoalState's threshold
+  int maxSteps = 1000;                 ///< CdfMppiPlanner's step limit per attempt
+  /// Joint-space resolution (rad) of OMPL's motion checks, set on the space
+  /// information, and of the CDF motion validator's fallback.
+  double checkResolution = 0.01;
+  Eigen::VectorXd start, goal;
+  std::shared_ptr<::ompl::geometric::SimpleSetup> setup;
+
+  /// A new exact checker with the scene's obstacles: one per validity
+  /// checker, motion validator or thread (FCL objects are not shared).
+  std::unique_ptr<CollisionChecker> makeChecker() const;
+};
+
+/// What a problem needs beyond its name.
+struct ProblemOptions {
+  /// Contact library for robots of more than 2 joints (ContactLibraryCdf);
+  /// 2-joint robots get the exact GridCdf instead.
+  std::shared_ptr<const ContactLibrary> library;
+  int gridResolution = 1024;  ///< GridCdf nodes per joint
+  std::uint64_t seed = 1;     ///< seed of the trial draws
+};
+
+/// Table `tab:hyper2d` ("Ours") with the covariance floor and temperature of
+/// README.md: the two-link robot's CDF-MPPI parameters.
+OneStepMppi::Parameters twoLinkParameters();
+/// Table `tab:hyper7d` ("Ours"), as bench_panda runs it.
+OneStepMppi::Parameters pandaParameters();
+
+/// The paper's 2-DoF experiment: the two circles; the paper's start (2.1, 1.2)
+/// and goal (-2.1, -0.9) when `trial` < 0, else trial `trial` of the random
+/// free start/goal pairs bench_two_link draws from the same seed.
+Problem twoLinkProblem(int trial = -1, const ProblemOptions& options = ProblemOptions());
+
+/// The Panda's Scenario 1 (`scenario` 1, the cross) or 2 (walls and ring),
+/// trial `trial` of pandaScenario1Trial / pandaScenario2Trial with
+/// options.seed, judged with robots/panda/panda.srdf. Needs options.library.
+Problem pandaProblem(int scenario, std::size_t trial, const ProblemOptions& options);
+
+/// A robot from a URDF (with an optional SRDF) among the obstacles of a
+/// scene file, from `start` to `goal`. Throws Error naming the file or the
+/// configuration at fault.
+Problem sceneProblem(const std::string& urdfPath, const std::string& srdfPath,
+                     const std::string& scenePath, const Eigen::VectorXd& start,
+                     const Eigen::VectorXd& goal, const ProblemOptions& options);
+
+/// "two_link", "panda_s1" or "panda_s2" with trial `trial` (-1: two_link's
+/// paper pair, 0 for the Panda). Throws Error on another name.
+Problem namedProblem(const std::string& name, int trial, const ProblemOptions& options);
+
+/// A CdfMotionValidator on the problem's space with its own checker and the
+/// problem's fields, stepping by `resolution` (rad) where they certify less.
+std::shared_ptr<::ompl::base::MotionValidator> makeCdfMotionValidator(const Problem& problem,
+                                                                      double resolution);
+
+/// Names makePlanner knows: "CDF-MPPI", "RRT", "RRTConnect", "PRM",
+/// "RRTstar", "BITstar", "KPIECE1".
+const std::vector<std::string>& plannerNames();
+
+/// A planner by name on the problem's space information. CDF-MPPI gets the
+/// problem's fields, parameters, goal tolerance and step limit; OMPL's
+/// planners their defaults. Throws Error listing plannerNames() otherwise.
+::ompl::base::PlannerPtr makePlanner(const std::string& name, const Problem& problem);
+
+/// The same as an allocator for SimpleSetup::setPlannerAllocator or
+/// Benchmark::addPlannerAllocator; the name is checked now.
+::ompl::base::PlannerAllocator plannerAllocator(const std::string& name, const Problem& problem);
+
+}  // namespace cdf_mppi::ompl

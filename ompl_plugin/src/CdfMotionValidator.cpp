@@ -1,0 +1,122 @@
+#include "cdf_mppi/ompl/CdfMotionValidator.h"
+
+#include <ompl/base/SpaceInformation.h>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "StateConversion.h"
+#include "cdf_mppi/Error.h"
+
+namespace cdf_mppi::ompl {
+
+namespace {
+constexpr const char* kWho = "CdfMotionValidator";
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
+
+CdfMotionValidator::CdfMotionValidator(const ::ompl::base::SpaceInformationPtr& si,
+                                       std::unique_ptr<CollisionChecker> checker,
+                                       DistanceFields fields, double resolution)
+    : ::ompl::base::MotionValidator(si),
+      checker_(std::move(checker)),
+      fields_(std::move(fields)),
+      resolution_(resolution) {
+  if (!checker_) throw Error(std::string(kWho) + ": no collision checker given");
+  if (!(resolution_ > 0) || !std::isfinite(resolution_))
+    throw Error(std::string(kWho) + ": the resolution must be positive, not " +
+                std::to_string(resolution_));
+  detail::realVectorBounds(*si->getStateSpace(), kWho, lower_, upper_);
+  dimension_ = si->getStateDimension();
+  if (dimension_ != checker_->robot().dof())
+    throw Error(std::string(kWho) + ": the state space has " + std::to_string(dimension_) +
+                " dimensions, the robot " + std::to_string(checker_->robot().dof()) + " joints");
+  if (fields_.empty()) throw Error(std::string(kWho) + ": no distance field given");
+  for (const auto& field : fields_)
+    if (!field || field->dof() != dimension_)
+      throw Error(std::string(kWho) + ": every field must exist and have " +
+                  std::to_string(dimension_) + " joints");
+}
+
+CdfMotionValidator::~CdfMotionValidator() = default;
+
+double CdfMotionValidator::certifiedRadius(const Eigen::VectorXd& q) const {
+  // The same tolerance as RealVectorStateSpace::satisfiesBounds; NaN fails it.
+  const double eps = std::numeric_limits<double>::epsilon();
+  if (!((q.array() >= lower_.array() - eps).all() && (q.array() <= upper_.array() + eps).all()))
+    return -kInf;
+  double radius = kInf;
+  for (const auto& field : fields_) {
+    ++certificates_;
+    radius = std::min(radius, field->certifiedDistance(q));
+    if (!(radius > 0)) break;  // nothing certified: the exact checker decides
+  }
+  return radius;
+}
+
+bool CdfMotionValidator::exactlyFree(const Eigen::VectorXd& q) const {
+  ++exactChecks_;
+  try {
+    return !checker_->inCollision(q);
+  } catch (const Error&) {
+    return false;  // beyond the robot's limits
+  }
+}
+
+bool CdfMotionValidator::walk(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                              double& lastValid) const {
+  const double length = (b - a).norm();
+  lastValid = 0.0;
+  if (!std::isfinite(length)) return false;
+  double t = 0.0;
+  q_ = a;
+  while (true) {
+    const double radius = certifiedRadius(q_);
+    if (radius == -kInf) return false;  // out of bounds
+    // s1 (t = 0) is assumed valid, as OMPL's validators do. A point with a
+    // positive certificate is free itself; only the others need FCL.
+    if (t > 0 && !(radius > 0) && !exactlyFree(q_)) return false;
+    lastValid = t;
+    if (t >= 1.0) return true;
+    // Everything closer than `radius` is free, so the next point to look at
+    // is `radius` further on; where that is less than the resolution, the
+    // points in between are left unchecked as in a discrete check.
+    const double step = std::max(radius, resolution_);
+    t = length > step ? std::min(1.0, t + step / length) : 1.0;
+    if (t < 1.0)
+      q_ = a + t * (b - a);
+    else
+      q_ = b;
+  }
+}
+
+bool CdfMotionValidator::check(const ::ompl::base::State* s1, const ::ompl::base::State* s2,
+                               double& lastValid) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  a_ = detail::configuration(s1, dimension_);
+  b_ = detail::configuration(s2, dimension_);
+  const bool valid = walk(a_, b_, lastValid);
+  if (valid)
+    ++valid_;
+  else
+    ++invalid_;
+  return valid;
+}
+
+bool CdfMotionValidator::checkMotion(const ::ompl::base::State* s1,
+                                     const ::ompl::base::State* s2) const {
+  double lastValid = 0.0;
+  return check(s1, s2, lastValid);
+}
+
+bool CdfMotionValidator::checkMotion(const ::ompl::base::State* s1, const ::ompl::base::State* s2,
+                                     std::pair<::ompl::base::State*, double>& lastValid) const {
+  double fraction = 0.0;
+  if (check(s1, s2, fraction)) return true;
+  lastValid.second = fraction;
+  if (lastValid.first != nullptr)
+    si_->getStateSpace()->interpolate(s1, s2, fraction, lastValid.first);
+  return false;
+}
+
+}  // namespace cdf_mppi::ompl

@@ -1,0 +1,80 @@
+#include "cdf_mppi/ompl/CdfStateValidityChecker.h"
+
+#include <ompl/base/SpaceInformation.h>
+#include <algorithm>
+#include <limits>
+
+#include "StateConversion.h"
+#include "cdf_mppi/Error.h"
+
+namespace cdf_mppi::ompl {
+
+namespace {
+constexpr const char* kWho = "CdfStateValidityChecker";
+}
+
+CdfStateValidityChecker::CdfStateValidityChecker(const ::ompl::base::SpaceInformationPtr& si,
+                                                 std::unique_ptr<CollisionChecker> checker,
+                                                 DistanceFields fields, const Options& options)
+    : ::ompl::base::StateValidityChecker(si),
+      checker_(std::move(checker)),
+      fields_(std::move(fields)),
+      options_(options) {
+  if (!checker_) throw Error(std::string(kWho) + ": no collision checker given");
+  Eigen::VectorXd lower, upper;
+  detail::realVectorBounds(*si->getStateSpace(), kWho, lower, upper);
+  dimension_ = si->getStateDimension();
+  const RobotModel& robot = checker_->robot();
+  if (dimension_ != robot.dof())
+    throw Error(std::string(kWho) + ": the state space has " + std::to_string(dimension_) +
+                " dimensions, robot '" + robot.name() + "' " + std::to_string(robot.dof()) +
+                " joints");
+  if (fields_.empty()) throw Error(std::string(kWho) + ": no distance field given");
+  for (const auto& field : fields_) {
+    if (!field) throw Error(std::string(kWho) + ": a distance field is null");
+    if (field->dof() != dimension_)
+      throw Error(std::string(kWho) + ": a distance field has " + std::to_string(field->dof()) +
+                  " joints, the state space " + std::to_string(dimension_));
+  }
+  q_.resize(dimension_);
+  specs_.clearanceComputationType = ::ompl::base::StateValidityCheckerSpecs::APPROXIMATE;
+}
+
+CdfStateValidityChecker::~CdfStateValidityChecker() = default;
+
+bool CdfStateValidityChecker::finiteAndInBounds(const ::ompl::base::State* state) const {
+  // satisfiesBounds alone lets NaN through: every comparison with NaN is false.
+  return detail::configuration(state, dimension_).allFinite() && si_->satisfiesBounds(state);
+}
+
+bool CdfStateValidityChecker::isValid(const ::ompl::base::State* state) const {
+  if (!finiteAndInBounds(state)) return false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  q_ = detail::configuration(state, dimension_);
+  if (options_.certifiedShortcut &&
+      std::all_of(fields_.begin(), fields_.end(),
+                  [&](const auto& field) { return field->certifiedDistance(q_) > 0; }))
+    return true;
+  ++exactChecks_;
+  try {
+    return !checker_->inCollision(q_);
+  } catch (const Error&) {
+    // Within OMPL's bounds but beyond the robot's limits (a space wider than
+    // the robot): such a state is not a configuration the robot can take.
+    return false;
+  }
+}
+
+double CdfStateValidityChecker::clearance(const ::ompl::base::State* state) const {
+  if (!finiteAndInBounds(state)) return 0.0;
+  const Eigen::VectorXd q = detail::configuration(state, dimension_);
+  double least = std::numeric_limits<double>::infinity();
+  FieldValue value;
+  for (const auto& field : fields_) {
+    field->nearest(q, value);
+    least = std::min(least, value.distance);
+  }
+  return least;
+}
+
+}  // namespace cdf_mppi::ompl

@@ -1,0 +1,249 @@
+#include "cdf_mppi/ompl/ProblemFactory.h"
+
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/kpiece/KPIECE1.h>
+#include <ompl/geometric/planners/prm/PRM.h>
+#include <ompl/geometric/planners/rrt/RRT.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <random>
+
+#include "cdf_mppi/DataPath.h"
+#include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/ContactLibraryCdf.h"
+#include "cdf_mppi/cdf/GridCdf.h"
+#include "cdf_mppi/ompl/CdfMotionValidator.h"
+#include "cdf_mppi/ompl/CdfMppiPlanner.h"
+#include "cdf_mppi/ompl/CdfStateValidityChecker.h"
+#include "cdf_mppi/scene/Scenarios.h"
+
+namespace cdf_mppi::ompl {
+
+namespace ob = ::ompl::base;
+namespace og = ::ompl::geometric;
+
+std::unique_ptr<CollisionChecker> Problem::makeChecker() const {
+  auto checker = std::make_unique<CollisionChecker>(robot, checkerOptions);
+  checker->setObstacles(scene.collisionShapes());
+  return checker;
+}
+
+OneStepMppi::Parameters twoLinkParameters() {
+  OneStepMppi::Parameters p;
+  p.samples = 200;
+  p.timeStep = 0.01;
+  p.maxVelocity = 3.0;
+  p.cost.obstacleAngleWeight = 20.0;
+  p.cost.goalAngleWeight = 10.0;
+  p.cost.activationDistance = 0.5;
+  p.update.temperature = 0.03;
+  p.update.meanFilter = 0.5;
+  p.update.covarianceFilter = 0.5;
+  p.update.covarianceFloor = 1e-3;
+  return p;
+}
+
+OneStepMppi::Parameters pandaParameters() {
+  OneStepMppi::Parameters p = twoLinkParameters();
+  p.maxVelocity = 2.7;
+  p.cost.activationDistance = 1.0;
+  return p;
+}
+
+namespace {
+
+/// The obstacle field (the scene's balls with their radii: a field of the
+/// centres alone would certify configurations that touch a ball) and, when
+/// the checker judges self-collision, the robot's own field.
+DistanceFields fieldsFor(const Problem& p, const ProblemOptions& options) {
+  const std::vector<std::pair<int, int>> selfPairs = p.makeChecker()->selfCollisionPairs();
+  const bool needLibrary = p.robot->dof() != 2 || !selfPairs.empty();
+  if (needLibrary && !options.library)
+    throw Error("problem '" + p.name + "': robot '" + p.robot->name() + "' (" +
+                std::to_string(p.robot->dof()) +
+                " joints) needs a contact library (ProblemOptions::library)");
+  DistanceFields fields;
+  if (p.robot->dof() == 2)
+    fields.push_back(std::make_shared<GridCdf>(p.robot, p.scene.spheres(), options.gridResolution));
+  else
+    fields.push_back(
+        std::make_shared<ContactLibraryCdf>(p.robot, options.library, p.scene.spheres()));
+  if (!selfPairs.empty()) {
+    ContactLibraryCdf::Options self;
+    self.selfPairs = selfPairs;
+    fields.push_back(
+        std::make_shared<ContactLibraryCdf>(p.robot, options.library, std::vector<Sphere>{}, self));
+  }
+  return fields;
+}
+
+/// The SimpleSetup every planner of the problem shares.
+void makeSetup(Problem& p) {
+  const RobotModel& robot = *p.robot;
+  robot.validateConfiguration(p.start, "problem '" + p.name + "' start");
+  robot.validateConfiguration(p.goal, "problem '" + p.name + "' goal");
+  const unsigned int n = static_cast<unsigned int>(robot.dof());
+  auto space = std::make_shared<ob::RealVectorStateSpace>(n);
+  ob::RealVectorBounds bounds(n);
+  const std::vector<std::string> names = robot.activeJointNames();
+  for (unsigned int i = 0; i < n; ++i) {
+    bounds.setLow(i, robot.lowerLimits()[i]);
+    bounds.setHigh(i, robot.upperLimits()[i]);
+    space->setDimensionName(i, names[i]);
+  }
+  space->setBounds(bounds);
+  p.setup = std::make_shared<og::SimpleSetup>(space);
+  const ob::SpaceInformationPtr& si = p.setup->getSpaceInformation();
+  si->setStateValidityChecker(
+      std::make_shared<CdfStateValidityChecker>(si, p.makeChecker(), p.fields));
+  si->setStateValidityCheckingResolution(p.checkResolution / space->getMaximumExtent());
+  ob::ScopedState<> start(space), goal(space);
+  for (unsigned int i = 0; i < n; ++i)
+    start[i] = p.start[i], goal[i] = p.goal[i];
+  p.setup->setStartAndGoalStates(start, goal, p.goalTolerance);
+}
+
+std::shared_ptr<const RobotModel> loadShippedRobot(const std::string& relative) {
+  return std::make_shared<const RobotModel>(RobotModel::loadUrdf(dataPath(relative)));
+}
+
+}  // namespace
+
+Problem twoLinkProblem(int trial, const ProblemOptions& options) {
+  Problem p;
+  p.name = trial < 0 ? "two_link" : "two_link trial " + std::to_string(trial);
+  p.robot = loadShippedRobot("robots/two_link/two_link.urdf");
+  p.scene = twoLinkScene();
+  p.parameters = twoLinkParameters();
+  p.goalTolerance = 0.1;
+  if (trial < 0) {
+    p.start = twoLinkPaperStart();
+    p.goal = twoLinkPaperGoal(0);
+  } else {
+    // bench_two_link's draws: free pairs farther apart than the tolerance.
+    const std::unique_ptr<CollisionChecker> checker = p.makeChecker();
+    std::mt19937_64 rng(options.seed);
+    for (int drawn = -1; drawn < trial;) {
+      p.start = sampleFreeConfiguration(*checker, rng);
+      p.goal = sampleFreeConfiguration(*checker, rng);
+      if ((p.goal - p.start).norm() > p.goalTolerance) ++drawn;
+    }
+  }
+  p.fields = fieldsFor(p, options);
+  makeSetup(p);
+  return p;
+}
+
+Problem pandaProblem(int scenario, std::size_t trial, const ProblemOptions& options) {
+  if (scenario != 1 && scenario != 2)
+    throw Error("Panda scenario " + std::to_string(scenario) + " does not exist (1 or 2)");
+  Problem p;
+  p.name = "panda_s" + std::to_string(scenario) + " trial " + std::to_string(trial);
+  p.robot = loadShippedRobot("robots/panda/panda.urdf");
+  p.checkerOptions.srdfPath = dataPath("robots/panda/panda.srdf");
+  {
+    CollisionChecker checker(p.robot, p.checkerOptions);
+    const ScenarioTrial t = scenario == 1 ? pandaScenario1Trial(checker, options.seed, trial)
+                                          : pandaScenario2Trial(checker, options.seed, trial);
+    p.scene = t.scene;
+    p.start = t.start;
+    p.goal = t.goal;
+  }
+  p.parameters = pandaParameters();
+  p.goalTolerance = 0.03;
+  p.fields = fieldsFor(p, options);
+  makeSetup(p);
+  return p;
+}
+
+Problem sceneProblem(const std::string& urdfPath, const std::string& srdfPath,
+                     const std::string& scenePath, const Eigen::VectorXd& start,
+                     const Eigen::VectorXd& goal, const ProblemOptions& options) {
+  Problem p;
+  p.robot = std::make_shared<const RobotModel>(RobotModel::loadUrdf(urdfPath));
+  p.name = p.robot->name() + " in " + scenePath;
+  p.checkerOptions.srdfPath = srdfPath;
+  p.scene = Scene::load(scenePath);
+  p.start = start;
+  p.goal = goal;
+  const bool planar = p.robot->dof() == 2;
+  p.parameters = planar ? twoLinkParameters() : pandaParameters();
+  p.goalTolerance = planar ? 0.1 : 0.03;
+  p.fields = fieldsFor(p, options);
+  makeSetup(p);
+  return p;
+}
+
+Problem namedProblem(const std::string& name, int trial, const ProblemOptions& options) {
+  if (name == "two_link") return twoLinkProblem(trial, options);
+  const std::size_t index = static_cast<std::size_t>(std::max(trial, 0));
+  if (name == "panda_s1") return pandaProblem(1, index, options);
+  if (name == "panda_s2") return pandaProblem(2, index, options);
+  throw Error("unknown problem '" + name + "' (two_link, panda_s1, panda_s2)");
+}
+
+std::shared_ptr<ob::MotionValidator> makeCdfMotionValidator(const Problem& problem,
+                                                            double resolution) {
+  return std::make_shared<CdfMotionValidator>(problem.setup->getSpaceInformation(),
+                                              problem.makeChecker(), problem.fields, resolution);
+}
+
+// ------------------------------------------------------------------ planners
+
+const std::vector<std::string>& plannerNames() {
+  static const std::vector<std::string> names = {"CDF-MPPI", "RRT",     "RRTConnect", "PRM",
+                                                 "RRTstar",  "BITstar", "KPIECE1"};
+  return names;
+}
+
+namespace {
+
+/// What CDF-MPPI takes from a problem, copied so that an allocator outlives it.
+struct CdfMppiSettings {
+  DistanceFields fields;
+  OneStepMppi::Parameters parameters;
+  double goalTolerance;
+  int maxSteps;
+};
+
+ob::PlannerPtr allocatePlanner(const std::string& name, const ob::SpaceInformationPtr& si,
+                               const CdfMppiSettings& cdf) {
+  if (name == "CDF-MPPI") {
+    auto planner = std::make_shared<CdfMppiPlanner>(si, cdf.fields, cdf.parameters);
+    planner->setGoalTolerance(cdf.goalTolerance);
+    planner->setMaxSteps(cdf.maxSteps);
+    return planner;
+  }
+  if (name == "RRT") return std::make_shared<og::RRT>(si);
+  if (name == "RRTConnect") return std::make_shared<og::RRTConnect>(si);
+  if (name == "PRM") return std::make_shared<og::PRM>(si);
+  if (name == "RRTstar") return std::make_shared<og::RRTstar>(si);
+  if (name == "BITstar") return std::make_shared<og::BITstar>(si);
+  if (name == "KPIECE1") return std::make_shared<og::KPIECE1>(si);
+  std::string known;
+  for (const std::string& n : plannerNames())
+    known += (known.empty() ? "" : ", ") + n;
+  throw Error("unknown planner '" + name + "' (" + known + ")");
+}
+
+CdfMppiSettings settingsOf(const Problem& problem) {
+  return {problem.fields, problem.parameters, problem.goalTolerance, problem.maxSteps};
+}
+
+}  // namespace
+
+ob::PlannerPtr makePlanner(const std::string& name, const Problem& problem) {
+  return allocatePlanner(name, problem.setup->getSpaceInformation(), settingsOf(problem));
+}
+
+ob::PlannerAllocator plannerAllocator(const std::string& name, const Problem& problem) {
+  const CdfMppiSettings settings = settingsOf(problem);
+  allocatePlanner(name, problem.setup->getSpaceInformation(), settings);  // unknown names fail now
+  return [name, settings](const ob::SpaceInformationPtr& si) {
+    return allocatePlanner(name, si, settings);
+  };
+}
+
+}  // namespace cdf_mppi::ompl

@@ -1,0 +1,425 @@
+// The OMPL face of the planner: CdfMppiPlanner inside SimpleSetup, its
+// parameters and status codes, the validity checker and the CDF motion
+// validator against the exact checker and OMPL's DiscreteMotionValidator.
+#include <gtest/gtest.h>
+
+#include <ompl/base/DiscreteMotionValidator.h>
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/util/Console.h>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <random>
+#include <sstream>
+
+#include "TestRobots.h"
+#include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/ContactLibraryCdf.h"
+#include "cdf_mppi/ompl/CdfMotionValidator.h"
+#include "cdf_mppi/ompl/CdfMppiPlanner.h"
+#include "cdf_mppi/ompl/CdfStateValidityChecker.h"
+#include "cdf_mppi/ompl/ProblemFactory.h"
+#include "cdf_mppi/scene/Scenarios.h"
+
+using namespace cdf_mppi;
+namespace co = cdf_mppi::ompl;
+namespace ob = ::ompl::base;
+
+namespace {
+
+/// The paper's two-link problem, a fresh SimpleSetup each time (the grid
+/// field takes half a second).
+co::Problem twoLinkPaperProblem() {
+  ::ompl::msg::setLogLevel(::ompl::msg::LOG_NONE);  // the status codes are the tests' subject
+  return co::twoLinkProblem();
+}
+
+std::shared_ptr<co::CdfMppiPlanner> cdfMppi(const co::Problem& problem) {
+  return std::dynamic_pointer_cast<co::CdfMppiPlanner>(co::makePlanner("CDF-MPPI", problem));
+}
+
+Eigen::VectorXd vectorOf(const ob::State* s, unsigned int n) {
+  const auto* values = s->as<ob::RealVectorStateSpace::StateType>()->values;
+  return Eigen::Map<const Eigen::VectorXd>(values, n);
+}
+
+void setValues(ob::State* s, const Eigen::VectorXd& q) {
+  for (Eigen::Index i = 0; i < q.size(); ++i)
+    s->as<ob::RealVectorStateSpace::StateType>()->values[i] = q[i];
+}
+
+/// A configuration the exact checker finds in collision.
+Eigen::VectorXd configurationInCollision(const co::Problem& problem, std::mt19937& rng) {
+  const auto checker = problem.makeChecker();
+  for (;;) {
+    const Eigen::VectorXd q = test::randomConfiguration(*problem.robot, rng);
+    if (checker->inCollision(q)) return q;
+  }
+}
+
+/// A random segment of the kind planners check: a valid first state and an
+/// end up to `maxLength` away in a random direction, inside the limits.
+struct Segment {
+  Eigen::VectorXd from, to;
+};
+std::vector<Segment> randomSegments(const co::Problem& problem, int count, double maxLength,
+                                    std::uint32_t seed) {
+  const auto checker = problem.makeChecker();
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Segment> segments;
+  while (static_cast<int>(segments.size()) < count) {
+    const Eigen::VectorXd from = test::randomConfiguration(*problem.robot, rng);
+    if (checker->inCollision(from)) continue;
+    Eigen::VectorXd direction(from.size());
+    for (Eigen::Index i = 0; i < direction.size(); ++i)
+      direction[i] = normal(rng);
+    const Eigen::VectorXd to =
+        problem.robot->clampToLimits(from + maxLength * unit(rng) * direction.normalized());
+    segments.push_back({from, to});
+  }
+  return segments;
+}
+
+struct ValidatorComparison {
+  int segments = 0, acceptedByCdf = 0, acceptedByDiscrete = 0, unsound = 0;
+  std::size_t cdfExactChecks = 0, cdfCertificates = 0, discreteExactChecks = 0;
+};
+
+/// Runs the CDF motion validator and OMPL's discrete one at the same
+/// resolution on the same segments, and re-checks every segment the CDF
+/// validator accepts densely with the exact checker.
+ValidatorComparison compareValidators(const co::Problem& problem,
+                                      const std::vector<Segment>& segments, double resolution) {
+  const ob::SpaceInformationPtr& si = problem.setup->getSpaceInformation();
+  si->setStateValidityCheckingResolution(resolution / si->getMaximumExtent());
+  si->setup();
+  auto cdf = std::dynamic_pointer_cast<co::CdfMotionValidator>(
+      co::makeCdfMotionValidator(problem, resolution));
+  ob::DiscreteMotionValidator discrete(si);
+  auto* validity = dynamic_cast<co::CdfStateValidityChecker*>(si->getStateValidityChecker().get());
+  const auto judge = problem.makeChecker();
+  ob::State *a = si->allocState(), *b = si->allocState();
+  ValidatorComparison c;
+  for (const Segment& s : segments) {
+    setValues(a, s.from);
+    setValues(b, s.to);
+    const bool byCdf = cdf->checkMotion(a, b);
+    const std::size_t before = validity->exactChecks();
+    const bool byDiscrete = discrete.checkMotion(a, b);
+    c.discreteExactChecks += validity->exactChecks() - before;
+    ++c.segments;
+    c.acceptedByCdf += byCdf;
+    c.acceptedByDiscrete += byDiscrete;
+    if (byCdf && judge->segmentInCollision(s.from, s.to, resolution)) ++c.unsound;
+  }
+  c.cdfExactChecks = cdf->exactChecks();
+  c.cdfCertificates = cdf->certificates();
+  si->freeState(a);
+  si->freeState(b);
+  std::printf(
+      "  %d segments: CDF validator accepts %d with %zu exact checks (+%zu field "
+      "certificates); DiscreteMotionValidator accepts %d with %zu exact checks (%.1fx)\n",
+      c.segments, c.acceptedByCdf, c.cdfExactChecks, c.cdfCertificates, c.acceptedByDiscrete,
+      c.discreteExactChecks,
+      static_cast<double>(c.discreteExactChecks) / std::max<std::size_t>(1, c.cdfExactChecks));
+  return c;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ planner
+
+TEST(OmplCdfMppiPlanner, SolvesThePaperTwoLinkProblemInsideSimpleSetup) {
+  co::Problem problem = twoLinkPaperProblem();
+  auto planner = cdfMppi(problem);
+  problem.setup->setPlanner(planner);
+  const ob::PlannerStatus status = problem.setup->solve(10.0);
+  ASSERT_EQ(status, ob::PlannerStatus::EXACT_SOLUTION) << status.asString();
+  ASSERT_TRUE(problem.setup->haveExactSolutionPath());
+
+  const auto& path = problem.setup->getSolutionPath();
+  ASSERT_GE(path.getStateCount(), 2u);
+  const Eigen::VectorXd first = vectorOf(path.getState(0), 2);
+  const Eigen::VectorXd last = vectorOf(path.getState(path.getStateCount() - 1), 2);
+  EXPECT_NEAR((first - problem.start).norm(), 0.0, 1e-12);
+  EXPECT_LT((last - problem.goal).norm(), problem.goalTolerance);
+  // The exact checker, densely, on every segment of the returned path.
+  const auto judge = problem.makeChecker();
+  for (std::size_t i = 1; i < path.getStateCount(); ++i) {
+    const Eigen::VectorXd a = vectorOf(path.getState(i - 1), 2), b = vectorOf(path.getState(i), 2);
+    ASSERT_TRUE(problem.robot->withinLimits(b));
+    ASSERT_FALSE(judge->segmentInCollision(a, b, 0.001)) << "segment " << i << " collides";
+  }
+  // What the benchmark logs.
+  ob::PlannerData data(problem.setup->getSpaceInformation());
+  planner->getPlannerData(data);
+  EXPECT_EQ(data.numVertices(), path.getStateCount());
+  EXPECT_EQ(data.numEdges(), path.getStateCount() - 1);
+  EXPECT_EQ(data.numStartVertices(), 1u);
+  EXPECT_EQ(data.numGoalVertices(), 1u);
+  EXPECT_EQ(data.properties.at("control steps INTEGER"), std::to_string(path.getStateCount() - 1));
+  EXPECT_EQ(data.properties.at("field queries INTEGER"),
+            std::to_string(path.getStateCount() - 1));  // one field, one query a step
+  EXPECT_EQ(data.properties.at("restarts INTEGER"), "0");
+  EXPECT_GT(std::stod(data.properties.at("control rate hz REAL")), 0.0);
+  std::printf("  paper problem: %zu steps, length %.3f rad, %s Hz\n", path.getStateCount() - 1,
+              path.length(), data.properties.at("control rate hz REAL").c_str());
+}
+
+TEST(OmplCdfMppiPlanner, EveryParameterRoundTripsThroughTheParamSet) {
+  co::Problem problem = twoLinkPaperProblem();
+  auto planner = cdfMppi(problem);
+  const std::vector<std::pair<std::string, double>> values = {{"samples", 123},
+                                                              {"time_step", 0.02},
+                                                              {"max_velocity", 2.5},
+                                                              {"initial_std", 0.7},
+                                                              {"obstacle_angle_weight", 15},
+                                                              {"goal_angle_weight", 7},
+                                                              {"activation_distance", 0.8},
+                                                              {"temperature", 0.05},
+                                                              {"mean_filter", 0.4},
+                                                              {"covariance_filter", 0.3},
+                                                              {"covariance_floor", 0.002},
+                                                              {"safety_rate", 4},
+                                                              {"goal_tolerance", 0.07},
+                                                              {"max_steps", 777},
+                                                              {"seed", 42},
+                                                              {"restarts", 1}};
+  std::vector<std::string> declared;
+  planner->params().getParamNames(declared);
+  EXPECT_EQ(declared.size(), values.size());
+  for (const auto& [name, value] : values) {
+    ASSERT_TRUE(planner->params().hasParam(name)) << name;
+    std::ostringstream text;
+    text << value;
+    EXPECT_TRUE(planner->params().setParam(name, text.str())) << name;
+    std::string back;
+    ASSERT_TRUE(planner->params().getParam(name, back)) << name;
+    EXPECT_NEAR(std::stod(back), value, 1e-9) << name << " read back as " << back;
+  }
+  EXPECT_EQ(planner->getSamples(), 123);
+  EXPECT_DOUBLE_EQ(planner->parameters().update.covarianceFilter, 0.3);
+  EXPECT_TRUE(planner->getRestarts());
+  // Values the controller rejects are refused and leave the parameter alone.
+  EXPECT_FALSE(planner->params().setParam("samples", "0"));
+  EXPECT_FALSE(planner->params().setParam("mean_filter", "1.5"));
+  EXPECT_FALSE(planner->params().setParam("goal_tolerance", "-1"));
+  EXPECT_FALSE(planner->params().setParam("max_steps", "0"));
+  EXPECT_EQ(planner->getSamples(), 123);
+  EXPECT_DOUBLE_EQ(planner->getMeanFilter(), 0.4);
+}
+
+TEST(OmplCdfMppiPlanner, SolvesAgainAfterClearAndOnRepeatedCalls) {
+  co::Problem problem = twoLinkPaperProblem();
+  auto planner = cdfMppi(problem);
+  problem.setup->setPlanner(planner);
+  ASSERT_EQ(problem.setup->solve(10.0), ob::PlannerStatus::EXACT_SOLUTION);
+  const double length = problem.setup->getSolutionPath().length();
+  const std::size_t states = problem.setup->getSolutionPath().getStateCount();
+
+  // A second call on the solved query answers with the same path.
+  ASSERT_EQ(planner->solve(1.0), ob::PlannerStatus::EXACT_SOLUTION);
+  EXPECT_EQ(planner->statistics().steps, static_cast<long>(states - 1));
+
+  // After clear() the same seed gives the same path again.
+  problem.setup->clear();
+  ASSERT_EQ(problem.setup->solve(10.0), ob::PlannerStatus::EXACT_SOLUTION);
+  EXPECT_DOUBLE_EQ(problem.setup->getSolutionPath().length(), length);
+  EXPECT_EQ(problem.setup->getSolutionPath().getStateCount(), states);
+
+  // Another seed another path, still exact.
+  planner->setSeed(7);
+  problem.setup->getProblemDefinition()->clearSolutionPaths();
+  ASSERT_EQ(problem.setup->solve(10.0), ob::PlannerStatus::EXACT_SOLUTION);
+  EXPECT_NE(problem.setup->getSolutionPath().length(), length);
+}
+
+TEST(OmplCdfMppiPlanner,
+     StepLimitGivesTheApproximatePathToTheNearestStateAndGoesOnWhenCalledAgain) {
+  co::Problem problem = twoLinkPaperProblem();
+  auto planner = cdfMppi(problem);
+  planner->setMaxSteps(20);
+  problem.setup->setPlanner(planner);
+  ASSERT_EQ(problem.setup->solve(10.0), ob::PlannerStatus::APPROXIMATE_SOLUTION);
+  EXPECT_TRUE(problem.setup->haveSolutionPath());
+  EXPECT_FALSE(problem.setup->haveExactSolutionPath());
+  const auto& path = problem.setup->getSolutionPath();
+  const double difference = problem.setup->getProblemDefinition()->getSolutionDifference();
+  EXPECT_NEAR((vectorOf(path.getState(path.getStateCount() - 1), 2) - problem.goal).norm(),
+              difference, 1e-9);
+  EXPECT_LT(difference, (problem.start - problem.goal).norm());
+  EXPECT_LE(path.getStateCount(), 21u);
+
+  // With restarts, attempts too short for the whole detour (the paper
+  // problem takes about 420 steps) each go on from the last state until the
+  // goal. (Attempts of 20 steps never get there: every restart forgets the
+  // policy's mean, the momentum that carries the arm around the obstacle.)
+  planner->setMaxSteps(150);
+  planner->setRestarts(true);
+  problem.setup->getProblemDefinition()->clearSolutionPaths();
+  ASSERT_EQ(problem.setup->solve(10.0), ob::PlannerStatus::EXACT_SOLUTION);
+  EXPECT_GT(planner->statistics().restarts, 0);
+  ob::PlannerData data(problem.setup->getSpaceInformation());
+  planner->getPlannerData(data);
+  EXPECT_EQ(data.properties.at("restarts INTEGER"), std::to_string(planner->statistics().restarts));
+}
+
+TEST(OmplCdfMppiPlanner, ReportsInvalidStartsAndGoalsWithoutCrashing) {
+  co::Problem problem = twoLinkPaperProblem();
+  problem.setup->setPlanner(cdfMppi(problem));
+  const auto space = problem.setup->getStateSpace();
+  std::mt19937 rng(3);
+  ob::ScopedState<> start(space), goal(space);
+  const auto set = [&](const Eigen::VectorXd& s, const Eigen::VectorXd& g) {
+    for (int i = 0; i < 2; ++i)
+      start[i] = s[i], goal[i] = g[i];
+    problem.setup->clear();
+    problem.setup->setStartAndGoalStates(start, goal, problem.goalTolerance);
+    return problem.setup->solve(1.0);
+  };
+  const Eigen::VectorXd inCollision = configurationInCollision(problem, rng);
+  EXPECT_EQ(set(inCollision, problem.goal), ob::PlannerStatus::INVALID_START);
+  EXPECT_EQ(set(Eigen::Vector2d(4.0, 0.0), problem.goal), ob::PlannerStatus::INVALID_START);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(set(Eigen::Vector2d(nan, 0.0), problem.goal), ob::PlannerStatus::INVALID_START);
+  EXPECT_EQ(set(problem.start, Eigen::Vector2d(0.0, 3.5)), ob::PlannerStatus::INVALID_GOAL);
+  EXPECT_EQ(set(problem.start, inCollision), ob::PlannerStatus::INVALID_GOAL);
+  EXPECT_EQ(set(problem.start, Eigen::Vector2d(0.0, nan)), ob::PlannerStatus::INVALID_GOAL);
+  // And the planner is still good for a proper query afterwards.
+  EXPECT_EQ(set(problem.start, problem.goal), ob::PlannerStatus::EXACT_SOLUTION);
+}
+
+TEST(OmplCdfMppiPlanner, ReportsAMisconfigurationInsteadOfThrowing) {
+  co::Problem problem = twoLinkPaperProblem();
+  auto planner =
+      std::make_shared<co::CdfMppiPlanner>(problem.setup->getSpaceInformation(), DistanceFields{});
+  planner->setProblemDefinition(problem.setup->getProblemDefinition());
+  EXPECT_EQ(planner->solve(1.0), ob::PlannerStatus::ABORT);
+}
+
+// ---------------------------------------------------------- validity checker
+
+TEST(OmplCdfStateValidityChecker, AgreesWithTheExactCheckerAndRejectsNanAndOutOfBounds) {
+  co::Problem problem = twoLinkPaperProblem();
+  const ob::SpaceInformationPtr& si = problem.setup->getSpaceInformation();
+  const auto& validity = *si->getStateValidityChecker();
+  co::CdfStateValidityChecker shortcut(si, problem.makeChecker(), problem.fields, {true});
+  const auto judge = problem.makeChecker();
+  std::mt19937 rng(5);
+  ob::State* s = si->allocState();
+  int colliding = 0, clearanceAgrees = 0, clear = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const Eigen::VectorXd q = test::randomConfiguration(*problem.robot, rng);
+    setValues(s, q);
+    const bool free = !judge->inCollision(q);
+    ASSERT_EQ(validity.isValid(s), free);
+    ASSERT_EQ(shortcut.isValid(s), free);
+    colliding += !free;
+    const double c = validity.clearance(s);
+    if (std::abs(c) > 0.01) ++clear, clearanceAgrees += (c > 0) == free;
+  }
+  EXPECT_GT(colliding, 50);
+  EXPECT_EQ(clearanceAgrees, clear);             // the field's sign is the checker's
+  EXPECT_LT(shortcut.exactChecks(), 2000u / 2);  // most states are certified
+  setValues(s, Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 0.0));
+  EXPECT_FALSE(validity.isValid(s));
+  EXPECT_FALSE(shortcut.isValid(s));
+  EXPECT_EQ(validity.clearance(s), 0.0);
+  setValues(s, Eigen::Vector2d(3.5, 0.0));
+  EXPECT_FALSE(validity.isValid(s));
+  si->freeState(s);
+}
+
+// ----------------------------------------------------------- motion validator
+
+TEST(OmplCdfMotionValidator, TwoLinkNeverAcceptsACollidingSegmentAndChecksFarLess) {
+  const co::Problem problem = twoLinkPaperProblem();
+  const ValidatorComparison c =
+      compareValidators(problem, randomSegments(problem, 3000, 1.0, 11), 0.001);
+  EXPECT_EQ(c.unsound, 0);
+  EXPECT_GT(c.segments - c.acceptedByCdf, 100);  // the set has colliding segments
+  EXPECT_GT(c.acceptedByCdf, 1000);              // and free ones
+  // Both are discrete at 0.001 rad near the obstacles: they agree but for
+  // collisions thinner than the resolution.
+  EXPECT_LE(std::abs(c.acceptedByCdf - c.acceptedByDiscrete), 3);
+  EXPECT_LT(3 * c.cdfExactChecks, c.discreteExactChecks);
+}
+
+TEST(OmplCdfMotionValidator, LastValidStateIsFreeAndOnTheSegment) {
+  const co::Problem problem = twoLinkPaperProblem();
+  const ob::SpaceInformationPtr& si = problem.setup->getSpaceInformation();
+  const auto validator = co::makeCdfMotionValidator(problem, 0.001);
+  const auto judge = problem.makeChecker();
+  ob::State *a = si->allocState(), *b = si->allocState(), *last = si->allocState();
+  int invalid = 0;
+  for (const Segment& s : randomSegments(problem, 500, 2.0, 12)) {
+    setValues(a, s.from);
+    setValues(b, s.to);
+    std::pair<ob::State*, double> lastValid(last, -1.0);
+    if (validator->checkMotion(a, b, lastValid)) continue;
+    ++invalid;
+    ASSERT_GE(lastValid.second, 0.0);
+    ASSERT_LT(lastValid.second, 1.0);
+    const Eigen::VectorXd q = vectorOf(last, 2);
+    EXPECT_NEAR((q - (s.from + lastValid.second * (s.to - s.from))).norm(), 0.0, 1e-9);
+    EXPECT_FALSE(judge->segmentInCollision(s.from, q, 0.001));
+  }
+  EXPECT_GT(invalid, 20);
+  // A non-finite end is an invalid motion, not a crash.
+  setValues(b, Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 0.0));
+  EXPECT_FALSE(validator->checkMotion(a, b));
+  si->freeState(a);
+  si->freeState(b);
+  si->freeState(last);
+}
+
+TEST(OmplCdfMotionValidator, PandaNeverAcceptsACollidingSegmentAndChecksFarLess) {
+  // The small contact library (seconds to build) and Scenario 1's cross:
+  // the motion validator's certificates come from the workspace bound, which
+  // does not depend on the library's resolution.
+  ::ompl::msg::setLogLevel(::ompl::msg::LOG_NONE);
+  auto robot = std::make_shared<const RobotModel>(test::panda());
+  co::ProblemOptions options;
+  options.library = std::make_shared<const ContactLibrary>(
+      ContactLibrary::build(*robot, ContactLibrary::Options::small()));
+  const co::Problem problem = co::pandaProblem(1, 0, options);
+  ASSERT_EQ(problem.fields.size(), 2u);  // the cross and the robot itself
+  const ValidatorComparison c =
+      compareValidators(problem, randomSegments(problem, 300, 0.5, 13), 0.001);
+  EXPECT_EQ(c.unsound, 0);
+  EXPECT_GT(c.segments - c.acceptedByCdf, 10);
+  EXPECT_GT(c.acceptedByCdf, 100);
+  EXPECT_LE(std::abs(c.acceptedByCdf - c.acceptedByDiscrete), 3);
+  EXPECT_LT(3 * c.cdfExactChecks, c.discreteExactChecks);
+}
+
+// ------------------------------------------------------------------ factory
+
+TEST(OmplProblemFactory, MakesEveryPlannerByNameAndRefusesUnknownOnes) {
+  const co::Problem problem = twoLinkPaperProblem();
+  for (const std::string& name : co::plannerNames()) {
+    const ob::PlannerPtr planner =
+        co::plannerAllocator(name, problem)(problem.setup->getSpaceInformation());
+    ASSERT_TRUE(planner) << name;
+    EXPECT_EQ(planner->getName(), name);
+  }
+  EXPECT_THROW(co::makePlanner("RRT*", problem), Error);
+  EXPECT_THROW(co::namedProblem("panda_s3", 0, {}), Error);
+  EXPECT_THROW(co::namedProblem("panda_s1", 0, {}), Error);  // no contact library
+}
+
+TEST(OmplProblemFactory, TwoLinkTrialsAreFreeAndReproducible) {
+  ::ompl::msg::setLogLevel(::ompl::msg::LOG_NONE);
+  const co::Problem a = co::twoLinkProblem(4), b = co::twoLinkProblem(4);
+  EXPECT_EQ(a.start, b.start);
+  EXPECT_EQ(a.goal, b.goal);
+  const auto judge = a.makeChecker();
+  EXPECT_FALSE(judge->inCollision(a.start));
+  EXPECT_FALSE(judge->inCollision(a.goal));
+  EXPECT_GT((a.goal - a.start).norm(), a.goalTolerance);
+  EXPECT_NE(a.start, co::twoLinkProblem(5).start);
+}
