@@ -5,8 +5,11 @@ endfunction()
 
 cdf_mppi_program(fit_capsules)
 
-add_library(cdf_mppi_bench STATIC TrialRunner.cpp ProgramSupport.cpp TwoLinkMethods.cpp)
+# SvgCanvas writes the figures of docs/; its colour maps are PNGs deflated by zlib.
+find_package(ZLIB REQUIRED)
+add_library(cdf_mppi_bench STATIC TrialRunner.cpp ProgramSupport.cpp TwoLinkMethods.cpp SvgCanvas.cpp)
 target_link_libraries(cdf_mppi_bench PUBLIC cdf_mppi::cdf_mppi nlohmann_json::nlohmann_json)
+target_link_libraries(cdf_mppi_bench PRIVATE ZLIB::ZLIB)
 
 function(cdf_mppi_benchmark name)
   cdf_mppi_program(${name})
