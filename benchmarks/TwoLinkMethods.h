@@ -36,8 +36,9 @@ struct Setup {
 };
 
 /// Loads robots/two_link, makes twoLinkScene() and its GridCdf with
-/// `resolution` nodes per joint (seconds at 1024).
-Setup twoLinkSetup(int resolution, double temperature);
+/// `resolution` nodes per joint (seconds at 1024). The temperature is
+/// bench_two_link's default, chosen on seeds 1000 and 2000 (README).
+Setup twoLinkSetup(int resolution, double temperature = 0.03);
 
 /// How bench_two_link referees an episode: allow_range 0.1 rad, 1000 steps.
 EpisodeOptions twoLinkEpisodeOptions();
