@@ -13,7 +13,10 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kMaxStarts = 64;
 
-double wrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
+double wrapAngle(double a) {
+  constexpr double turn = 2.0 * M_PI;
+  return a - turn * std::nearbyint(a / turn);
+}
 
 }  // namespace
 
@@ -31,7 +34,8 @@ struct ContactLibraryCdf::Found {
 /// to bound the field by the Lipschitz property.
 struct ContactLibraryCdf::Memory : FieldMemory {
   struct Term {
-    bool valid = false;
+    bool valid = false;    // found is a complete search's value: it bounds others
+    bool contact = false;  // found holds a contact to warm-start from
     Eigen::VectorXd q;
     Found found;
     int age = 0;        // warm-only searches since the last full one
@@ -49,6 +53,7 @@ struct QueryBuffers {
   std::vector<ContactSet::Vector> starts;
   std::vector<double> clearances;  // balls x bodies, then one per self pair
   std::vector<std::pair<double, int>> order;
+  std::vector<int> colliding;
 };
 
 QueryBuffers& buffers() {
@@ -76,6 +81,30 @@ ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
   for (const Sphere& s : this->obstacles())
     if (!s.centre.allFinite() || !(s.radius >= 0))
       throw Error("ContactLibraryCdf: an obstacle ball has a non-finite centre or negative radius");
+  for (int b = 0; b < contacts_.bodyCount(); ++b) {
+    Eigen::AlignedBox3d box;
+    for (const Capsule& c : contacts_.body(b).capsules) box.extend(c.a), box.extend(c.b);
+    BoundingSphere sphere{box.center(), 0.0};
+    for (const Capsule& c : contacts_.body(b).capsules)
+      sphere.radius = std::max({sphere.radius, (c.a - sphere.centre).norm() + c.radius,
+                                (c.b - sphere.centre).norm() + c.radius});
+    bounds_.push_back(sphere);
+  }
+  staticBound_ = {Eigen::Vector3d::Zero(), 0.0};
+  if (!contacts_.staticCapsules().empty()) {
+    Eigen::AlignedBox3d box;
+    for (const Capsule& c : contacts_.staticCapsules()) box.extend(c.a), box.extend(c.b);
+    staticBound_.centre = box.center();
+    for (const Capsule& c : contacts_.staticCapsules())
+      staticBound_.radius = std::max({staticBound_.radius, (c.a - box.center()).norm() + c.radius,
+                                      (c.b - box.center()).norm() + c.radius});
+  }
+  for (const Sphere& s : this->obstacles()) {
+    ballX_.push_back(s.centre.x());
+    ballY_.push_back(s.centre.y());
+    ballZ_.push_back(s.centre.z());
+    ballR_.push_back(s.radius);
+  }
 }
 
 ContactLibraryCdf::~ContactLibraryCdf() = default;
@@ -160,8 +189,9 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchBall(const Eigen::VectorXd& q,
   std::sort(order, order + bodies);
   bool pruned = false;
   // A second, wider round (more stored starts, more iterations) only when the
-  // first found no contact at all.
-  for (int round = 0; round < 2 && best.body < 0; ++round) {
+  // first found no contact at all (the warm start aside).
+  for (int round = 0; round < 2; ++round) {
+    if (round == 1 && best.body >= 0) break;
     const int stored = round == 0 ? options_.libraryStarts : 4 * options_.libraryStarts + 4;
     const int iterations = round == 0 ? options_.iterations : 3 * options_.iterations;
     for (int k = 0; k < bodies; ++k) {
@@ -255,6 +285,21 @@ void ContactLibraryCdf::report(const Eigen::VectorXd& q, std::size_t term, const
   }
 }
 
+ContactLibraryCdf::Found ContactLibraryCdf::searchWarm(const Eigen::VectorXd& q, std::size_t term,
+                                                       const Found& warm) const {
+  QueryBuffers& buf = buffers();
+  const std::size_t balls = obstacles().size();
+  const ContactSet::Condition condition =
+      term < balls ? ContactSet::Condition{&obstacles()[term], warm.body}
+                   : ContactSet::Condition{nullptr, static_cast<int>(term - balls)};
+  const ContactSet::Projection p =
+      contacts_.project(q.head(warm.contact.size()), warm.contact, condition, buf.ws,
+                        options_.iterations, options_.tolerance);
+  Found found;
+  if (p.converged) found = {p.distance, warm.body, p.q, false};
+  return found;
+}
+
 double ContactLibraryCdf::placeAndBound(const Eigen::VectorXd& q) const {
   QueryBuffers& buf = buffers();
   const int bodies = contacts_.bodyCount();
@@ -339,13 +384,14 @@ void ContactLibraryCdf::nearest(const Eigen::VectorXd& q, FieldMemory* memoryBas
   for (const auto& [lowerBound, term] : buf.order) {
     if (inside ? lowerBound > 0 : lowerBound >= best.distance) break;
     Memory::Term* m = memory ? &memory->terms[term] : nullptr;
-    const bool warmOnly = m && m->valid && !inside && m->age < options_.refreshSteps;
+    const bool warmOnly = m && m->contact && !inside && m->age < options_.refreshSteps;
     Found found;
-    if (warmOnly) found = searchTerm(q, term, false, kInf, &m->found);  // warm start first
+    if (warmOnly) found = searchWarm(q, term, m->found);
     if (!warmOnly || found.body < 0)
-      found = searchTerm(q, term, inside, best.distance, m && m->valid ? &m->found : nullptr);
+      found = searchTerm(q, term, inside, best.distance, m && m->contact ? &m->found : nullptr);
     if (m) {
       m->valid = !inside && found.body >= 0 && found.complete;
+      m->contact = !inside && found.body >= 0;
       m->age = warmOnly && found.body >= 0 ? m->age + 1 : 0;
       m->q = q;
       m->found = found;
@@ -362,17 +408,89 @@ void ContactLibraryCdf::nearest(const Eigen::VectorXd& q, FieldMemory* memoryBas
   if (best.distance == kInf) out.obstacle = out.selfPair = -1;
 }
 
+void ContactLibraryCdf::within(const Eigen::VectorXd& q, double radius,
+                               std::vector<FieldValue>& out) const {
+  out.clear();
+  const bool inside = placeAndBound(q) <= 0;
+  QueryBuffers& buf = buffers();
+  std::sort(buf.order.begin(), buf.order.end());
+  for (const auto& [lowerBound, term] : buf.order) {
+    if (lowerBound >= radius) break;
+    const bool termInside = inside && lowerBound <= 0;
+    const Found found = searchTerm(q, term, termInside, radius, nullptr);
+    if (found.body < 0 || !(found.distance < radius)) continue;
+    out.emplace_back();
+    report(q, term, found, out.back());
+  }
+}
+
 double ContactLibraryCdf::certifiedDistance(const Eigen::VectorXd& q) const {
   return placeAndBound(q);
 }
 
-double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q) const {
-  const QueryBuffers& buf = buffers();
-  if (placeAndBound(q) > 0) return 0.0;
+double ContactLibraryCdf::pairSphereGap(std::size_t k, const ContactSet::Workspace& ws) const {
+  const ContactSet::SelfPair& pair = contacts_.selfPairs()[k];
+  const auto worldSphere = [&](int body) {
+    if (body < 0) return staticBound_;
+    const BoundingSphere& s = bounds_[body];
+    return BoundingSphere{ws.frames[contacts_.body(body).joint] * s.centre, s.radius};
+  };
+  const BoundingSphere a = worldSphere(pair.proximal), b = worldSphere(pair.distal);
+  return (a.centre - b.centre).norm() - a.radius - b.radius;
+}
+
+double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, double* certified) const {
+  QueryBuffers& buf = buffers();
+  const int bodies = contacts_.bodyCount();
+  contacts_.place(q.data(), buf.ws);
+  // Broad phase: each body's bounding sphere against every ball (the balls'
+  // coordinates in separate arrays, so the test vectorises); the exact
+  // clearance only where the spheres meet.
+  // The certified radius: least gap (sphere or exact) over the speed bound.
+  const std::size_t balls = obstacles().size();
+  buf.colliding.clear();
+  double radius = kInf;
+  for (int b = 0; b < bodies; ++b) {
+    const Eigen::Vector3d c = buf.ws.frames[contacts_.body(b).joint] * bounds_[b].centre;
+    double gap = kInf;
+    for (std::size_t i = 0; i < balls; ++i) {
+      const double dx = ballX_[i] - c.x(), dy = ballY_[i] - c.y(), dz = ballZ_[i] - c.z();
+      const double reach = bounds_[b].radius + ballR_[i];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      if (d2 > reach * reach) {
+        gap = std::min(gap, std::sqrt(d2) - reach);
+        continue;
+      }
+      const double g = contacts_.bodyClearance(obstacles()[i], b, buf.ws);
+      gap = std::min(gap, g);
+      if (g <= 0) buf.colliding.push_back(static_cast<int>(i));
+    }
+    radius = std::min(radius, gap / contacts_.body(b).speedBound);
+  }
+  std::sort(buf.colliding.begin(), buf.colliding.end());
+  buf.colliding.erase(std::unique(buf.colliding.begin(), buf.colliding.end()), buf.colliding.end());
+  // Searches move the frames: place the robot again after each.
+  double clearances[ContactSet::kMax];
   double depth = 0.0;
-  for (const auto& [lowerBound, term] : buf.order)
-    if (lowerBound <= 0)
-      depth = std::min(depth, searchTerm(q, term, true, kInf, nullptr).distance);
+  for (int i : buf.colliding) {
+    for (int b = 0; b < bodies; ++b) clearances[b] = contacts_.bodyClearance(obstacles()[i], b, buf.ws);
+    depth = std::min(depth, searchInside(q, i, clearances).distance);
+    contacts_.place(q.data(), buf.ws);
+  }
+  for (std::size_t k = 0; k < contacts_.selfPairs().size(); ++k) {
+    const double speed = contacts_.body(contacts_.selfPairs()[k].distal).speedBound;
+    const double sphereGap = pairSphereGap(k, buf.ws);
+    if (sphereGap > 0) {
+      radius = std::min(radius, sphereGap / speed);
+      continue;
+    }
+    const double g = contacts_.pairClearance(static_cast<int>(k), buf.ws);
+    radius = std::min(radius, g / speed);
+    if (g > 0) continue;
+    depth = std::min(depth, searchPair(q, k, g, nullptr).distance);
+    contacts_.place(q.data(), buf.ws);
+  }
+  if (certified) *certified = depth < 0 ? 0.0 : std::max(0.0, radius);
   return depth;
 }
 

@@ -186,26 +186,48 @@ double ContactSet::clearance(const double* q, const Sphere& ball, Workspace& ws,
   return best;
 }
 
+namespace {
+
+/// y = H x for the leading n x n block of a column-major matrix.
+void multiply(const ContactSet::Matrix& h, const ContactSet::Vector& x, int n, ContactSet::Vector& y) {
+  const double* m = h.data();
+  const Eigen::Index stride = h.rows();
+  for (int i = 0; i < n; ++i) y[i] = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double xj = x[j];
+    const double* column = m + j * stride;
+    for (int i = 0; i < n; ++i) y[i] += column[i] * xj;
+  }
+}
+
+}  // namespace
+
 void ContactSet::sqpStep(const Vector& query, double g, int n, const Vector& lower,
                          const Vector& upper, Workspace& ws) const {
   // Minimise the quasi-Newton model of |q - x|^2 / 2 subject to the
   // linearised contact g + grad g . s = 0, over the coordinates not held by a
   // limit they push against (found by repeating with those fixed).
   bool fixed[kMax] = {};
+  ws.w.resize(n);
+  ws.v.resize(n);
+  ws.step.resize(n);
   for (int pass = 0; pass <= n; ++pass) {
     ws.residual = query - ws.x;
     ws.change = ws.gradient;  // the gradient restricted to the free coordinates
     for (int i = 0; i < n; ++i)
       if (fixed[i]) ws.residual[i] = ws.change[i] = 0.0;
-    ws.w.noalias() = ws.inverseHessian * ws.residual;
-    ws.v.noalias() = ws.inverseHessian * ws.change;
-    for (int i = 0; i < n; ++i)
+    multiply(ws.inverseHessian, ws.residual, n, ws.w);
+    multiply(ws.inverseHessian, ws.change, n, ws.v);
+    double curvature = 0.0, along = 0.0;
+    for (int i = 0; i < n; ++i) {
       if (fixed[i]) ws.w[i] = ws.v[i] = 0.0;
-    const double curvature = ws.change.dot(ws.v);
-    const double mu = curvature > 1e-18 ? (ws.change.dot(ws.w) + g) / curvature : 0.0;
-    ws.step = ws.w - mu * ws.v;
+      curvature += ws.change[i] * ws.v[i];
+      along += ws.change[i] * ws.w[i];
+    }
+    const double mu = curvature > 1e-18 ? (along + g) / curvature : 0.0;
     bool changed = false;
     for (int i = 0; i < n; ++i) {
+      ws.step[i] = ws.w[i] - mu * ws.v[i];
       if (fixed[i]) continue;
       if ((ws.x[i] <= lower[i] && ws.step[i] < 0) || (ws.x[i] >= upper[i] && ws.step[i] > 0))
         fixed[i] = changed = true;
@@ -266,10 +288,15 @@ ContactSet::Projection ContactSet::project(const Vector& query, const Vector& st
     ws.change = ws.step + multiplier * (ws.trialGradient - ws.gradient);
     const double sy = ws.step.dot(ws.change);
     if (sy > 1e-12 * ws.step.norm() * ws.change.norm()) {
-      ws.w.noalias() = ws.inverseHessian * ws.change;
-      const double yHy = ws.change.dot(ws.w);
-      ws.inverseHessian += ((sy + yHy) / (sy * sy)) * ws.step * ws.step.transpose() -
-                           (ws.w * ws.step.transpose() + ws.step * ws.w.transpose()) / sy;
+      // H += ((sy + y'Hy) / sy^2) s s' - (Hy s' + s y'H) / sy, H symmetric.
+      multiply(ws.inverseHessian, ws.change, n, ws.w);
+      const double a = (sy + ws.change.dot(ws.w)) / (sy * sy), b = 1.0 / sy;
+      double* h = ws.inverseHessian.data();
+      const Eigen::Index stride = ws.inverseHessian.rows();
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i)
+          h[j * stride + i] += a * ws.step[i] * ws.step[j] -
+                               b * (ws.w[i] * ws.step[j] + ws.step[i] * ws.w[j]);
     }
     ws.x.swap(ws.trial);
     ws.gradient.swap(ws.trialGradient);

@@ -34,9 +34,17 @@ double HorizonMppi::rolloutCost(const Eigen::VectorXd& q, int i) {
   const Parameters& p = parameters_;
   state_ = q;
   double collision = 0.0, joint = 0.0, discount = 1.0;
+  // Per field, how far the rollout may still move from where the field last
+  // certified it free: within that no query is needed (the depth is 0).
+  certified_.assign(fields_.size(), 0.0);
   for (int h = 0; h < p.horizon; ++h) {
+    const double step = p.timeStep * samples_[h].col(i).norm();
     state_ += p.timeStep * samples_[h].col(i);
-    for (const auto& field : fields_) collision -= discount * field->collisionDepth(state_);
+    for (std::size_t k = 0; k < fields_.size(); ++k) {
+      certified_[k] -= step;
+      if (certified_[k] > 0) continue;
+      collision -= discount * fields_[k]->collisionDepth(state_, &certified_[k]);
+    }
     joint += discount * ((lower_ - state_).cwiseMax(0.0) + (state_ - upper_).cwiseMax(0.0)).squaredNorm();
     if (h + 1 < p.horizon) discount *= p.discount;
   }

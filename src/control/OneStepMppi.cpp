@@ -98,21 +98,52 @@ void OneStepMppi::updatePolicy() {
 
 void OneStepMppi::projectAndStep(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
   control_ = *executed_;
-  if (parameters_.safetyRate > 0) applyBarrier();
+  if (parameters_.safetyRate > 0) applyBarrier(q);
   projectIntoLimits(q, lower_, upper_, parameters_.timeStep, control_);
   next = q + parameters_.timeStep * control_;
 }
 
-void OneStepMppi::applyBarrier() {
-  // Alternating projections onto the half-spaces grad f . u >= -kappa f.
-  for (int pass = 0; pass < 3; ++pass) {
-    for (const FieldValue& v : values_) {
-      if (!std::isfinite(v.distance) || v.gradient.size() != control_.size()) continue;
-      const double norm2 = v.gradient.squaredNorm();
-      if (norm2 < 1e-12) continue;
-      const double slack = v.gradient.dot(control_) + parameters_.safetyRate * v.distance;
-      if (slack < 0) control_ -= (slack / norm2) * v.gradient;
+void OneStepMppi::applyBarrier(const Eigen::VectorXd& q) {
+  barrier_.clear();
+  for (const auto& field : fields_) {
+    field->within(q, parameters_.safetyMargin, within_);
+    for (const FieldValue& v : within_)
+      if (std::isfinite(v.distance) && v.gradient.size() == control_.size() &&
+          v.gradient.squaredNorm() > 1e-12)
+        barrier_.push_back(v);
+  }
+  // The nearest control to the MPPI mean in the polyhedron
+  //   grad f_i . u >= -kappa (f_i - delta),  lower <= q + dt u <= upper,
+  // by Hildreth's method: cyclic projection in the dual, which converges to
+  // the exact projection where alternating projections would only reach some
+  // point of the intersection. A box coordinate is a half-space too.
+  const double dt = parameters_.timeStep;
+  const Eigen::Index n = control_.size();
+  const std::size_t m = barrier_.size();
+  multipliers_.assign(m + 2 * n, 0.0);
+  for (int sweep = 0; sweep < 100; ++sweep) {
+    double largest = 0.0;
+    for (std::size_t i = 0; i < m; ++i) {
+      const FieldValue& v = barrier_[i];
+      const double violation =
+          -parameters_.safetyRate * (v.distance - parameters_.safetyDistance) - v.gradient.dot(control_);
+      const double next = std::max(0.0, multipliers_[i] + violation / v.gradient.squaredNorm());
+      control_ += (next - multipliers_[i]) * v.gradient;
+      largest = std::max(largest, std::abs(next - multipliers_[i]));
+      multipliers_[i] = next;
     }
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (int side = 0; side < 2; ++side) {  // u_j >= (lower - q)/dt, -u_j >= -(upper - q)/dt
+        const double sign = side == 0 ? 1.0 : -1.0;
+        const double bound = side == 0 ? (lower_[j] - q[j]) / dt : -(upper_[j] - q[j]) / dt;
+        double& multiplier = multipliers_[m + 2 * j + side];
+        const double next = std::max(0.0, multiplier + (bound - sign * control_[j]));
+        control_[j] += sign * (next - multiplier);
+        largest = std::max(largest, std::abs(next - multiplier));
+        multiplier = next;
+      }
+    }
+    if (largest < 1e-9) break;
   }
 }
 

@@ -58,7 +58,13 @@ class ContactLibraryCdf : public DistanceField {
   void nearest(const Eigen::VectorXd& q, FieldMemory* memory, FieldValue& out) const override;
   using DistanceField::nearest;
   std::unique_ptr<FieldMemory> newMemory() const override;
-  double collisionDepth(const Eigen::VectorXd& q) const override;
+  /// Searches only the balls and pairs whose lower bound is below `radius`.
+  void within(const Eigen::VectorXd& q, double radius, std::vector<FieldValue>& out) const override;
+  double collisionDepth(const Eigen::VectorXd& q) const override {
+    return collisionDepth(q, nullptr);
+  }
+  /// The certified radius comes from the same bounding-sphere tests.
+  double collisionDepth(const Eigen::VectorXd& q, double* certified) const override;
   /// The workspace bound: least clearance / speedBound over every ball, body
   /// and self pair (negative when q is in collision).
   double certifiedDistance(const Eigen::VectorXd& q) const override;
@@ -79,6 +85,10 @@ class ContactLibraryCdf : public DistanceField {
  private:
   struct Found;
   struct Memory;
+  struct BoundingSphere {
+    Eigen::Vector3d centre;  // in the body's frame
+    double radius;
+  };
   /// Places the robot at q and computes every term's clearance and lower
   /// bound (into the thread's buffers); returns the least bound.
   double placeAndBound(const Eigen::VectorXd& q) const;
@@ -90,12 +100,19 @@ class ContactLibraryCdf : public DistanceField {
   Found searchInside(const Eigen::VectorXd& q, std::size_t i, const double* clearances) const;
   Found searchPair(const Eigen::VectorXd& q, std::size_t k, double clearance,
                    const Found* warm) const;
+  /// The remembered contact alone, projected for q (free terms only).
+  Found searchWarm(const Eigen::VectorXd& q, std::size_t term, const Found& warm) const;
   void report(const Eigen::VectorXd& q, std::size_t term, const Found& found, FieldValue& out) const;
+  /// Gap (m) between self pair k's bounding spheres at the placed configuration.
+  double pairSphereGap(std::size_t k, const ContactSet::Workspace& ws) const;
 
   std::shared_ptr<const RobotModel> robot_;
   std::shared_ptr<const ContactLibrary> library_;
   ContactSet contacts_;
   Options options_;
+  std::vector<BoundingSphere> bounds_;  // per body
+  BoundingSphere staticBound_;          // of the links no joint moves, base frame
+  std::vector<double> ballX_, ballY_, ballZ_, ballR_;
 };
 
 }  // namespace cdf_mppi

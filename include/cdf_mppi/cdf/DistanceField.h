@@ -51,6 +51,10 @@ class DistanceField {
   /// free. What a collision penalty needs; implementations answer it without
   /// a full query where q is free.
   virtual double collisionDepth(const Eigen::VectorXd& q) const;
+  /// collisionDepth(q), and into `certified` a radius within which every
+  /// configuration is free (0 when q collides): a caller stepping by less
+  /// needs no query there. The default asks certifiedDistance.
+  virtual double collisionDepth(const Eigen::VectorXd& q, double* certified) const;
 
   /// A value the field is certain does not exceed the true distance (rad):
   /// the robot is free within a joint-space ball of this radius around q (when
@@ -60,6 +64,11 @@ class DistanceField {
     (void)q;
     return 0.0;
   }
+
+  /// Every ball (and self pair) whose own field is below `radius` at q, each
+  /// with its value and gradient: what a barrier on several obstacles at once
+  /// needs. The default evaluates every ball.
+  virtual void within(const Eigen::VectorXd& q, double radius, std::vector<FieldValue>& out) const;
 
   /// A memory for nearest(q, memory, out), or null when the field keeps none.
   virtual std::unique_ptr<FieldMemory> newMemory() const { return nullptr; }

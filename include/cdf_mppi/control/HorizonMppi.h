@@ -61,6 +61,7 @@ class HorizonMppi : public Controller {
   std::vector<Eigen::MatrixXd> samples_;  // samples_[h]: n x N
   NormalSampler rng_;
   Eigen::VectorXd costs_, weights_, state_, control_;
+  std::vector<double> certified_;
 };
 
 }  // namespace cdf_mppi

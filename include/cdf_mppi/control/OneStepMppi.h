@@ -32,9 +32,15 @@ class OneStepMppi : public Controller {
     /// mu_{t+1} (the authors' code does; the paper applies mu_{t+1}).
     bool applyWeightedMean = false;
     /// Beyond the paper: kappa (1/s) of a barrier on the applied control,
-    /// grad f . u >= -kappa f for every field, so that f can fall no faster
-    /// than exp(-kappa t) (a control barrier function). 0: off, the paper.
+    /// grad f_i . u >= -kappa (f_i - safetyDistance) for every ball and self
+    /// pair i whose own field is below safetyMargin (DistanceField::within),
+    /// so that f_i - safetyDistance can fall no faster than exp(-kappa t) (a
+    /// control barrier function; the distance absorbs what one step of dt
+    /// moves beyond the linearisation). It costs these extra field queries.
+    /// 0: off, the paper.
     double safetyRate = 0.0;
+    double safetyMargin = 0.2;     ///< rad
+    double safetyDistance = 0.02;  ///< rad
   };
 
   /// `lower`/`upper`: joint limits. Throws Error on invalid parameters.
@@ -63,7 +69,7 @@ class OneStepMppi : public Controller {
   void scoreSamples(const Eigen::VectorXd& q);
   void updatePolicy();
   void projectAndStep(const Eigen::VectorXd& q, Eigen::VectorXd& next);
-  void applyBarrier();
+  void applyBarrier(const Eigen::VectorXd& q);
 
   DistanceFields fields_;
   Eigen::VectorXd lower_, upper_, goal_;
@@ -75,6 +81,8 @@ class OneStepMppi : public Controller {
   const Eigen::VectorXd* executed_ = nullptr;
   std::vector<FieldValue> values_;
   std::vector<std::unique_ptr<FieldMemory>> memories_;  // one per field, per episode
+  std::vector<FieldValue> barrier_, within_;
+  std::vector<double> multipliers_;
 };
 
 }  // namespace cdf_mppi
