@@ -86,7 +86,14 @@ std::unique_ptr<Controller> makeController(const std::string& method, const Setu
     HorizonMppi::Parameters p;
     p.maxVelocity = 2.7;
     if (method == "mppi_original_code_stay") p.stayTimesGoal = true, p.stayCap = 10.0;
-    return std::make_unique<HorizonMppi>(fields, lo, hi, p);
+    // Its collision cost sums depths: one field with the balls and the self
+    // pairs places the robot once per predicted state.
+    const auto& obstacles = static_cast<const ContactLibraryCdf&>(*fields.front());
+    ContactLibraryCdf::Options both;
+    both.selfPairs = s.selfPairs;
+    return std::make_unique<HorizonMppi>(
+        DistanceFields{std::make_shared<ContactLibraryCdf>(s.robot, s.library, obstacles.obstacles(), both)},
+        lo, hi, p);
   }
   if (method == "qp_ipopt") {
     CdfQp::Parameters p;
@@ -126,7 +133,7 @@ std::vector<std::string> split(const std::string& list) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int trials = 100, threads = 2, replay = -1;
+  int trials = 100, threads = 2, replay = -1, horizonTrials = 20;
   std::string json, methods, libraryPath;
   Setup setup;
   EpisodeOptions options;
@@ -138,7 +145,9 @@ int main(int argc, char** argv) {
       "trials", po::value(&trials)->default_value(100), "trials")(
       "seed", po::value(&setup.seed)->default_value(1), "seed of the scenes, starts and goals")(
       "json", po::value(&json), "write the report to this file")(
-      "methods", po::value(&methods)->default_value("cdf_mppi,cdf_mppi_spheres,qp_ipopt,mppi_original"),
+      "methods",
+      po::value(&methods)->default_value(
+          "cdf_mppi,cdf_mppi_spheres,cdf_mppi_safe_spheres,qp_ipopt,mppi_original"),
       "comma-separated methods")(
       "temperature", po::value(&setup.temperature)->default_value(0.03), "beta of cdf_mppi")(
       "covariance-floor", po::value(&setup.covarianceFloor)->default_value(1e-3),
@@ -150,6 +159,8 @@ int main(int argc, char** argv) {
       "max-steps", po::value(&options.maxSteps)->default_value(1000), "step limit per trial")(
       "library", po::value(&libraryPath)->default_value("cache/panda_full.cdflib"),
       "contact library (built there if missing or stale)")(
+      "horizon-trials", po::value(&horizonTrials)->default_value(20),
+      "the horizon MPPI runs on the first this many trials only (it is some 50 times slower)")(
       "threads", po::value(&threads)->default_value(2), "worker threads or processes")(
       "trial", po::value(&replay), "run only this trial index, printing its states");
   try {
@@ -183,7 +194,13 @@ int main(int argc, char** argv) {
     }
 
     std::vector<bench::MethodReport> reports;
+    std::vector<std::vector<std::uint64_t>> methodSeeds;  // per method, its trials' seeds
+    const std::vector<std::size_t> allIndices = indices;
     for (const std::string& method : split(methods)) {
+      indices = allIndices;
+      if (method.rfind("mppi_original", 0) == 0 && replay < 0 &&
+          static_cast<int>(indices.size()) > horizonTrials)
+        indices.resize(std::max(1, horizonTrials));
       makeController(method, setup, fieldsFor(method, setup, scenario[0].scene));  // names first
       const auto makeWorker = [&]() -> bench::TrialFunction {
         std::shared_ptr<CollisionChecker> judge = makeJudge(setup);
@@ -196,6 +213,9 @@ int main(int argc, char** argv) {
       };
       reports.push_back(
           bench::runMethod(method, makeWorker, indices.size(), {threads, method == "qp_ipopt"}));
+      std::vector<std::uint64_t> seeds;
+      for (std::size_t i : indices) seeds.push_back(scenario[i].seed);
+      methodSeeds.push_back(seeds);
       if (replay >= 0) {
         const EpisodeResult& r = reports.back().outcomes[0].result;
         std::printf("%s: %s after %d steps, path %.3f rad %s\n", method.c_str(), toString(r.outcome),
@@ -207,7 +227,9 @@ int main(int argc, char** argv) {
         }
       }
     }
-    std::printf("\nPanda scenario %d, %d trials, seed %llu, step limit %d:\n", setup.scenario, trials,
+    std::printf("\nPanda scenario %d, %d trials (mppi_original: the first %d), seed %llu, step "
+                "limit %d:\n",
+                setup.scenario, trials, std::min(trials, horizonTrials),
                 static_cast<unsigned long long>(setup.seed), options.maxSteps);
     bench::printTable(reports);
     double oneStep = 0.0, horizon = 0.0;
@@ -230,9 +252,11 @@ int main(int argc, char** argv) {
                                {"library", libraryPath},
                                {"methods", nlohmann::json::array()}};
       if (oneStep > 0 && horizon > 0) report["hz_ratio_cdf_mppi_to_mppi_original"] = oneStep / horizon;
-      std::vector<std::uint64_t> seeds;
-      for (std::size_t i : indices) seeds.push_back(scenario[i].seed);
-      for (const auto& r : reports) report["methods"].push_back(r.toJson(seeds));
+      for (std::size_t m = 0; m < reports.size(); ++m) {
+        nlohmann::json j = reports[m].toJson(methodSeeds[m]);
+        j["trials"] = reports[m].outcomes.size();
+        report["methods"].push_back(j);
+      }
       bench::writeJson(json, report);
     }
   } catch (const std::exception& e) {
