@@ -102,7 +102,10 @@ install(TARGETS cdf_mppi EXPORT cdf_mppiTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/cdf_mppi ompl_plugin/include/cdf_mppi
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY robots meshes DESTINATION ${CMAKE_INSTALL_DATADIR}/cdf_mppi)
+install(DIRECTORY robots DESTINATION ${CMAKE_INSTALL_DATADIR}/cdf_mppi)
+# meshes/ holds what the project generates; a fresh checkout has none (git
+# keeps no empty folder), which must not fail the installation.
+install(DIRECTORY meshes DESTINATION ${CMAKE_INSTALL_DATADIR}/cdf_mppi OPTIONAL)
 install(EXPORT cdf_mppiTargets NAMESPACE cdf_mppi::
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cdf_mppi)
 configure_package_config_file(cmake/cdf_mppiConfig.cmake.in

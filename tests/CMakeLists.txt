@@ -19,3 +19,17 @@ cdf_mppi_test(test_grid_cdf)
 cdf_mppi_test(test_control)
 cdf_mppi_test(test_library_cdf)
 cdf_mppi_test(test_ompl_plugin)
+
+# The exported package as a user sees it: install into a temporary prefix,
+# then configure, build and run ompl_plugin/example against that prefix
+# alone (its data too: CDF_MPPI_DATA_DIR, so the source tree cannot stand in).
+add_test(NAME OmplExampleAgainstInstalledPackage
+  COMMAND sh -c "set -e
+rm -rf \"$0\"
+\"$1\" --install \"$2\" --prefix \"$0/prefix\"
+\"$1\" -S \"$3\" -B \"$0/build\" -DCMAKE_PREFIX_PATH=\"$0/prefix\" -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON
+\"$1\" --build \"$0/build\"
+CDF_MPPI_DATA_DIR=\"$0/prefix/share/cdf_mppi\" \"$0/build/plan_two_link\""
+    ${CMAKE_CURRENT_BINARY_DIR}/example_against_install ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
+    ${PROJECT_SOURCE_DIR}/ompl_plugin/example)
+set_tests_properties(OmplExampleAgainstInstalledPackage PROPERTIES TIMEOUT 600)

@@ -405,11 +405,20 @@ TEST(OmplProblemFactory, MakesEveryPlannerByNameAndRefusesUnknownOnes) {
     const ob::PlannerPtr planner =
         co::plannerAllocator(name, problem)(problem.setup->getSpaceInformation());
     ASSERT_TRUE(planner) << name;
-    EXPECT_EQ(planner->getName(), name);
+    EXPECT_EQ(planner->getName(), name == "BITstar" ? "kBITstar" : name);
   }
   EXPECT_THROW(co::makePlanner("RRT*", problem), Error);
   EXPECT_THROW(co::namedProblem("panda_s3", 0, {}), Error);
   EXPECT_THROW(co::namedProblem("panda_s1", 0, {}), Error);  // no contact library
+}
+
+TEST(OmplProblemFactory, ProjectionPlannersWorkOnTheTwoDimensionalSpace) {
+  // OMPL 1.5.2's own default projection for 2 dimensions overruns its
+  // output (KPIECE1 aborts); the factory registers a working one.
+  co::Problem problem = twoLinkPaperProblem();
+  problem.setup->setPlanner(co::makePlanner("KPIECE1", problem));
+  ASSERT_EQ(problem.setup->solve(5.0), ob::PlannerStatus::EXACT_SOLUTION);
+  EXPECT_TRUE(problem.setup->getSolutionPath().check());
 }
 
 TEST(OmplProblemFactory, TwoLinkTrialsAreFreeAndReproducible) {

@@ -1,6 +1,7 @@
 #include "cdf_mppi/ompl/ProblemFactory.h"
 
 #include <ompl/base/ScopedState.h>
+#include <ompl/base/spaces/RealVectorStateProjections.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
 #include <ompl/geometric/planners/kpiece/KPIECE1.h>
@@ -8,6 +9,7 @@
 #include <ompl/geometric/planners/rrt/RRT.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/tools/config/MagicConstants.h>
 #include <random>
 
 #include "cdf_mppi/DataPath.h"
@@ -79,6 +81,23 @@ DistanceFields fieldsFor(const Problem& p, const ProblemOptions& options) {
   return fields;
 }
 
+/// OMPL 1.5.2's default projection of a space of up to 2 dimensions,
+/// RealVectorIdentityProjectionEvaluator, copies getDimension() *
+/// sizeof(double) values into a vector of getDimension() (a byte count used
+/// as an element count): KPIECE1 and the other projection-based planners
+/// abort on Eigen's assertion in Debian's build and overrun the vector
+/// without it (ompl/ompl#915). The same identity map as a linear projection,
+/// with the same cell sizes; given cell sizes make OMPL keep it on setup().
+void registerWorkingProjection(ob::RealVectorStateSpace& space) {
+  const unsigned int n = space.getDimension();
+  std::vector<double> cellSizes(n);
+  for (unsigned int i = 0; i < n; ++i)
+    cellSizes[i] = (space.getBounds().high[i] - space.getBounds().low[i]) /
+                   ::ompl::magic::PROJECTION_DIMENSION_SPLITS;
+  space.registerDefaultProjection(std::make_shared<ob::RealVectorLinearProjectionEvaluator>(
+      &space, cellSizes, Eigen::MatrixXd::Identity(n, n)));
+}
+
 /// The SimpleSetup every planner of the problem shares.
 void makeSetup(Problem& p) {
   const RobotModel& robot = *p.robot;
@@ -94,6 +113,7 @@ void makeSetup(Problem& p) {
     space->setDimensionName(i, names[i]);
   }
   space->setBounds(bounds);
+  if (n <= 2) registerWorkingProjection(*space);
   p.setup = std::make_shared<og::SimpleSetup>(space);
   const ob::SpaceInformationPtr& si = p.setup->getSpaceInformation();
   si->setStateValidityChecker(
@@ -220,7 +240,8 @@ ob::PlannerPtr allocatePlanner(const std::string& name, const ob::SpaceInformati
   if (name == "RRTConnect") return std::make_shared<og::RRTConnect>(si);
   if (name == "PRM") return std::make_shared<og::PRM>(si);
   if (name == "RRTstar") return std::make_shared<og::RRTstar>(si);
-  if (name == "BITstar") return std::make_shared<og::BITstar>(si);
+  // BIT* renames itself kBITstar on setup() in its default k-nearest mode.
+  if (name == "BITstar") return std::make_shared<og::BITstar>(si, "kBITstar");
   if (name == "KPIECE1") return std::make_shared<og::KPIECE1>(si);
   std::string known;
   for (const std::string& n : plannerNames())

@@ -1,0 +1,440 @@
+// ompl_bench: CDF-MPPI next to OMPL's planners in ompl::tools::Benchmark.
+//
+// One problem (the two-link paper pair or a random trial, or a Panda
+// scenario trial), every planner on the same SimpleSetup: CDF-MPPI with and
+// without restarts; RRT, RRTConnect, PRM, RRT*, BIT* and KPIECE1 each with
+// OMPL's DiscreteMotionValidator and with the CDF motion validator (switched
+// per run by the benchmark's pre-run event; "+CDF-MV" in the planner's
+// name). Writes the OMPL log into --out, turns every log there into
+// benchmark.db with ompl_benchmark_statistics, and prints per planner the
+// success rate and mean solution length. A run counts as a success when the
+// planner reports an exact solution *and* the exact checker finds its path
+// free at 0.001 rad. Then both motion validators check the same random
+// segments at 0.001 rad, and their exact-check counts are printed.
+#include <ompl/base/DiscreteMotionValidator.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/tools/benchmark/Benchmark.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+#include <unistd.h>
+#include <boost/program_options.hpp>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <random>
+
+#include "ProgramSupport.h"
+#include "TrialRunner.h"
+#include "cdf_mppi/Error.h"
+#include "cdf_mppi/ompl/CdfMotionValidator.h"
+#include "cdf_mppi/ompl/CdfMppiPlanner.h"
+#include "cdf_mppi/ompl/CdfStateValidityChecker.h"
+#include "cdf_mppi/ompl/ProblemFactory.h"
+
+using namespace cdf_mppi;
+namespace co = cdf_mppi::ompl;
+namespace ob = ::ompl::base;
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kStatistics = "ompl_benchmark_statistics";
+constexpr double kJudgeResolution = 0.001;  // rad: how densely every solved path is re-checked
+
+/// One configuration of a planner in the benchmark.
+struct Entry {
+  ob::PlannerPtr planner;
+  bool cdfMotionValidator = false;
+  int runsStarted = 0;
+};
+
+std::vector<std::string> split(const std::string& list) {
+  std::vector<std::string> out;
+  std::size_t begin = 0;
+  while (begin <= list.size()) {
+    const std::size_t end = std::min(list.find(',', begin), list.size());
+    if (end > begin) out.push_back(list.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  return out;
+}
+
+/// OMPL 1.5.2's BIT* reports "current free states" and "current graph
+/// vertices" by listing its nearest-neighbour structures from the
+/// benchmark's progress thread while the planning thread rebuilds them: a
+/// data race that crashes a run now and then (seen here in one benchmark of
+/// four). This BIT* reports every other progress property.
+class BenchmarkBITstar : public ::ompl::geometric::BITstar {
+ public:
+  explicit BenchmarkBITstar(const ob::SpaceInformationPtr& si) : BITstar(si, "kBITstar") {
+    for (const char* racy : {"current free states INTEGER", "current graph vertices INTEGER"})
+      plannerProgressProperties_.erase(racy);
+  }
+};
+
+ob::PlannerPtr makeBenchmarkPlanner(const std::string& name, const co::Problem& problem) {
+  if (name == "BITstar")
+    return std::make_shared<BenchmarkBITstar>(problem.setup->getSpaceInformation());
+  return co::makePlanner(name, problem);
+}
+
+/// The planner configurations for the base names asked for.
+std::vector<Entry> makeEntries(const std::vector<std::string>& names, const co::Problem& problem) {
+  std::vector<Entry> entries;
+  for (const std::string& name : names) {
+    co::makePlanner(name, problem);  // unknown names fail here, listing the known ones
+    if (name == "CDF-MPPI") {
+      entries.push_back({co::makePlanner(name, problem), false});
+      Entry restarting{co::makePlanner(name, problem), false};
+      restarting.planner->setName("CDF-MPPI+restarts");
+      restarting.planner->params().setParam("restarts", "1");
+      entries.push_back(restarting);
+      continue;
+    }
+    entries.push_back({makeBenchmarkPlanner(name, problem), false});
+    Entry withCdf{makeBenchmarkPlanner(name, problem), true};
+    withCdf.planner->setName(withCdf.planner->getName() + "+CDF-MV");
+    entries.push_back(withCdf);
+  }
+  return entries;
+}
+
+std::string shellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s)
+    out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+Eigen::VectorXd vectorOf(const ob::State* s, unsigned int n) {
+  return Eigen::Map<const Eigen::VectorXd>(s->as<ob::RealVectorStateSpace::StateType>()->values, n);
+}
+
+void setValues(ob::State* s, const Eigen::VectorXd& q) {
+  Eigen::Map<Eigen::VectorXd>(s->as<ob::RealVectorStateSpace::StateType>()->values, q.size()) = q;
+}
+
+/// Whether the exact checker finds the path inside the limits and free,
+/// checked at kJudgeResolution.
+bool judgedFree(const ::ompl::geometric::PathGeometric& path, const CollisionChecker& judge) {
+  const unsigned int n = static_cast<unsigned int>(judge.robot().dof());
+  for (std::size_t i = 0; i < path.getStateCount(); ++i) {
+    const Eigen::VectorXd b = vectorOf(path.getState(i), n);
+    if (!judge.robot().withinLimits(b)) return false;
+    if (i == 0 ? judge.inCollision(b)
+               : judge.segmentInCollision(vectorOf(path.getState(i - 1), n), b, kJudgeResolution))
+      return false;
+  }
+  return true;
+}
+
+struct PlannerSummary {
+  std::string name;
+  int runs = 0, solved = 0, judged = 0;
+  double lengthSum = 0.0, timeSum = 0.0;
+  double successPct() const { return runs ? 100.0 * judged / runs : 0.0; }
+  double solvedPct() const { return runs ? 100.0 * solved / runs : 0.0; }
+  double meanLength() const { return judged ? lengthSum / judged : 0.0; }
+  double meanTime() const { return runs ? timeSum / runs : 0.0; }
+};
+
+std::vector<PlannerSummary> summarise(const ::ompl::tools::Benchmark::CompleteExperiment& exp) {
+  std::vector<PlannerSummary> out;
+  for (const auto& planner : exp.planners) {
+    PlannerSummary s;
+    s.name = planner.name.substr(planner.name.rfind("geometric_", 0) == 0 ? 10 : 0);
+    for (const auto& run : planner.runs) {
+      const auto value = [&](const std::string& key) {
+        const auto it = run.find(key);
+        return it == run.end() ? std::string() : it->second;
+      };
+      ++s.runs;
+      s.timeSum += std::stod(value("time REAL"));
+      if (value("solved BOOLEAN") != "1") continue;
+      ++s.solved;
+      if (value("judged free BOOLEAN") != "1") continue;
+      ++s.judged;
+      s.lengthSum += std::stod(value("solution length REAL"));
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+struct ValidatorCounts {
+  int accepted = 0;
+  std::size_t exactChecks = 0, certificates = 0;
+  double seconds = 0.0;
+};
+
+/// Both motion validators at `resolution` on the same random segments: a
+/// free first state, an end up to `maxLength` away in a random direction.
+void compareValidators(const co::Problem& problem, int count, double maxLength, double resolution,
+                       std::uint64_t seed, nlohmann::json& report) {
+  using Clock = std::chrono::steady_clock;
+  const ob::SpaceInformationPtr& si = problem.setup->getSpaceInformation();
+  const unsigned int n = si->getStateDimension();
+  const double savedFraction = si->getStateValidityCheckingResolution();
+  si->setStateValidityCheckingResolution(resolution / si->getMaximumExtent());
+  si->setup();
+  auto cdf = std::dynamic_pointer_cast<co::CdfMotionValidator>(
+      co::makeCdfMotionValidator(problem, resolution));
+  ob::DiscreteMotionValidator discrete(si);
+  auto* validity = dynamic_cast<co::CdfStateValidityChecker*>(si->getStateValidityChecker().get());
+
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> segments;
+  {
+    const auto checker = problem.makeChecker();
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> normal;
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    while (static_cast<int>(segments.size()) < count) {
+      const Eigen::VectorXd from = sampleFreeConfiguration(*checker, rng);
+      Eigen::VectorXd direction(n);
+      for (unsigned int i = 0; i < n; ++i)
+        direction[i] = normal(rng);
+      segments.emplace_back(from, problem.robot->clampToLimits(from + maxLength * unit(rng) *
+                                                                          direction.normalized()));
+    }
+  }
+  ob::State *a = si->allocState(), *b = si->allocState();
+  ValidatorCounts byCdf, byDiscrete;
+  int disagreements = 0;
+  bench::ProgressBar bar("motion validators");
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    setValues(a, segments[k].first);
+    setValues(b, segments[k].second);
+    Clock::time_point begin = Clock::now();
+    const bool c = cdf->checkMotion(a, b);
+    byCdf.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
+    const std::size_t before = validity->exactChecks();
+    begin = Clock::now();
+    const bool d = discrete.checkMotion(a, b);
+    byDiscrete.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
+    byDiscrete.exactChecks += validity->exactChecks() - before;
+    byCdf.accepted += c;
+    byDiscrete.accepted += d;
+    disagreements += c != d;
+    bar.update(static_cast<double>(k + 1) / segments.size());
+  }
+  byCdf.exactChecks = cdf->exactChecks();
+  byCdf.certificates = cdf->certificates();
+  si->freeState(a);
+  si->freeState(b);
+  si->setStateValidityCheckingResolution(savedFraction);
+  si->setup();
+
+  std::printf(
+      "\nMotion validators on the same %d random segments (%s; free start, length up to "
+      "%.2f rad), resolution %.3f rad:\n",
+      count, problem.name.c_str(), maxLength, resolution);
+  std::printf("  %-26s accepts %5d  exact checks %10zu  field certificates %9zu  %7.3f s\n",
+              "CdfMotionValidator", byCdf.accepted, byCdf.exactChecks, byCdf.certificates,
+              byCdf.seconds);
+  std::printf("  %-26s accepts %5d  exact checks %10zu  %29s %7.3f s\n", "DiscreteMotionValidator",
+              byDiscrete.accepted, byDiscrete.exactChecks, "", byDiscrete.seconds);
+  std::printf(
+      "  %.1fx fewer exact checks; %d segments judged differently (collisions thinner "
+      "than the resolution)\n",
+      static_cast<double>(byDiscrete.exactChecks) /
+          static_cast<double>(std::max<std::size_t>(1, byCdf.exactChecks)),
+      disagreements);
+  const auto counts = [](const ValidatorCounts& v) {
+    return nlohmann::json{{"accepted", v.accepted},
+                          {"exact_checks", v.exactChecks},
+                          {"field_certificates", v.certificates},
+                          {"seconds", v.seconds}};
+  };
+  report["motion_validators"] = {{"segments", count},        {"max_length", maxLength},
+                                 {"resolution", resolution}, {"disagreements", disagreements},
+                                 {"cdf", counts(byCdf)},     {"discrete", counts(byDiscrete)}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string problemName, outDir, plannerList, libraryPath, json;
+  int runs = 10, trial = -1, segments = 2000;
+  double timeLimit = 5.0, segmentLength = 0.0;
+  std::uint64_t seed = 1;
+  bool simplify = false;
+  po::options_description desc("ompl_bench options");
+  desc.add_options()("help", "show this help")("problem",
+                                               po::value(&problemName)->default_value("two_link"),
+                                               "two_link, panda_s1 or panda_s2")(
+      "runs", po::value(&runs)->default_value(10), "runs per planner")(
+      "time", po::value(&timeLimit)->default_value(5.0), "seconds per run")(
+      "out", po::value(&outDir)->required(), "folder for the .log files and benchmark.db")(
+      "trial", po::value(&trial),
+      "trial index (two_link: a random free pair instead of the paper's; Panda: default 0)")(
+      "seed", po::value(&seed)->default_value(1),
+      "seed of OMPL's sampling, CDF-MPPI's sample streams (seed + run) and the segments")(
+      "planners",
+      po::value(&plannerList)->default_value("CDF-MPPI,RRT,RRTConnect,PRM,RRTstar,BITstar,KPIECE1"),
+      "comma-separated planners (each in both of its configurations)")(
+      "segments", po::value(&segments)->default_value(2000),
+      "random segments for the motion validator comparison (0: skip it)")(
+      "segment-length", po::value(&segmentLength),
+      "longest segment (rad); default RRT's range, 0.2 of the space's extent")(
+      "simplify", po::bool_switch(&simplify), "let the benchmark simplify solutions")(
+      "library", po::value(&libraryPath)->default_value("cache/panda_full.cdflib"),
+      "Panda contact library (built there if missing or stale)")(
+      "json", po::value(&json), "also write the summary to this file");
+  try {
+    po::variables_map vm;
+    po::store(po::parse_command_line(argc, argv, desc), vm);
+    if (vm.count("help")) {
+      std::cout << desc << "\n";
+      return 0;
+    }
+    po::notify(vm);
+    if (runs < 1) throw Error("--runs must be at least 1");
+    if (!(timeLimit > 0)) throw Error("--time must be positive");
+    if (segments < 0) throw Error("--segments must not be negative");
+    // Fail before any work when the database cannot be made.
+    if (std::system((std::string("command -v ") + kStatistics + " > /dev/null 2>&1").c_str()) != 0)
+      throw Error(std::string(kStatistics) +
+                  " is not on PATH: it comes with OMPL (Debian: libompl-dev) and makes "
+                  "benchmark.db from the logs");
+    const std::vector<std::string> plannerNames = split(plannerList);
+    if (plannerNames.empty()) throw Error("--planners names no planner");
+
+    ::ompl::msg::setLogLevel(::ompl::msg::LOG_WARN);
+    ::ompl::RNG::setSeed(seed);  // before any planner makes its sampler
+
+    co::ProblemOptions options;
+    if (problemName != "two_link") {
+      const auto robot = std::make_shared<const RobotModel>(bench::loadRobot("panda"));
+      options.library = bench::cachedLibrary(*robot, libraryPath, "full", 1);
+    }
+    std::fprintf(stderr, "setting up %s...\n", problemName.c_str());
+    const co::Problem problem = co::namedProblem(problemName, trial, options);
+    const ob::SpaceInformationPtr& si = problem.setup->getSpaceInformation();
+    si->setup();
+    std::vector<Entry> entries = makeEntries(plannerNames, problem);  // unknown names fail here
+
+    const auto discrete = std::make_shared<ob::DiscreteMotionValidator>(si);
+    const auto cdf = std::dynamic_pointer_cast<co::CdfMotionValidator>(
+        co::makeCdfMotionValidator(problem, problem.checkResolution));
+    const auto judge = problem.makeChecker();
+
+    std::string experiment = problemName;
+    if (vm.count("trial")) experiment += "_trial_" + std::to_string(trial);
+    ::ompl::tools::Benchmark benchmark(*problem.setup, experiment);
+    benchmark.addExperimentParameter("trial", "INTEGER", std::to_string(trial));
+    benchmark.addExperimentParameter("goal_tolerance", "REAL",
+                                     std::to_string(problem.goalTolerance));
+    benchmark.addExperimentParameter("check_resolution", "REAL",
+                                     std::to_string(problem.checkResolution));
+    std::map<const ob::Planner*, Entry*> byPlanner;
+    for (Entry& e : entries) {
+      benchmark.addPlanner(e.planner);
+      byPlanner[e.planner.get()] = &e;
+    }
+
+    // Each run: the motion validator of its configuration, CDF-MPPI's
+    // sample stream seed + run, a progress line.
+    const bool interactive = isatty(fileno(stderr));
+    std::size_t planner = 0;
+    benchmark.setPreRunEvent([&](const ob::PlannerPtr& p) {
+      Entry& e = *byPlanner.at(p.get());
+      si->setMotionValidator(e.cdfMotionValidator ? ob::MotionValidatorPtr(cdf) : discrete);
+      si->setup();  // setMotionValidator marks the space information not set up
+      si->getMotionValidator()->resetMotionCounter();
+      if (auto* mppi = dynamic_cast<co::CdfMppiPlanner*>(p.get()))
+        mppi->setSeed(seed + static_cast<std::uint64_t>(e.runsStarted));
+      if (e.runsStarted == 0) ++planner;
+      ++e.runsStarted;
+      std::fprintf(
+          stderr, interactive ? "\r  [%2zu/%zu] %-22s run %3d/%d   " : "  [%zu/%zu] %s run %d/%d\n",
+          planner, entries.size(), p->getName().c_str(), e.runsStarted, runs);
+    });
+    // Every solved path, judged by the exact checker at 0.001 rad.
+    benchmark.setPostRunEvent(
+        [&](const ob::PlannerPtr&, ::ompl::tools::Benchmark::RunProperties& run) {
+          const bool solved = problem.setup->haveExactSolutionPath();
+          run["judged free BOOLEAN"] =
+              std::to_string(solved && judgedFree(problem.setup->getSolutionPath(), *judge));
+        });
+
+    ::ompl::tools::Benchmark::Request request(timeLimit, 4096.0, static_cast<unsigned int>(runs));
+    request.displayProgress = false;    // ours goes to stderr
+    request.saveConsoleOutput = false;  // no stray .console files
+    request.simplify = simplify;
+    std::fprintf(stderr, "%s: %zu planner configurations x %d runs x at most %.1f s\n",
+                 experiment.c_str(), entries.size(), runs, timeLimit);
+    benchmark.benchmark(request);
+    if (interactive) std::fprintf(stderr, "\n");
+
+    fs::create_directories(outDir);
+    const fs::path log = fs::path(outDir) / (experiment + ".log");
+    if (!benchmark.saveResultsToFile(log.c_str()))
+      throw Error("could not write the benchmark log " + log.string());
+    std::vector<std::string> logs;
+    for (const auto& file : fs::directory_iterator(outDir))
+      if (file.path().extension() == ".log") logs.push_back(file.path().string());
+    std::sort(logs.begin(), logs.end());
+    const fs::path db = fs::path(outDir) / "benchmark.db";
+    // Without -a the script replaces the database: it holds these logs alone.
+    std::string command = kStatistics;
+    for (const std::string& l : logs)
+      command += " " + shellQuote(l);
+    command += " -d " + shellQuote(db.string()) + " 1>&2";
+    std::fprintf(stderr, "making %s from %zu log(s)\n", db.c_str(), logs.size());
+    if (const int status = std::system(command.c_str()); status != 0)
+      throw Error(std::string(kStatistics) + " failed (status " + std::to_string(status) +
+                  "): " + command);
+
+    const std::vector<PlannerSummary> summary = summarise(benchmark.getRecordedExperimentData());
+    std::printf("\n%s (%s), %d runs of at most %.1f s per planner, seed %llu\n", experiment.c_str(),
+                problem.name.c_str(), runs, timeLimit, static_cast<unsigned long long>(seed));
+    std::printf("success: an exact solution whose path the exact checker finds free at %.3f rad\n",
+                kJudgeResolution);
+    std::printf("%-24s %8s %10s %12s %10s\n", "planner", "solved %", "success %", "length (rad)",
+                "time (s)");
+    for (const PlannerSummary& s : summary)
+      std::printf("%-24s %8.1f %10.1f %12.3f %10.3f\n", s.name.c_str(), s.solvedPct(),
+                  s.successPct(), s.meanLength(), s.meanTime());
+    const auto find = [&](const std::string& name) -> const PlannerSummary* {
+      for (const PlannerSummary& s : summary)
+        if (s.name == name) return &s;
+      return nullptr;
+    };
+    const PlannerSummary *mppi = find("CDF-MPPI"), *connect = find("RRTConnect");
+    if (mppi != nullptr && connect != nullptr)
+      std::printf(
+          "CDF-MPPI beside RRTConnect: success %.1f%% vs %.1f%%, mean length %.3f vs %.3f "
+          "rad, mean time %.3f vs %.3f s\n",
+          mppi->successPct(), connect->successPct(), mppi->meanLength(), connect->meanLength(),
+          mppi->meanTime(), connect->meanTime());
+    std::printf("log %s, database %s\n", log.c_str(), db.c_str());
+
+    nlohmann::json report = {{"benchmark", "ompl_" + experiment},
+                             {"runs", runs},
+                             {"time_limit", timeLimit},
+                             {"seed", seed},
+                             {"methods", nlohmann::json::array()}};
+    for (const PlannerSummary& s : summary)
+      report["methods"].push_back({{"name", s.name},
+                                   {"solved_pct", s.solvedPct()},
+                                   {"success_pct", s.successPct()},
+                                   {"path_length", s.meanLength()},
+                                   {"time_mean", s.meanTime()}});
+    if (segments > 0) {
+      const double length =
+          vm.count("segment-length") ? segmentLength : 0.2 * si->getMaximumExtent();
+      if (!(length > 0)) throw Error("--segment-length must be positive");
+      compareValidators(problem, segments, length, 0.001, seed, report);
+    }
+    if (!json.empty()) bench::writeJson(json, report);
+  } catch (const std::exception& e) {
+    std::cerr << "ompl_bench: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
