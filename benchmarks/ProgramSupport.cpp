@@ -1,8 +1,8 @@
 #include "ProgramSupport.h"
 
+#include <unistd.h>
 #include <cstdio>
 #include <iostream>
-#include <unistd.h>
 
 #include "cdf_mppi/DataPath.h"
 #include "cdf_mppi/Error.h"
@@ -11,7 +11,8 @@ namespace cdf_mppi::bench {
 
 RobotModel loadRobot(const std::string& nameOrPath) {
   if (nameOrPath == "panda") return RobotModel::loadUrdf(dataPath("robots/panda/panda.urdf"));
-  if (nameOrPath == "two_link") return RobotModel::loadUrdf(dataPath("robots/two_link/two_link.urdf"));
+  if (nameOrPath == "two_link")
+    return RobotModel::loadUrdf(dataPath("robots/two_link/two_link.urdf"));
   return RobotModel::loadUrdf(nameOrPath);
 }
 
@@ -25,7 +26,8 @@ std::string defaultLibraryPath(const RobotModel& robot, const std::string& prese
   return "cache/" + robot.name() + "_" + preset + ".cdflib";
 }
 
-std::shared_ptr<const ContactLibrary> cachedLibrary(const RobotModel& robot, const std::string& path,
+std::shared_ptr<const ContactLibrary> cachedLibrary(const RobotModel& robot,
+                                                    const std::string& path,
                                                     const std::string& preset, int threads) {
   ContactLibrary::Options options = libraryPreset(preset);
   options.threads = threads;

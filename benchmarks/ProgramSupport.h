@@ -20,7 +20,8 @@ ContactLibrary::Options libraryPreset(const std::string& preset);
 std::string defaultLibraryPath(const RobotModel& robot, const std::string& preset);
 
 /// The library at `path`, loaded or (re)built and saved, with a progress bar.
-std::shared_ptr<const ContactLibrary> cachedLibrary(const RobotModel& robot, const std::string& path,
+std::shared_ptr<const ContactLibrary> cachedLibrary(const RobotModel& robot,
+                                                    const std::string& path,
                                                     const std::string& preset, int threads);
 
 /// Draws "[#####.....]  45%" on stderr (a line per tenth when not a terminal).

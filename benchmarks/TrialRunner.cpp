@@ -1,13 +1,13 @@
 #include "TrialRunner.h"
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <mutex>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 
 #include "cdf_mppi/Error.h"
 
@@ -27,11 +27,11 @@ double meanOver(const std::vector<TrialOutcome>& outcomes, bool successOnly, F v
   return count ? sum / count : std::nan("");
 }
 
-
 }  // namespace
 
 double MethodReport::successPct() const {
-  return 100.0 * meanOver(outcomes, false, [](const EpisodeResult& r) { return r.success() ? 1.0 : 0.0; });
+  return 100.0 *
+         meanOver(outcomes, false, [](const EpisodeResult& r) { return r.success() ? 1.0 : 0.0; });
 }
 double MethodReport::meanPathLength() const {
   return meanOver(outcomes, true, [](const EpisodeResult& r) { return r.pathLength; });
@@ -44,8 +44,8 @@ double MethodReport::hzMean() const {
 }
 double MethodReport::hzStd() const {
   const double mean = hzMean();
-  return std::sqrt(
-      meanOver(outcomes, false, [&](const EpisodeResult& r) { return std::pow(r.hz() - mean, 2); }));
+  return std::sqrt(meanOver(outcomes, false,
+                            [&](const EpisodeResult& r) { return std::pow(r.hz() - mean, 2); }));
 }
 
 nlohmann::json MethodReport::toJson(const std::vector<std::uint64_t>& seeds) const {
@@ -55,12 +55,14 @@ nlohmann::json MethodReport::toJson(const std::vector<std::uint64_t>& seeds) con
     const EpisodeResult& r = outcomes[i].result;
     causes[toString(r.outcome)] = causes.value(toString(r.outcome), 0) + 1;
     if (r.success()) continue;
-    nlohmann::json f = {{"trial", i}, {"seed", seeds[i]}, {"cause", toString(r.outcome)},
-                        {"steps", r.steps}};
+    nlohmann::json f = {
+        {"trial", i}, {"seed", seeds[i]}, {"cause", toString(r.outcome)}, {"steps", r.steps}};
     if (!outcomes[i].contact.empty()) f["contact"] = outcomes[i].contact;
     failures.push_back(f);
   }
-  const auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  const auto number = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+  };
   nlohmann::json j = {{"name", name},
                       {"success_pct", number(successPct())},
                       {"path_length", number(meanPathLength())},
@@ -69,7 +71,8 @@ nlohmann::json MethodReport::toJson(const std::vector<std::uint64_t>& seeds) con
                       {"hz_std", number(hzStd())},
                       {"outcomes", causes},
                       {"failures", failures}};
-  for (const auto& item : extra.items()) j[item.key()] = item.value();
+  for (const auto& item : extra.items())
+    j[item.key()] = item.value();
   return j;
 }
 
@@ -85,7 +88,8 @@ class Progress {
     const std::size_t finished = ++done_;
     const std::size_t every = interactive_ ? 1 : std::max<std::size_t>(1, total_ / 10);
     if (finished % every != 0 && finished != total_) return;
-    std::fprintf(stderr, interactive_ ? "\r  %-24s %5zu / %zu trials" : "  %-24s %5zu / %zu trials\n",
+    std::fprintf(stderr,
+                 interactive_ ? "\r  %-24s %5zu / %zu trials" : "  %-24s %5zu / %zu trials\n",
                  name_.c_str(), finished, total_);
     if (interactive_ && finished == total_) std::fprintf(stderr, "\n");
   }
@@ -97,8 +101,8 @@ class Progress {
   std::mutex mutex_;
 };
 
-void runOnThreads(const std::function<TrialFunction()>& makeWorker, std::size_t count,
-                  int threads, MethodReport& report, Progress& progress) {
+void runOnThreads(const std::function<TrialFunction()>& makeWorker, std::size_t count, int threads,
+                  MethodReport& report, Progress& progress) {
   std::atomic<std::size_t> nextTrial{0};
   const auto work = [&] {
     const TrialFunction run = makeWorker();
@@ -108,9 +112,11 @@ void runOnThreads(const std::function<TrialFunction()>& makeWorker, std::size_t 
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  for (int t = 1; t < threads; ++t)
+    pool.emplace_back(work);
   work();
-  for (std::thread& t : pool) t.join();
+  for (std::thread& t : pool)
+    t.join();
 }
 
 /// Each child runs every k-th trial and writes one line per trial to its pipe.
@@ -153,7 +159,8 @@ void runInProcesses(const std::function<TrialFunction()>& makeWorker, std::size_
       EpisodeResult& r = o.result;
       if (std::sscanf(line, "%zu %d %d %lg %lg %d %d %d %n", &i, &outcome, &r.steps, &r.pathLength,
                       &r.controlSeconds, &r.contact.link, &r.contact.otherLink, &r.contact.obstacle,
-                      &consumed) < 8 || i >= count)
+                      &consumed) < 8 ||
+          i >= count)
         throw Error("a worker process sent a malformed result");
       r.outcome = static_cast<Outcome>(outcome);
       o.contact = std::string(line + consumed);

@@ -36,7 +36,7 @@ TrialOutcome runTrial(Controller& controller, CollisionChecker& judge, const Tri
 
 struct MethodReport {
   std::string name;
-  std::vector<TrialOutcome> outcomes;  ///< one per trial, in trial order
+  std::vector<TrialOutcome> outcomes;               ///< one per trial, in trial order
   nlohmann::json extra = nlohmann::json::object();  ///< method-specific keys
 
   double successPct() const;

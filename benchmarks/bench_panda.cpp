@@ -63,7 +63,8 @@ DistanceFields fieldsFor(const std::string& method, const Setup& s, const Scene&
   std::vector<Sphere> balls = scene.spheres();
   const bool spheres = method.size() > 8 && method.substr(method.size() - 8) == "_spheres";
   if (!spheres)
-    for (Sphere& b : balls) b.radius = 0.0;
+    for (Sphere& b : balls)
+      b.radius = 0.0;
   ContactLibraryCdf::Options options;
   options.refreshSteps = s.refreshSteps;
   ContactLibraryCdf::Options self = options;
@@ -76,7 +77,8 @@ std::unique_ptr<Controller> makeController(const std::string& method, const Setu
                                            const DistanceFields& fields) {
   const Eigen::VectorXd lo = s.robot->lowerLimits(), hi = s.robot->upperLimits();
   if (method == "cdf_mppi" || method == "cdf_mppi_spheres")
-    return std::make_unique<OneStepMppi>(fields, lo, hi, pandaOneStep(s.temperature, s.covarianceFloor));
+    return std::make_unique<OneStepMppi>(fields, lo, hi,
+                                         pandaOneStep(s.temperature, s.covarianceFloor));
   if (method == "cdf_mppi_safe" || method == "cdf_mppi_safe_spheres") {
     OneStepMppi::Parameters p = pandaOneStep(s.temperature, s.covarianceFloor);
     p.safetyRate = s.safetyRate;
@@ -91,9 +93,9 @@ std::unique_ptr<Controller> makeController(const std::string& method, const Setu
     const auto& obstacles = static_cast<const ContactLibraryCdf&>(*fields.front());
     ContactLibraryCdf::Options both;
     both.selfPairs = s.selfPairs;
-    return std::make_unique<HorizonMppi>(
-        DistanceFields{std::make_shared<ContactLibraryCdf>(s.robot, s.library, obstacles.obstacles(), both)},
-        lo, hi, p);
+    return std::make_unique<HorizonMppi>(DistanceFields{std::make_shared<ContactLibraryCdf>(
+                                             s.robot, s.library, obstacles.obstacles(), both)},
+                                         lo, hi, p);
   }
   if (method == "qp_ipopt") {
     CdfQp::Parameters p;
@@ -148,8 +150,8 @@ int main(int argc, char** argv) {
       "methods",
       po::value(&methods)->default_value(
           "cdf_mppi,cdf_mppi_spheres,cdf_mppi_safe_spheres,qp_ipopt,mppi_original"),
-      "comma-separated methods")(
-      "temperature", po::value(&setup.temperature)->default_value(0.03), "beta of cdf_mppi")(
+      "comma-separated methods")("temperature", po::value(&setup.temperature)->default_value(0.03),
+                                 "beta of cdf_mppi")(
       "covariance-floor", po::value(&setup.covarianceFloor)->default_value(1e-3),
       "added to cdf_mppi's covariance each step")(
       "safety-rate", po::value(&setup.safetyRate)->default_value(5.0),
@@ -182,10 +184,12 @@ int main(int argc, char** argv) {
     {
       const auto judge = makeJudge(setup);
       setup.selfPairs = judge->selfCollisionPairs();
-      for (int i = 0; i < trials; ++i) scenario.push_back(makeTrial(setup, *judge, i));
+      for (int i = 0; i < trials; ++i)
+        scenario.push_back(makeTrial(setup, *judge, i));
     }
     std::vector<std::size_t> indices;
-    for (int i = 0; i < trials; ++i) indices.push_back(i);
+    for (int i = 0; i < trials; ++i)
+      indices.push_back(i);
     if (replay >= 0) {
       if (replay >= trials) throw Error("--trial must be below --trials");
       indices = {static_cast<std::size_t>(replay)};
@@ -214,23 +218,27 @@ int main(int argc, char** argv) {
       reports.push_back(
           bench::runMethod(method, makeWorker, indices.size(), {threads, method == "qp_ipopt"}));
       std::vector<std::uint64_t> seeds;
-      for (std::size_t i : indices) seeds.push_back(scenario[i].seed);
+      for (std::size_t i : indices)
+        seeds.push_back(scenario[i].seed);
       methodSeeds.push_back(seeds);
       if (replay >= 0) {
         const EpisodeResult& r = reports.back().outcomes[0].result;
-        std::printf("%s: %s after %d steps, path %.3f rad %s\n", method.c_str(), toString(r.outcome),
-                    r.steps, r.pathLength, reports.back().outcomes[0].contact.c_str());
+        std::printf("%s: %s after %d steps, path %.3f rad %s\n", method.c_str(),
+                    toString(r.outcome), r.steps, r.pathLength,
+                    reports.back().outcomes[0].contact.c_str());
         for (std::size_t t = 0; t < r.trajectory.size(); t += 20) {
           std::printf("  step %4zu  q =", t);
-          for (int j = 0; j < 7; ++j) std::printf(" %+.3f", r.trajectory[t][j]);
+          for (int j = 0; j < 7; ++j)
+            std::printf(" %+.3f", r.trajectory[t][j]);
           std::printf("\n");
         }
       }
     }
-    std::printf("\nPanda scenario %d, %d trials (mppi_original: the first %d), seed %llu, step "
-                "limit %d:\n",
-                setup.scenario, trials, std::min(trials, horizonTrials),
-                static_cast<unsigned long long>(setup.seed), options.maxSteps);
+    std::printf(
+        "\nPanda scenario %d, %d trials (mppi_original: the first %d), seed %llu, step "
+        "limit %d:\n",
+        setup.scenario, trials, std::min(trials, horizonTrials),
+        static_cast<unsigned long long>(setup.seed), options.maxSteps);
     bench::printTable(reports);
     double oneStep = 0.0, horizon = 0.0;
     for (const auto& r : reports) {
@@ -239,8 +247,9 @@ int main(int argc, char** argv) {
     }
     if (oneStep > 0 && horizon > 0)
       std::printf("control rate cdf_mppi / mppi_original: %.1fx\n", oneStep / horizon);
-    std::printf("paper (Table 2): scenario 1 MPPI (Ours) 100%% / 4.57 / 776 Hz, QP 13%% / 4.30; "
-                "scenario 2 MPPI (Ours) 86%% / 7.85 / 718 Hz, QP 14%% / 6.74 (desktop GPU)\n");
+    std::printf(
+        "paper (Table 2): scenario 1 MPPI (Ours) 100%% / 4.57 / 776 Hz, QP 13%% / 4.30; "
+        "scenario 2 MPPI (Ours) 86%% / 7.85 / 718 Hz, QP 14%% / 6.74 (desktop GPU)\n");
     if (!json.empty()) {
       nlohmann::json report = {{"benchmark", "panda_scenario_" + std::to_string(setup.scenario)},
                                {"trials", trials},
@@ -251,7 +260,8 @@ int main(int argc, char** argv) {
                                {"cdf_mppi_temperature", setup.temperature},
                                {"library", libraryPath},
                                {"methods", nlohmann::json::array()}};
-      if (oneStep > 0 && horizon > 0) report["hz_ratio_cdf_mppi_to_mppi_original"] = oneStep / horizon;
+      if (oneStep > 0 && horizon > 0)
+        report["hz_ratio_cdf_mppi_to_mppi_original"] = oneStep / horizon;
       for (std::size_t m = 0; m < reports.size(); ++m) {
         nlohmann::json j = reports[m].toJson(methodSeeds[m]);
         j["trials"] = reports[m].outcomes.size();

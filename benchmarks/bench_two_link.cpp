@@ -39,17 +39,16 @@ int main(int argc, char** argv) {
   double temperature = 0.03;
   EpisodeOptions options = bench::twoLinkEpisodeOptions();
   po::options_description desc("bench_two_link options");
-  desc.add_options()("help", "show this help")(
-      "trials", po::value(&trials)->default_value(500), "start/goal pairs")(
+  desc.add_options()("help", "show this help")("trials", po::value(&trials)->default_value(500),
+                                               "start/goal pairs")(
       "seed", po::value(&seed)->default_value(1), "seed of the draws and the sample streams")(
       "json", po::value(&json), "write the report to this file")(
       "methods",
       po::value(&methods)->default_value(
           "cdf_mppi,random_sampling,mppi_original,mppi_original_code_stay,qp_ipopt,"
           "cdf_mppi_literal,cdf_mppi_authors"),
-      "comma-separated methods")(
-      "temperature", po::value(&temperature)->default_value(0.03),
-      "beta of cdf_mppi (chosen on --seed 1000 draws, see README)")(
+      "comma-separated methods")("temperature", po::value(&temperature)->default_value(0.03),
+                                 "beta of cdf_mppi (chosen on --seed 1000 draws, see README)")(
       "resolution", po::value(&resolution)->default_value(1024), "grid CDF nodes per joint")(
       "max-steps", po::value(&options.maxSteps)->default_value(options.maxSteps),
       "step limit per trial")(
@@ -107,8 +106,9 @@ int main(int argc, char** argv) {
           bench::runMethod(method, makeWorker, draws.size(), {threads, method == "qp_ipopt"}));
       if (replay >= 0) {
         const EpisodeResult& r = reports.back().outcomes[0].result;
-        std::printf("%s: %s after %d steps, path %.3f rad %s\n", method.c_str(), toString(r.outcome),
-                    r.steps, r.pathLength, reports.back().outcomes[0].contact.c_str());
+        std::printf("%s: %s after %d steps, path %.3f rad %s\n", method.c_str(),
+                    toString(r.outcome), r.steps, r.pathLength,
+                    reports.back().outcomes[0].contact.c_str());
         std::printf("  goal (%+.4f, %+.4f)\n", draws[0].goal[0], draws[0].goal[1]);
         for (std::size_t t = 0; t < r.trajectory.size(); t += 10) {
           const FieldValue f = setup.field->nearest(r.trajectory[t]);
@@ -121,8 +121,9 @@ int main(int argc, char** argv) {
     std::printf("\nTwo-link arm, %d trials, seed %llu, grid CDF %d^2, step limit %d:\n", trials,
                 static_cast<unsigned long long>(seed), resolution, options.maxSteps);
     bench::printTable(reports);
-    std::printf("paper (Table 1): MPPI (Ours) 99.6%% / 5.17 / 213; MPPI (Original) 71.2%% / 4.40 / "
-                "155; QP (IPOPT) 64.1%% / 3.75 / 107\n");
+    std::printf(
+        "paper (Table 1): MPPI (Ours) 99.6%% / 5.17 / 213; MPPI (Original) 71.2%% / 4.40 / "
+        "155; QP (IPOPT) 64.1%% / 3.75 / 107\n");
     if (!json.empty()) {
       nlohmann::json report = {{"benchmark", "two_link"},
                                {"trials", trials},
@@ -134,8 +135,10 @@ int main(int argc, char** argv) {
                                {"cdf_mppi_temperature", setup.temperature},
                                {"methods", nlohmann::json::array()}};
       std::vector<std::uint64_t> seeds;
-      for (const bench::Trial& t : draws) seeds.push_back(t.seed);
-      for (const auto& r : reports) report["methods"].push_back(r.toJson(seeds));
+      for (const bench::Trial& t : draws)
+        seeds.push_back(t.seed);
+      for (const auto& r : reports)
+        report["methods"].push_back(r.toJson(seeds));
       bench::writeJson(json, report);
     }
   } catch (const std::exception& e) {

@@ -51,7 +51,8 @@ Sphere reachablePoint(const ContactSet& contacts, std::mt19937_64& rng) {
   const RobotModel& robot = contacts.robot();
   Eigen::VectorXd q(robot.dof());
   for (std::size_t j = 0; j < robot.dof(); ++j)
-    q[j] = std::uniform_real_distribution<double>(robot.lowerLimits()[j], robot.upperLimits()[j])(rng);
+    q[j] =
+        std::uniform_real_distribution<double>(robot.lowerLimits()[j], robot.upperLimits()[j])(rng);
   ContactSet::Workspace ws;
   contacts.place(q.data(), ws);
   const int b = static_cast<int>(rng() % contacts.bodyCount());
@@ -87,7 +88,8 @@ double reference(const ContactLibraryCdf& field, const ContactLibrary& library, 
     for (int k = 0; k < extra; ++k) {
       ContactSet::Vector s(n);
       for (int j = 0; j < n; ++j)
-        s[j] = std::uniform_real_distribution<double>(contacts.lower()[j], contacts.upper()[j])(rng);
+        s[j] =
+            std::uniform_real_distribution<double>(contacts.lower()[j], contacts.upper()[j])(rng);
       starts.push_back(s);
     }
     const Eigen::Vector3d local = contacts.chain().firstJointFrame().inverse() * pair.point.centre;
@@ -96,7 +98,8 @@ double reference(const ContactLibraryCdf& field, const ContactLibrary& library, 
     const float* stored = library.cell(b, std::hypot(local.x(), local.y()), local.z(), &count);
     for (int k = 0; k < count; ++k) {
       ContactSet::Vector s(n);
-      for (int j = 0; j < n; ++j) s[j] = stored[k * n + j];
+      for (int j = 0; j < n; ++j)
+        s[j] = stored[k * n + j];
       s[0] = std::remainder(s[0] + azimuth, 2 * M_PI);
       starts.push_back(s);
     }
@@ -133,15 +136,17 @@ int main(int argc, char** argv) {
       "pairs", po::value(&pairs)->default_value(1000), "random (point, configuration) pairs")(
       "seed", po::value(&seed)->default_value(1), "seed of the draws")(
       "json", po::value(&json), "write the report to this file")(
-      "library", po::value(&libraryPath), "contact library (default cache/<robot>_<preset>.cdflib)")(
+      "library", po::value(&libraryPath),
+      "contact library (default cache/<robot>_<preset>.cdflib)")(
       "preset", po::value(&preset)->default_value("full"), "library preset if it must be built")(
       "reference-starts", po::value(&extra)->default_value(300),
       "random starts per body of the reference, besides the field's and the library cell's")(
       "library-starts", po::value(&libraryStarts)->default_value(1), "the field's library starts")(
       "iterations", po::value(&iterations)->default_value(25), "the field's SQP iterations")(
       "verbose", po::bool_switch(&verbose), "print every pair the field misses by over 0.05 rad")(
-      "margin", po::value(&margin)->default_value(1e-6), "field value above which q counts as free")(
-      "threads", po::value(&threads)->default_value(2), "worker threads");
+      "margin", po::value(&margin)->default_value(1e-6),
+      "field value above which q counts as free")("threads", po::value(&threads)->default_value(2),
+                                                  "worker threads");
   try {
     po::variables_map vm;
     po::store(po::parse_command_line(argc, argv, desc), vm);
@@ -161,7 +166,8 @@ int main(int argc, char** argv) {
     CollisionChecker::Options noSelf;
     noSelf.selfCollision = false;
     std::vector<Capsule> base;
-    for (const PlacedShape& s : robot->links()[0].collision) base.push_back(coveringCapsule(s));
+    for (const PlacedShape& s : robot->links()[0].collision)
+      base.push_back(coveringCapsule(s));
     while (static_cast<int>(draws.size()) < pairs) {
       const Sphere point = reachablePoint(contacts, rng);
       if (std::any_of(base.begin(), base.end(),
@@ -171,7 +177,8 @@ int main(int argc, char** argv) {
       p.point = point;
       p.q = Eigen::VectorXd(robot->dof());
       for (std::size_t j = 0; j < robot->dof(); ++j)
-        p.q[j] = std::uniform_real_distribution<double>(robot->lowerLimits()[j], robot->upperLimits()[j])(rng);
+        p.q[j] = std::uniform_real_distribution<double>(robot->lowerLimits()[j],
+                                                        robot->upperLimits()[j])(rng);
       draws.push_back(p);
     }
 
@@ -191,8 +198,11 @@ int main(int argc, char** argv) {
         FieldValue value;
         const int repeats = 5;  // a query is microseconds: time a few
         const auto begin = std::chrono::steady_clock::now();
-        for (int r = 0; r < repeats; ++r) field.nearest(pair.q, value);
-        m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count() / repeats;
+        for (int r = 0; r < repeats; ++r)
+          field.nearest(pair.q, value);
+        m.seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count() /
+            repeats;
         m.field = value.distance;
         std::mt19937_64 local(bench::trialSeed(seed, i));
         Eigen::VectorXd direction;
@@ -201,16 +211,19 @@ int main(int argc, char** argv) {
         m.cosine = direction.size() == value.gradient.size() && value.gradient.norm() > 0
                        ? direction.dot(value.gradient) / value.gradient.norm()
                        : 0.0;
-        judge.setObstacles({{Shape::sphere(1e-9), Eigen::Isometry3d(Eigen::Translation3d(pair.point.centre)), "point"}});
+        judge.setObstacles({{Shape::sphere(1e-9),
+                             Eigen::Isometry3d(Eigen::Translation3d(pair.point.centre)), "point"}});
         m.exactCollision = judge.inCollision(pair.q);
         std::lock_guard<std::mutex> lock(barMutex);
         bar.update(static_cast<double>(++done) / draws.size());
       }
     };
     std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+    for (int t = 1; t < threads; ++t)
+      pool.emplace_back(work);
     work();
-    for (auto& t : pool) t.join();
+    for (auto& t : pool)
+      t.join();
 
     std::vector<double> errors, cosines, times;
     int near = 0, inside = 0, falseFree = 0, misses = 0, unreachable = 0;
@@ -225,31 +238,45 @@ int main(int argc, char** argv) {
       cosines.push_back(m.cosine);
       misses += m.field < m.reference - 1e-4;
       if (verbose && std::abs(m.field - m.reference) > 0.05)
-        std::fprintf(stderr, "pair %zu: field %.4f reference %.4f cos %.3f q %s p %s\n", &m - results.data(), m.field, m.reference, m.cosine, [&]{std::ostringstream o; o << draws[&m - results.data()].q.transpose(); return o.str();}().c_str(), [&]{std::ostringstream o; o << draws[&m - results.data()].point.centre.transpose(); return o.str();}().c_str());
+        std::fprintf(
+            stderr, "pair %zu: field %.4f reference %.4f cos %.3f q %s p %s\n", &m - results.data(),
+            m.field, m.reference, m.cosine,
+            [&] {
+              std::ostringstream o;
+              o << draws[&m - results.data()].q.transpose();
+              return o.str();
+            }()
+                .c_str(),
+            [&] {
+              std::ostringstream o;
+              o << draws[&m - results.data()].point.centre.transpose();
+              return o.str();
+            }()
+                .c_str());
     }
     double meanTime = 0.0;
-    for (double t : times) meanTime += t / times.size();
-    const nlohmann::json report = {
-        {"robot", robot->name()},
-        {"pairs", pairs},
-        {"seed", seed},
-        {"library", libraryPath},
-        {"library_configurations", library->size()},
-        {"library_starts", libraryStarts},
-        {"reference_random_starts_per_body", extra},
-        {"pairs_below_1rad", near},
-        {"pairs_inside", inside},
-        {"pairs_unreachable", unreachable},
-        {"median_abs_err", quantile(errors, 0.5)},
-        {"p95_abs_err", quantile(errors, 0.95)},
-        {"max_abs_err", quantile(errors, 1.0)},
-        {"median_grad_cos", quantile(cosines, 0.5)},
-        {"p05_grad_cos", quantile(cosines, 0.05)},
-        {"false_free_pct", 100.0 * falseFree / pairs},
-        {"false_free_margin", margin},
-        {"query_us_per_point", meanTime},
-        {"query_us_median", quantile(times, 0.5)},
-        {"reference_miss_pct", near ? 100.0 * misses / near : 0.0}};
+    for (double t : times)
+      meanTime += t / times.size();
+    const nlohmann::json report = {{"robot", robot->name()},
+                                   {"pairs", pairs},
+                                   {"seed", seed},
+                                   {"library", libraryPath},
+                                   {"library_configurations", library->size()},
+                                   {"library_starts", libraryStarts},
+                                   {"reference_random_starts_per_body", extra},
+                                   {"pairs_below_1rad", near},
+                                   {"pairs_inside", inside},
+                                   {"pairs_unreachable", unreachable},
+                                   {"median_abs_err", quantile(errors, 0.5)},
+                                   {"p95_abs_err", quantile(errors, 0.95)},
+                                   {"max_abs_err", quantile(errors, 1.0)},
+                                   {"median_grad_cos", quantile(cosines, 0.5)},
+                                   {"p05_grad_cos", quantile(cosines, 0.05)},
+                                   {"false_free_pct", 100.0 * falseFree / pairs},
+                                   {"false_free_margin", margin},
+                                   {"query_us_per_point", meanTime},
+                                   {"query_us_median", quantile(times, 0.5)},
+                                   {"reference_miss_pct", near ? 100.0 * misses / near : 0.0}};
     std::cout << report.dump(1) << "\n";
     if (!json.empty()) bench::writeJson(json, report);
   } catch (const std::exception& e) {

@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
     options.progress = [&](double f) { bar.update(f); };
     const auto begin = std::chrono::steady_clock::now();
     const ContactLibrary library = ContactLibrary::build(robot, options);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     library.save(out);
     std::cout << "wrote " << out << ": " << library.size() << " contact configurations of "
               << library.bodyCount() << " bodies, cell " << options.cellSize << " m, built in "

@@ -24,7 +24,8 @@ namespace {
 Capsule enclose(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& a,
                 const Eigen::Vector3d& b) {
   Capsule c{a, b, 0.0};
-  for (const auto& p : points) c.radius = std::max(c.radius, c.signedDistance(p));
+  for (const auto& p : points)
+    c.radius = std::max(c.radius, c.signedDistance(p));
   return c;
 }
 
@@ -34,7 +35,9 @@ Capsule fitCapsule(const std::vector<Eigen::Vector3d>& points, std::mt19937& rng
   const Capsule initial = boundingCapsule(points);
   const Eigen::Vector3d mid = (initial.a + initial.b) / 2, half = (initial.b - initial.a) / 2;
   using Vec6 = Eigen::Matrix<double, 6, 1>;
-  const auto cost = [&](const Vec6& x) { return enclose(points, x.head<3>(), x.tail<3>()).volume(); };
+  const auto cost = [&](const Vec6& x) {
+    return enclose(points, x.head<3>(), x.tail<3>()).volume();
+  };
   Capsule best = initial;
   std::normal_distribution<double> noise(0.0, 0.02);
   for (int restart = 0; restart < 6; ++restart) {
@@ -42,20 +45,24 @@ Capsule fitCapsule(const std::vector<Eigen::Vector3d>& points, std::mt19937& rng
     Vec6 start;
     start << mid - keep * half, mid + keep * half;
     std::vector<Vec6> simplex(7, start);
-    for (int i = 1; i < 7; ++i) simplex[i][i - 1] += 0.02 + std::abs(noise(rng));
+    for (int i = 1; i < 7; ++i)
+      simplex[i][i - 1] += 0.02 + std::abs(noise(rng));
     std::vector<double> f(7);
-    for (int i = 0; i < 7; ++i) f[i] = cost(simplex[i]);
+    for (int i = 0; i < 7; ++i)
+      f[i] = cost(simplex[i]);
     for (int iter = 0; iter < 3000; ++iter) {
       std::vector<int> order{0, 1, 2, 3, 4, 5, 6};
       std::sort(order.begin(), order.end(), [&](int i, int j) { return f[i] < f[j]; });
       std::vector<Vec6> s;
       std::vector<double> g;
-      for (int i : order) s.push_back(simplex[i]), g.push_back(f[i]);
+      for (int i : order)
+        s.push_back(simplex[i]), g.push_back(f[i]);
       simplex = s;
       f = g;
       if (f[6] - f[0] < 1e-12) break;
       Vec6 centroid = Vec6::Zero();
-      for (int i = 0; i < 6; ++i) centroid += simplex[i] / 6;
+      for (int i = 0; i < 6; ++i)
+        centroid += simplex[i] / 6;
       const Vec6 reflected = centroid + (centroid - simplex[6]);
       const double fr = cost(reflected);
       if (fr < f[0]) {
@@ -102,13 +109,15 @@ std::vector<Capsule> fitCapsules(const Mesh& mesh, int count, std::mt19937& rng)
     if (trial < 3) n = Eigen::Vector3d::Unit(trial);
     n.normalize();
     double lo = 1e9, hi = -1e9;
-    for (const auto& c : centroids) lo = std::min(lo, c.dot(n)), hi = std::max(hi, c.dot(n));
+    for (const auto& c : centroids)
+      lo = std::min(lo, c.dot(n)), hi = std::max(hi, c.dot(n));
     for (double f : {0.3, 0.4, 0.5, 0.6, 0.7}) {
       const double cut = lo + f * (hi - lo);
       std::vector<Eigen::Vector3d> side[2];
       for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
         const int s = centroids[t].dot(n) < cut ? 0 : 1;
-        for (int k = 0; k < 3; ++k) side[s].push_back(vertices[mesh.triangles[t][k]]);
+        for (int k = 0; k < 3; ++k)
+          side[s].push_back(vertices[mesh.triangles[t][k]]);
       }
       if (side[0].empty() || side[1].empty()) continue;
       const std::vector<Capsule> pair{fitCapsule(side[0], rng), fitCapsule(side[1], rng)};
@@ -133,8 +142,10 @@ Mesh inLinkFrame(const RobotModel& robot, const Link& link, const PlacedShape& s
   Mesh out;
   for (const Eigen::Vector3d& offset : offsets) {
     const int base = static_cast<int>(out.vertices.size());
-    for (const auto& v : s.shape.mesh->vertices) out.vertices.push_back(s.pose * v + offset);
-    for (const auto& t : s.shape.mesh->triangles) out.triangles.push_back(t.array() + base);
+    for (const auto& v : s.shape.mesh->vertices)
+      out.vertices.push_back(s.pose * v + offset);
+    for (const auto& t : s.shape.mesh->triangles)
+      out.triangles.push_back(t.array() + base);
   }
   return out;
 }
@@ -144,19 +155,21 @@ void printCapsule(const Capsule& c, double margin) {
   const Eigen::Vector3d mid = (c.a + c.b) / 2, d = c.b - c.a;
   const double length = d.norm();
   const auto ball = [&](const Eigen::Vector3d& p) {
-    std::printf("    <collision>\n      <origin xyz=\"%.5f %.5f %.5f\"/>\n"
-                "      <geometry><sphere radius=\"%.5f\"/></geometry>\n    </collision>\n",
-                p.x(), p.y(), p.z(), r);
+    std::printf(
+        "    <collision>\n      <origin xyz=\"%.5f %.5f %.5f\"/>\n"
+        "      <geometry><sphere radius=\"%.5f\"/></geometry>\n    </collision>\n",
+        p.x(), p.y(), p.z(), r);
   };
   if (length > 1e-4) {
     // Cylinder z axis onto d: pitch then yaw.
     const Eigen::Vector3d u = d / length;
     const double pitch = std::acos(std::clamp(u.z(), -1.0, 1.0));
     const double yaw = std::atan2(u.y(), u.x());
-    std::printf("    <collision>\n      <origin xyz=\"%.5f %.5f %.5f\" rpy=\"0 %.6f %.6f\"/>\n"
-                "      <geometry><cylinder radius=\"%.5f\" length=\"%.5f\"/></geometry>\n"
-                "    </collision>\n",
-                mid.x(), mid.y(), mid.z(), pitch, yaw, r, length);
+    std::printf(
+        "    <collision>\n      <origin xyz=\"%.5f %.5f %.5f\" rpy=\"0 %.6f %.6f\"/>\n"
+        "      <geometry><cylinder radius=\"%.5f\" length=\"%.5f\"/></geometry>\n"
+        "    </collision>\n",
+        mid.x(), mid.y(), mid.z(), pitch, yaw, r, length);
     ball(c.a);
   }
   ball(c.b);
@@ -202,7 +215,8 @@ int main(int argc, char** argv) {
         }
         std::printf("  <!-- %s: %zu capsule(s), %.5f m^3 -->\n", link.name.c_str(), chosen.size(),
                     volume);
-        for (const Capsule& c : chosen) printCapsule(c, margin);
+        for (const Capsule& c : chosen)
+          printCapsule(c, margin);
       }
     }
   } catch (const std::exception& e) {

@@ -10,9 +10,13 @@
 
 namespace cdf_mppi::test {
 
-inline RobotModel twoLink() { return RobotModel::loadUrdf(dataPath("robots/two_link/two_link.urdf")); }
+inline RobotModel twoLink() {
+  return RobotModel::loadUrdf(dataPath("robots/two_link/two_link.urdf"));
+}
 
-inline RobotModel panda() { return RobotModel::loadUrdf(dataPath("robots/panda/panda.urdf")); }
+inline RobotModel panda() {
+  return RobotModel::loadUrdf(dataPath("robots/panda/panda.urdf"));
+}
 
 /// Franka's own description with its collision meshes, 7 joints to the hand.
 inline RobotModel referencePanda() {
@@ -24,7 +28,8 @@ inline RobotModel referencePanda() {
 inline Eigen::VectorXd randomConfiguration(const RobotModel& robot, std::mt19937& rng) {
   Eigen::VectorXd q(robot.dof());
   for (std::size_t i = 0; i < robot.dof(); ++i)
-    q[i] = std::uniform_real_distribution<double>(robot.lowerLimits()[i], robot.upperLimits()[i])(rng);
+    q[i] =
+        std::uniform_real_distribution<double>(robot.lowerLimits()[i], robot.upperLimits()[i])(rng);
   return q;
 }
 

@@ -85,7 +85,8 @@ TEST(CollisionChecker, BadInputIsReported) {
   EXPECT_THROW(checker.inCollision(Eigen::Vector2d(4.0, 0.0)), Error);
   EXPECT_THROW(checker.inCollision(Eigen::Vector3d(0.0, 0.0, 0.0)), Error);
   EXPECT_THROW(checker.setObstacles({ball({0, 0, 0}, -0.1, "negative")}), Error);
-  EXPECT_THROW(checker.segmentInCollision(Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0), 0.0), Error);
+  EXPECT_THROW(checker.segmentInCollision(Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0), 0.0),
+               Error);
   CollisionChecker::Options unknownLink;
   unknownLink.allowedPairs = {{"link1", "no_such_link"}};
   EXPECT_THROW(CollisionChecker(shared(test::twoLink()), unknownLink), Error);
@@ -119,7 +120,8 @@ TEST(CollisionChecker, PandaCapsulesCoverTheReferenceMeshes) {
     // draws land where the two models could disagree.
     const auto poses = reference->forwardKinematics(q);
     int link;
-    do link = static_cast<int>(rng() % reference->links().size());
+    do
+      link = static_cast<int>(rng() % reference->links().size());
     while (reference->links()[link].collision.empty());
     const PlacedShape& mesh = reference->links()[link].collision[0];
     const auto& vertices = mesh.shape.mesh->vertices;
@@ -134,9 +136,10 @@ TEST(CollisionChecker, PandaCapsulesCoverTheReferenceMeshes) {
     oursOnly += a && !b;
     referenceOnly += b && !a;
   }
-  std::printf("capsule vs mesh Panda on %d balls: agreement %.1f%%, both in collision %d, "
-              "capsules only %d, mesh only %d\n",
-              trials, 100.0 * agree / trials, bothHit, oursOnly, referenceOnly);
+  std::printf(
+      "capsule vs mesh Panda on %d balls: agreement %.1f%%, both in collision %d, "
+      "capsules only %d, mesh only %d\n",
+      trials, 100.0 * agree / trials, bothHit, oursOnly, referenceOnly);
   EXPECT_EQ(referenceOnly, 0);
   EXPECT_GT(bothHit, trials / 10);  // the draws really probe the surfaces
 }

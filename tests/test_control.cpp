@@ -51,7 +51,8 @@ FieldValue fieldAt(double distance, const Eigen::Vector2d& gradient) {
 }  // namespace
 
 TEST(AngleCost, AnglesOfHandMadeVectors) {
-  EXPECT_NEAR(angleFromDot(Eigen::Vector2d(1, 0).dot(Eigen::Vector2d(0, 2)), 1, 2), M_PI / 2, 1e-12);
+  EXPECT_NEAR(angleFromDot(Eigen::Vector2d(1, 0).dot(Eigen::Vector2d(0, 2)), 1, 2), M_PI / 2,
+              1e-12);
   EXPECT_NEAR(angleFromDot(-3.0, std::sqrt(3.0), std::sqrt(3.0)), M_PI, 1e-12);
   EXPECT_NEAR(angleFromDot(1.0, 1.0, std::sqrt(2.0)), M_PI / 4, 1e-12);
   EXPECT_DOUBLE_EQ(angleFromDot(0.0, 0.0, 1.0), M_PI / 2);  // a zero motion has no direction
@@ -60,13 +61,13 @@ TEST(AngleCost, AnglesOfHandMadeVectors) {
   const Eigen::Vector2d toGoal(1, 0);
   Eigen::MatrixXd motions(2, 3);
   motions.col(0) << 1, -0.1;  // near the goal direction, slightly away from the obstacle
-  motions.col(1) << 0, 1;   // 90 degrees off the goal, straight at the obstacle
-  motions.col(2) << -1, 1;  // 135 degrees off the goal, 45 degrees into the obstacle
+  motions.col(1) << 0, 1;     // 90 degrees off the goal, straight at the obstacle
+  motions.col(2) << -1, 1;    // 135 degrees off the goal, 45 degrees into the obstacle
   Eigen::VectorXd costs;
   // The obstacle lies in +y: the field grows towards -y.
   cost.score(motions, toGoal, fieldAt(0.2, Eigen::Vector2d(0, -1)), costs);
-  EXPECT_NEAR(costs[0], 10 * std::atan(0.1), 1e-12);  // theta_1* < 90 degrees: theta_1 = 0
-  EXPECT_NEAR(costs[1], 20 * M_PI + 10 * M_PI / 2, 1e-12);         // theta_1 = 180
+  EXPECT_NEAR(costs[0], 10 * std::atan(0.1), 1e-12);        // theta_1* < 90 degrees: theta_1 = 0
+  EXPECT_NEAR(costs[1], 20 * M_PI + 10 * M_PI / 2, 1e-12);  // theta_1 = 180
   EXPECT_NEAR(costs[2], 20 * 3 * M_PI / 4 + 10 * 3 * M_PI / 4, 1e-12);
   cost.hingeObstacleAngle = true;
   cost.score(motions, toGoal, fieldAt(0.2, Eigen::Vector2d(0, -1)), costs);
@@ -153,7 +154,8 @@ TEST(Control, OneStepMppiReachesThePaperGoalsAndRepeatsItself) {
         runEpisode(mppi, *w.judge, twoLinkPaperStart(), twoLinkPaperGoal(goal), 3, options);
     EXPECT_TRUE(a.success()) << toString(a.outcome);
     ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
-    for (std::size_t t = 0; t < a.trajectory.size(); ++t) ASSERT_EQ(a.trajectory[t], b.trajectory[t]);
+    for (std::size_t t = 0; t < a.trajectory.size(); ++t)
+      ASSERT_EQ(a.trajectory[t], b.trajectory[t]);
     const EpisodeResult c =
         runEpisode(mppi, *w.judge, twoLinkPaperStart(), twoLinkPaperGoal(goal), 4, options);
     EXPECT_NE(c.trajectory[5], a.trajectory[5]);  // another seed, another sample stream
@@ -170,18 +172,19 @@ TEST(Control, BaselinesRunAndStayInsideTheLimits) {
   horizon.samples = 50;
   horizon.horizon = 10;
   std::vector<std::unique_ptr<Controller>> controllers;
-  controllers.push_back(
-      std::make_unique<RandomSampling>(DistanceFields{w.field}, lo, hi, RandomSampling::Parameters()));
+  controllers.push_back(std::make_unique<RandomSampling>(DistanceFields{w.field}, lo, hi,
+                                                         RandomSampling::Parameters()));
   controllers.push_back(std::make_unique<HorizonMppi>(DistanceFields{w.field}, lo, hi, horizon));
   controllers.push_back(std::make_unique<CdfQp>(w.field, lo, hi, qp));
   EpisodeOptions options;
   options.maxSteps = 150;
   options.recordTrajectory = true;
   for (auto& c : controllers) {
-    const EpisodeResult r = runEpisode(*c, *w.judge, Eigen::Vector2d(2.5, 0.5),
-                                       Eigen::Vector2d(-2.0, 0.3), 1, options);
+    const EpisodeResult r =
+        runEpisode(*c, *w.judge, Eigen::Vector2d(2.5, 0.5), Eigen::Vector2d(-2.0, 0.3), 1, options);
     EXPECT_GT(r.steps, 0) << c->name();
-    for (const auto& q : r.trajectory) ASSERT_TRUE(w.robot->withinLimits(q)) << c->name();
+    for (const auto& q : r.trajectory)
+      ASSERT_TRUE(w.robot->withinLimits(q)) << c->name();
     EXPECT_GT(r.pathLength, 0.1) << c->name();  // it moves
   }
 }

@@ -65,7 +65,8 @@ TEST(GridCdf, AgreesWithBruteForce) {
     for (int trial = 0; trial < 300; ++trial) {
       const Eigen::VectorXd q = Eigen::Vector2d(angle(rng), angle(rng));
       double brute = std::numeric_limits<double>::infinity();
-      for (const auto& p : contacts) brute = std::min(brute, (q - p).norm());
+      for (const auto& p : contacts)
+        brute = std::min(brute, (q - p).norm());
       if (field.clearance(q, field.obstacles()[o]) < 0) brute = -brute, ++inside;
       const double value = field.evaluate(q, o).distance;
       // The dense set samples the curve, so it can only overestimate |f|.
@@ -74,9 +75,10 @@ TEST(GridCdf, AgreesWithBruteForce) {
       EXPECT_EQ(value > 0, brute > 0) << q.transpose();
     }
   }
-  std::printf("grid CDF (512 nodes/joint) vs dense brute force on 600 draws (%d inside): "
-              "field above by at most %.2e rad, below by at most %.2e rad\n",
-              inside, worstAbove, worstBelow);
+  std::printf(
+      "grid CDF (512 nodes/joint) vs dense brute force on 600 draws (%d inside): "
+      "field above by at most %.2e rad, below by at most %.2e rad\n",
+      inside, worstAbove, worstBelow);
   // Where the nearest contact is a corner of the collision region (two
   // links' contact curves meeting), the projection onto one curve is refused
   // and the value is that of the nearest grid crossing.
@@ -114,8 +116,9 @@ TEST(GridCdf, SignMatchesTheExactChecker) {
   const auto robot = twoLinkRobot();
   const GridCdf field(robot, paperCircles(), 256);
   CollisionChecker checker(robot);
-  checker.setObstacles({{Shape::sphere(0.3), Eigen::Isometry3d(Eigen::Translation3d(2.3, -2.3, 0)), "a"},
-                        {Shape::sphere(0.3), Eigen::Isometry3d(Eigen::Translation3d(0, 2.45, 0)), "b"}});
+  checker.setObstacles(
+      {{Shape::sphere(0.3), Eigen::Isometry3d(Eigen::Translation3d(2.3, -2.3, 0)), "a"},
+       {Shape::sphere(0.3), Eigen::Isometry3d(Eigen::Translation3d(0, 2.45, 0)), "b"}});
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> angle(-M_PI, M_PI);
   for (int trial = 0; trial < 2000; ++trial) {

@@ -50,7 +50,9 @@ Sphere pointNearTheArm(const RobotModel& robot, std::mt19937& rng, double offset
           0.0, 0};
 }
 
-std::string temporaryPath(const std::string& name) { return testing::TempDir() + "/" + name; }
+std::string temporaryPath(const std::string& name) {
+  return testing::TempDir() + "/" + name;
+}
 
 }  // namespace
 
@@ -90,7 +92,8 @@ TEST(ContactLibraryCdf, SignFlipsWhereTheExactCheckerFindsContact) {
     const int hand = arm.robot->findLink("panda_hand");
     const Sphere point{arm.robot->forwardKinematics(q1)[hand].translation(), 0.0, 0};
     const ContactLibraryCdf field(arm.robot, arm.library, {point});
-    checker.setObstacles({{Shape::sphere(1e-9), Eigen::Isometry3d(Eigen::Translation3d(point.centre)), "p"}});
+    checker.setObstacles(
+        {{Shape::sphere(1e-9), Eigen::Isometry3d(Eigen::Translation3d(point.centre)), "p"}});
     if (checker.inCollision(q0)) continue;
     double previous = field.nearest(q0).distance;
     for (int k = 1; k <= 50; ++k) {
@@ -143,8 +146,9 @@ TEST(ContactLibraryCdf, TwoLinkAgreesWithTheExactGridField) {
   std::sort(differences.begin(), differences.end());
   const double median = differences[differences.size() / 2];
   const double p95 = differences[differences.size() * 95 / 100];
-  std::printf("two-link: |library field - grid field| on 400 draws: median %.1e, p95 %.1e, max %.1e rad\n",
-              median, p95, differences.back());
+  std::printf(
+      "two-link: |library field - grid field| on 400 draws: median %.1e, p95 %.1e, max %.1e rad\n",
+      median, p95, differences.back());
   EXPECT_LT(median, 1e-4);
   EXPECT_LT(p95, 1e-3);
 }

@@ -185,6 +185,11 @@ TEST(OmplCdfMppiPlanner, EveryParameterRoundTripsThroughTheParamSet) {
                                                               {"covariance_filter", 0.3},
                                                               {"covariance_floor", 0.002},
                                                               {"safety_rate", 4},
+                                                              {"safety_margin", 0.3},
+                                                              {"safety_distance", 0.03},
+                                                              {"apply_weighted_mean", 1},
+                                                              {"hinge_obstacle_angle", 1},
+                                                              {"degrees", 1},
                                                               {"goal_tolerance", 0.07},
                                                               {"max_steps", 777},
                                                               {"seed", 42},
@@ -209,6 +214,7 @@ TEST(OmplCdfMppiPlanner, EveryParameterRoundTripsThroughTheParamSet) {
   EXPECT_FALSE(planner->params().setParam("mean_filter", "1.5"));
   EXPECT_FALSE(planner->params().setParam("goal_tolerance", "-1"));
   EXPECT_FALSE(planner->params().setParam("max_steps", "0"));
+  EXPECT_FALSE(planner->params().setParam("safety_rate", "-1"));
   EXPECT_EQ(planner->getSamples(), 123);
   EXPECT_DOUBLE_EQ(planner->getMeanFilter(), 0.4);
 }

@@ -84,9 +84,9 @@ TEST(RobotModel, JacobianMatchesFiniteDifferences) {
         Eigen::VectorXd qp = q, qm = q;
         qp[j] += h;
         qm[j] -= h;
-        const Eigen::Vector3d fd =
-            (robot.forwardKinematics(qp)[link] * local - robot.forwardKinematics(qm)[link] * local) /
-            (2 * h);
+        const Eigen::Vector3d fd = (robot.forwardKinematics(qp)[link] * local -
+                                    robot.forwardKinematics(qm)[link] * local) /
+                                   (2 * h);
         EXPECT_LT((fd - jacobian.col(j)).norm(), 1e-7) << robot.name() << " joint " << j;
       }
     }
@@ -97,7 +97,8 @@ TEST(RobotModel, ReferencePandaLoadsRealMeshesAndWarnsAboutVisuals) {
   testing::internal::CaptureStderr();
   const RobotModel reference = test::referencePanda();
   const std::string log = testing::internal::GetCapturedStderr();
-  EXPECT_NE(log.find("visual mesh 'package://meshes/visual/link1.obj' not found"), std::string::npos)
+  EXPECT_NE(log.find("visual mesh 'package://meshes/visual/link1.obj' not found"),
+            std::string::npos)
       << log;
   const Link& link3 = reference.links()[reference.findLink("panda_link3")];
   ASSERT_EQ(link3.collision.size(), 1u);

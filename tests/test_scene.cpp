@@ -60,7 +60,8 @@ TEST(Scene, SpheresCoverBoxSurfaces) {
     for (double z = -0.15; z <= 0.15; z += 0.011) {
       const Eigen::Vector3d p(x, 0.05, z);
       double nearest = 1e9;
-      for (const Sphere& s : balls) nearest = std::min(nearest, (s.centre - p).norm() - s.radius);
+      for (const Sphere& s : balls)
+        nearest = std::min(nearest, (s.centre - p).norm() - s.radius);
       EXPECT_LE(nearest, 0.0) << p.transpose();
     }
   }

@@ -4,6 +4,7 @@
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/String.h>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -27,7 +28,21 @@ namespace ob = ::ompl::base;
 namespace {
 
 /// Goal samples tried before a sampleable region is declared unreachable.
-constexpr int kGoalSamples = 100;
+constexpr unsigned int kGoalSamples = 100;
+
+/// OneStepMppi::validate, plus the barrier's knobs it has no rule for: a
+/// negative rate, margin or distance would turn the barrier inside out.
+void validateParameters(const OneStepMppi::Parameters& p, std::size_t dof) {
+  OneStepMppi::validate(p, dof);
+  const auto nonNegative = [](double value, const char* name) {
+    if (!(value >= 0) || !std::isfinite(value))
+      throw Error(std::string("MPPI parameter '") + name + "' = " + std::to_string(value) +
+                  " is invalid: must be finite and not negative");
+  };
+  nonNegative(p.safetyRate, "safetyRate");
+  nonNegative(p.safetyMargin, "safetyMargin");
+  nonNegative(p.safetyDistance, "safetyDistance");
+}
 
 }  // namespace
 
@@ -64,6 +79,14 @@ void CdfMppiPlanner::declareParameters() {
   declareParam<double>("covariance_floor", this, &P::setCovarianceFloor, &P::getCovarianceFloor,
                        "0:0.001:0.1");
   declareParam<double>("safety_rate", this, &P::setSafetyRate, &P::getSafetyRate, "0:1:50");
+  declareParam<double>("safety_margin", this, &P::setSafetyMargin, &P::getSafetyMargin, "0:0.05:1");
+  declareParam<double>("safety_distance", this, &P::setSafetyDistance, &P::getSafetyDistance,
+                       "0:0.01:0.2");
+  declareParam<bool>("apply_weighted_mean", this, &P::setApplyWeightedMean,
+                     &P::getApplyWeightedMean, "0,1");
+  declareParam<bool>("hinge_obstacle_angle", this, &P::setHingeObstacleAngle,
+                     &P::getHingeObstacleAngle, "0,1");
+  declareParam<bool>("degrees", this, &P::setDegrees, &P::getDegrees, "0,1");
   declareParam<double>("goal_tolerance", this, &P::setGoalTolerance, &P::getGoalTolerance,
                        "0.001:0.01:1");
   declareParam<int>("max_steps", this, &P::setMaxSteps, &P::getMaxSteps, "1:100:100000");
@@ -78,7 +101,7 @@ void CdfMppiPlanner::changeParameters(Change change) {
   OneStepMppi::Parameters candidate = parameters_;
   change(candidate);
   try {
-    OneStepMppi::validate(candidate, std::max(1u, si_->getStateDimension()));
+    validateParameters(candidate, std::max(1u, si_->getStateDimension()));
   } catch (const Error& e) {
     throw std::invalid_argument(getName() + ": " + e.what());
   }
@@ -121,13 +144,24 @@ void CdfMppiPlanner::setCovarianceFloor(double f) {
   changeParameters([&](auto& p) { p.update.covarianceFloor = f; });
 }
 void CdfMppiPlanner::setSafetyRate(double kappa) {
-  // OneStepMppi::validate has no rule for it; a negative rate would invert the barrier.
-  if (!(kappa >= 0) || !std::isfinite(kappa))
-    throw std::invalid_argument(getName() + ": safety_rate must be finite and not negative");
   changeParameters([&](auto& p) { p.safetyRate = kappa; });
 }
+void CdfMppiPlanner::setSafetyMargin(double radians) {
+  changeParameters([&](auto& p) { p.safetyMargin = radians; });
+}
+void CdfMppiPlanner::setSafetyDistance(double radians) {
+  changeParameters([&](auto& p) { p.safetyDistance = radians; });
+}
+void CdfMppiPlanner::setApplyWeightedMean(bool apply) {
+  changeParameters([&](auto& p) { p.applyWeightedMean = apply; });
+}
+void CdfMppiPlanner::setHingeObstacleAngle(bool hinge) {
+  changeParameters([&](auto& p) { p.cost.hingeObstacleAngle = hinge; });
+}
+void CdfMppiPlanner::setDegrees(bool degrees) {
+  changeParameters([&](auto& p) { p.cost.degrees = degrees; });
+}
 void CdfMppiPlanner::setParameters(const OneStepMppi::Parameters& parameters) {
-  setSafetyRate(parameters.safetyRate);
   changeParameters([&](auto& p) { p = parameters; });
 }
 
@@ -169,6 +203,7 @@ void CdfMppiPlanner::buildController() {
     if (fields_.empty()) throw Error("no distance field given");
     for (const auto& field : fields_)
       if (!field) throw Error("a distance field is null");
+    validateParameters(parameters_, lower.size());
     controller_ = std::make_unique<OneStepMppi>(fields_, lower, upper, parameters_);
     configurationError_.clear();
   } catch (const std::exception& e) {
@@ -204,6 +239,13 @@ double CdfMppiPlanner::goalToleranceFor(const ob::Goal& goal) const {
   return goalTolerance_;
 }
 
+const char* CdfMppiPlanner::stateFault(const ob::State* state) const {
+  if (!detail::configuration(state, si_->getStateDimension()).allFinite()) return "is not finite";
+  if (!si_->satisfiesBounds(state)) return "is outside the joint limits";
+  if (!si_->isValid(state)) return "is invalid (in collision)";
+  return nullptr;
+}
+
 ob::PlannerStatus CdfMppiPlanner::readQuery() {
   const unsigned int n = si_->getStateDimension();
   if (!pdef_) {
@@ -216,10 +258,7 @@ ob::PlannerStatus CdfMppiPlanner::readQuery() {
   }
   const ob::State* start = pdef_->getStartState(0);
   const Eigen::VectorXd q0 = detail::configuration(start, n);
-  const char* startFault = !q0.allFinite()                ? "is not finite"
-                           : !si_->satisfiesBounds(start) ? "is outside the joint limits"
-                           : !si_->isValid(start)         ? "is invalid (in collision)"
-                                                          : nullptr;
+  const char* startFault = stateFault(start);
   if (startFault != nullptr) {
     logError(getName() + ": the start state " + startFault);
     return ob::PlannerStatus::INVALID_START;
@@ -239,14 +278,13 @@ ob::PlannerStatus CdfMppiPlanner::readQuery() {
   if (!states_.empty() && goal == episodeGoal_ && q0 == start_) return ob::PlannerStatus::UNKNOWN;
 
   if (candidate_ == nullptr) candidate_ = si_->allocState();
+  // A GoalState yields its one state; a region gets a few draws at a valid one.
   const char* goalFault = "cannot be sampled";
-  const int tries = sampleable->couldSample() ? kGoalSamples : 0;
-  for (int i = 0; i < tries && goalFault != nullptr; ++i) {
+  const unsigned int tries =
+      sampleable->couldSample() ? std::min(kGoalSamples, sampleable->maxSampleCount()) : 0u;
+  for (unsigned int i = 0; i < tries && goalFault != nullptr; ++i) {
     sampleable->sampleGoal(candidate_);
-    goalFault = !detail::configuration(candidate_, n).allFinite() ? "is not finite"
-                : !si_->satisfiesBounds(candidate_)               ? "is outside the joint limits"
-                : !si_->isValid(candidate_)                       ? "is invalid (in collision)"
-                                                                  : nullptr;
+    goalFault = stateFault(candidate_);
   }
   if (goalFault != nullptr) {
     logError(getName() + ": the goal state " + goalFault);

@@ -20,18 +20,22 @@ Eigen::Vector3d Capsule::closestPoint(const Eigen::Vector3d& p) const {
 
 Capsule boundingCapsule(const std::vector<Eigen::Vector3d>& points) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : points) mean += p;
+  for (const auto& p : points)
+    mean += p;
   mean /= static_cast<double>(points.size());
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : points) cov += (p - mean) * (p - mean).transpose();
-  const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
+  for (const auto& p : points)
+    cov += (p - mean) * (p - mean).transpose();
+  const Eigen::Vector3d axis =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const auto& p : points) {
     lo = std::min(lo, (p - mean).dot(axis));
     hi = std::max(hi, (p - mean).dot(axis));
   }
   Capsule c{mean + lo * axis, mean + hi * axis, 0.0};
-  for (const auto& p : points) c.radius = std::max(c.radius, (c.closestPoint(p) - p).norm());
+  for (const auto& p : points)
+    c.radius = std::max(c.radius, (c.closestPoint(p) - p).norm());
   return c;
 }
 
@@ -42,8 +46,8 @@ Capsule coveringCapsule(const PlacedShape& placed) {
     case Shape::Type::Sphere:
       return {pose.translation(), pose.translation(), s.radius};
     case Shape::Type::Cylinder:
-      return {pose * Eigen::Vector3d(0, 0, -s.length / 2), pose * Eigen::Vector3d(0, 0, s.length / 2),
-              s.radius};
+      return {pose * Eigen::Vector3d(0, 0, -s.length / 2),
+              pose * Eigen::Vector3d(0, 0, s.length / 2), s.radius};
     case Shape::Type::Box: {
       int axis = 0;
       s.size.maxCoeff(&axis);
@@ -55,7 +59,8 @@ Capsule coveringCapsule(const PlacedShape& placed) {
     }
     case Shape::Type::Mesh: {
       std::vector<Eigen::Vector3d> points;
-      for (const auto& v : s.mesh->vertices) points.push_back(pose * v);
+      for (const auto& v : s.mesh->vertices)
+        points.push_back(pose * v);
       return boundingCapsule(points);
     }
   }
@@ -84,8 +89,8 @@ std::vector<Capsule> linkCapsules(const RobotModel& robot, int link) {
       kept.push_back(c);
       continue;
     }
-    holder->radius += std::max({0.0, holder->signedDistance(c.a) + c.radius,
-                                holder->signedDistance(c.b) + c.radius});
+    holder->radius += std::max(
+        {0.0, holder->signedDistance(c.a) + c.radius, holder->signedDistance(c.b) + c.radius});
   }
   return kept;
 }

@@ -21,7 +21,8 @@ constexpr char kMagic[8] = {'C', 'D', 'F', 'L', 'I', 'B', '\0', '\1'};
 
 std::uint64_t fnv1a(const char* data, std::size_t size) {
   std::uint64_t h = 1469598103934665603ull;
-  for (std::size_t i = 0; i < size; ++i) h = (h ^ static_cast<unsigned char>(data[i])) * 1099511628211ull;
+  for (std::size_t i = 0; i < size; ++i)
+    h = (h ^ static_cast<unsigned char>(data[i])) * 1099511628211ull;
   return h;
 }
 
@@ -50,7 +51,8 @@ double bodyReach(const ContactSet& contacts, int b) {
   double reach = 0.0;
   for (const Capsule& c : body.capsules)
     reach = std::max(reach, std::max(c.a.norm(), c.b.norm()) + c.radius);
-  for (int i = 1; i <= body.joint; ++i) reach += contacts.chain().linkLength(i);
+  for (int i = 1; i <= body.joint; ++i)
+    reach += contacts.chain().linkLength(i);
   return reach;
 }
 
@@ -145,27 +147,33 @@ ContactLibrary ContactLibrary::build(const RobotModel& robot, const Options& opt
       ContactSet::Vector start(n);
       for (int k = 0; k < options.perCell * options.candidates; ++k) {
         for (int j = 0; j < n; ++j)
-          start[j] = std::uniform_real_distribution<double>(contacts.lower()[j], contacts.upper()[j])(rng);
+          start[j] =
+              std::uniform_real_distribution<double>(contacts.lower()[j], contacts.upper()[j])(rng);
         const ContactSet::Projection p = contacts.project(start, start, point, b, ws, 40, 1e-9);
         if (p.converged) found.push_back(p.q);
       }
       for (int i : farthestPoints(found, options.perCell))
-        for (int j = 0; j < n; ++j) results[slot].push_back(static_cast<float>(found[i][j]));
+        for (int j = 0; j < n; ++j)
+          results[slot].push_back(static_cast<float>(found[i][j]));
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 0; t < std::max(1, options.threads); ++t) pool.emplace_back(work);
+  for (int t = 0; t < std::max(1, options.threads); ++t)
+    pool.emplace_back(work);
   while (done.load() < slots) {
     if (options.progress) options.progress(static_cast<double>(done.load()) / slots);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
-  for (std::thread& t : pool) t.join();
+  for (std::thread& t : pool)
+    t.join();
   if (options.progress) options.progress(1.0);
 
   lib.offsets_.assign(slots + 1, 0);
-  for (std::size_t s = 0; s < slots; ++s) lib.offsets_[s + 1] = lib.offsets_[s] + results[s].size();
+  for (std::size_t s = 0; s < slots; ++s)
+    lib.offsets_[s + 1] = lib.offsets_[s] + results[s].size();
   lib.data_.reserve(lib.offsets_.back());
-  for (const auto& r : results) lib.data_.insert(lib.data_.end(), r.begin(), r.end());
+  for (const auto& r : results)
+    lib.data_.insert(lib.data_.end(), r.begin(), r.end());
   return lib;
 }
 
@@ -200,7 +208,8 @@ class Reader {
   template <class T>
   std::vector<T> getVector() {
     const auto n = get<std::uint64_t>();
-    if (n > bytes_.size() / sizeof(T)) fail("is truncated or corrupt (an array is longer than the file)");
+    if (n > bytes_.size() / sizeof(T))
+      fail("is truncated or corrupt (an array is longer than the file)");
     std::vector<T> v(n);
     need(sizeof(T) * n);
     std::memcpy(v.data(), bytes_.data() + at_, sizeof(T) * n);
@@ -258,7 +267,8 @@ ContactLibrary ContactLibrary::load(const std::string& path, const RobotModel& r
   Reader r(bytes, path);
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
     r.fail("is not a contact library file");
-  for (std::size_t i = 0; i < sizeof kMagic; ++i) r.get<char>();
+  for (std::size_t i = 0; i < sizeof kMagic; ++i)
+    r.get<char>();
   const auto version = r.get<std::uint32_t>();
   if (version != kVersion)
     r.fail("has format version " + std::to_string(version) + ", this build reads version " +

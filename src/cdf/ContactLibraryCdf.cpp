@@ -38,8 +38,8 @@ struct ContactLibraryCdf::Memory : FieldMemory {
     bool contact = false;  // found holds a contact to warm-start from
     Eigen::VectorXd q;
     Found found;
-    int age = 0;        // warm-only searches since the last full one
-    long stored = 0;    // query at which it was stored
+    int age = 0;      // warm-only searches since the last full one
+    long stored = 0;  // query at which it was stored
   };
   std::vector<Term> terms;
   long queries = 0;
@@ -76,14 +76,16 @@ ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
                 robot_->name() + "'");
   if (options_.libraryStarts < 0 || options_.iterations < 1 || !(options_.tolerance > 0) ||
       options_.refreshSteps < 0)
-    throw Error("ContactLibraryCdf: libraryStarts >= 0, iterations >= 1, tolerance > 0 and "
-                "refreshSteps >= 0 needed");
+    throw Error(
+        "ContactLibraryCdf: libraryStarts >= 0, iterations >= 1, tolerance > 0 and "
+        "refreshSteps >= 0 needed");
   for (const Sphere& s : this->obstacles())
     if (!s.centre.allFinite() || !(s.radius >= 0))
       throw Error("ContactLibraryCdf: an obstacle ball has a non-finite centre or negative radius");
   for (int b = 0; b < contacts_.bodyCount(); ++b) {
     Eigen::AlignedBox3d box;
-    for (const Capsule& c : contacts_.body(b).capsules) box.extend(c.a), box.extend(c.b);
+    for (const Capsule& c : contacts_.body(b).capsules)
+      box.extend(c.a), box.extend(c.b);
     BoundingSphere sphere{box.center(), 0.0};
     for (const Capsule& c : contacts_.body(b).capsules)
       sphere.radius = std::max({sphere.radius, (c.a - sphere.centre).norm() + c.radius,
@@ -93,7 +95,8 @@ ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
   staticBound_ = {Eigen::Vector3d::Zero(), 0.0};
   if (!contacts_.staticCapsules().empty()) {
     Eigen::AlignedBox3d box;
-    for (const Capsule& c : contacts_.staticCapsules()) box.extend(c.a), box.extend(c.b);
+    for (const Capsule& c : contacts_.staticCapsules())
+      box.extend(c.a), box.extend(c.b);
     staticBound_.centre = box.center();
     for (const Capsule& c : contacts_.staticCapsules())
       staticBound_.radius = std::max({staticBound_.radius, (c.a - box.center()).norm() + c.radius,
@@ -150,7 +153,8 @@ void ContactLibraryCdf::starts(const Eigen::VectorXd& q, const Sphere& ball, int
   for (int k = 0; k < count; ++k) {
     const float* c = stored + static_cast<std::size_t>(k) * n;
     double d = std::pow(wrapAngle(q[0] - azimuth - c[0]), 2);
-    for (int j = 1; j < n; ++j) d += (q[j] - c[j]) * (q[j] - c[j]);
+    for (int j = 1; j < n; ++j)
+      d += (q[j] - c[j]) * (q[j] - c[j]);
     if (found == keep && d >= bestDistance[keep - 1]) continue;
     int at = found < keep ? found++ : keep - 1;
     while (at > 0 && bestDistance[at - 1] > d) {
@@ -164,7 +168,8 @@ void ContactLibraryCdf::starts(const Eigen::VectorXd& q, const Sphere& ball, int
   for (int i = 0; i < found; ++i) {
     const float* c = stored + static_cast<std::size_t>(best[i]) * n;
     ContactSet::Vector s(n);
-    for (int j = 0; j < n; ++j) s[j] = c[j];
+    for (int j = 0; j < n; ++j)
+      s[j] = c[j];
     s[0] = wrapAngle(c[0] + azimuth);
     out.push_back(s);
   }
@@ -178,14 +183,15 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchBall(const Eigen::VectorXd& q,
   const int bodies = contacts_.bodyCount();
   Found best;
   const auto consider = [&](int b, const ContactSet::Vector& start, int iterations) {
-    const ContactSet::Projection p = contacts_.project(q.head(contacts_.dimension(b)), start, ball, b,
-                                                       buf.ws, iterations, options_.tolerance);
+    const ContactSet::Projection p = contacts_.project(q.head(contacts_.dimension(b)), start, ball,
+                                                       b, buf.ws, iterations, options_.tolerance);
     if (p.converged && p.distance < best.distance) best = {p.distance, b, p.q};
   };
   if (warm && warm->body >= 0) consider(warm->body, warm->contact, options_.iterations);
   // Bodies in order of their lower bound; stop once it exceeds the best found.
   std::pair<double, int> order[ContactSet::kMax];
-  for (int b = 0; b < bodies; ++b) order[b] = {clearances[b] / contacts_.body(b).speedBound, b};
+  for (int b = 0; b < bodies; ++b)
+    order[b] = {clearances[b] / contacts_.body(b).speedBound, b};
   std::sort(order, order + bodies);
   bool pruned = false;
   // A second, wider round (more stored starts, more iterations) only when the
@@ -201,7 +207,8 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchBall(const Eigen::VectorXd& q,
         break;
       }
       starts(q, ball, b, stored, buf.starts);
-      for (const ContactSet::Vector& start : buf.starts) consider(b, start, iterations);
+      for (const ContactSet::Vector& start : buf.starts)
+        consider(b, start, iterations);
     }
     if (pruned) break;
   }
@@ -276,7 +283,8 @@ void ContactLibraryCdf::report(const Eigen::VectorXd& q, std::size_t term, const
   // The link in contact, at the contact configuration.
   ContactSet::Workspace& ws = buffers().ws;
   if (term < balls) {
-    contacts_.clearance(found.contact.data(), obstacles()[term], found.body, ws, nullptr, &out.link);
+    contacts_.clearance(found.contact.data(), obstacles()[term], found.body, ws, nullptr,
+                        &out.link);
   } else {
     std::pair<int, int> links;
     contacts_.chain().forward(found.contact.data(), n - 1, ws.frames);
@@ -428,17 +436,6 @@ double ContactLibraryCdf::certifiedDistance(const Eigen::VectorXd& q) const {
   return placeAndBound(q);
 }
 
-double ContactLibraryCdf::pairSphereGap(std::size_t k, const ContactSet::Workspace& ws) const {
-  const ContactSet::SelfPair& pair = contacts_.selfPairs()[k];
-  const auto worldSphere = [&](int body) {
-    if (body < 0) return staticBound_;
-    const BoundingSphere& s = bounds_[body];
-    return BoundingSphere{ws.frames[contacts_.body(body).joint] * s.centre, s.radius};
-  };
-  const BoundingSphere a = worldSphere(pair.proximal), b = worldSphere(pair.distal);
-  return (a.centre - b.centre).norm() - a.radius - b.radius;
-}
-
 double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, double* certified) const {
   QueryBuffers& buf = buffers();
   const int bodies = contacts_.bodyCount();
@@ -450,8 +447,11 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, double* certi
   const std::size_t balls = obstacles().size();
   buf.colliding.clear();
   double radius = kInf;
+  Eigen::Vector3d centres[ContactSet::kMax];  // bodies' bounding spheres, world frame
+  for (int b = 0; b < bodies; ++b)
+    centres[b] = buf.ws.frames[contacts_.body(b).joint] * bounds_[b].centre;
   for (int b = 0; b < bodies; ++b) {
-    const Eigen::Vector3d c = buf.ws.frames[contacts_.body(b).joint] * bounds_[b].centre;
+    const Eigen::Vector3d& c = centres[b];
     double gap = kInf;
     for (std::size_t i = 0; i < balls; ++i) {
       const double dx = ballX_[i] - c.x(), dy = ballY_[i] - c.y(), dz = ballZ_[i] - c.z();
@@ -473,13 +473,19 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, double* certi
   double clearances[ContactSet::kMax];
   double depth = 0.0;
   for (int i : buf.colliding) {
-    for (int b = 0; b < bodies; ++b) clearances[b] = contacts_.bodyClearance(obstacles()[i], b, buf.ws);
+    for (int b = 0; b < bodies; ++b)
+      clearances[b] = contacts_.bodyClearance(obstacles()[i], b, buf.ws);
     depth = std::min(depth, searchInside(q, i, clearances).distance);
     contacts_.place(q.data(), buf.ws);
   }
   for (std::size_t k = 0; k < contacts_.selfPairs().size(); ++k) {
-    const double speed = contacts_.body(contacts_.selfPairs()[k].distal).speedBound;
-    const double sphereGap = pairSphereGap(k, buf.ws);
+    const ContactSet::SelfPair& pair = contacts_.selfPairs()[k];
+    const double speed = contacts_.body(pair.distal).speedBound;
+    const bool fixedPart = pair.proximal < 0;
+    const double sphereGap =
+        ((fixedPart ? staticBound_.centre : centres[pair.proximal]) - centres[pair.distal]).norm() -
+        (fixedPart ? staticBound_.radius : bounds_[pair.proximal].radius) -
+        bounds_[pair.distal].radius;
     if (sphereGap > 0) {
       radius = std::min(radius, sphereGap / speed);
       continue;

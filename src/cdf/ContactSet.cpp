@@ -76,12 +76,13 @@ ContactSet::ContactSet(const RobotModel& robot, const std::vector<std::pair<int,
         if (bodyA == bodyB) continue;  // rigidly joined: their distance never changes
         const bool aFirst = bodyA < bodyB;
         const int proximal = aFirst ? bodyA : bodyB, distal = aFirst ? bodyB : bodyA;
-        const std::pair<int, int> pair = aFirst ? std::make_pair(capsuleA, capsuleB)
-                                                : std::make_pair(capsuleB, capsuleA);
+        const std::pair<int, int> pair =
+            aFirst ? std::make_pair(capsuleA, capsuleB) : std::make_pair(capsuleB, capsuleA);
         auto it = std::find_if(selfPairs_.begin(), selfPairs_.end(), [&](const SelfPair& p) {
           return p.proximal == proximal && p.distal == distal;
         });
-        if (it == selfPairs_.end()) it = selfPairs_.insert(selfPairs_.end(), SelfPair{proximal, distal, {}});
+        if (it == selfPairs_.end())
+          it = selfPairs_.insert(selfPairs_.end(), SelfPair{proximal, distal, {}});
         it->capsules.push_back(pair);
       }
     }
@@ -119,11 +120,12 @@ double ContactSet::pairClearance(int k, const Workspace& ws, double* gradient,
     // move only the distal point.
     const Eigen::Vector3d offset = bestB - bestA;
     const double norm = offset.norm();
-    const Eigen::Vector3d n = norm > 1e-12 ? Eigen::Vector3d(offset / norm) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d n =
+        norm > 1e-12 ? Eigen::Vector3d(offset / norm) : Eigen::Vector3d::Zero();
     const int shared = pair.proximal < 0 ? -1 : body(pair.proximal).joint;
     for (int j = 0; j <= distal.joint; ++j)
-      gradient[j] = j <= shared ? 0.0
-                                : chain_.axis(ws.frames, j).cross(bestB - ws.frames[j].origin).dot(n);
+      gradient[j] =
+          j <= shared ? 0.0 : chain_.axis(ws.frames, j).cross(bestB - ws.frames[j].origin).dot(n);
   }
   return best;
 }
@@ -159,7 +161,8 @@ double ContactSet::bodyClearance(const Sphere& ball, int b, const Workspace& ws,
     const Eigen::Vector3d s = frame * axisPoint;
     const Eigen::Vector3d offset = ball.centre - s;
     const double norm = offset.norm();
-    const Eigen::Vector3d n = norm > 1e-12 ? Eigen::Vector3d(offset / norm) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d n =
+        norm > 1e-12 ? Eigen::Vector3d(offset / norm) : Eigen::Vector3d::Zero();
     for (int j = 0; j <= body.joint; ++j)
       gradient[j] = -chain_.axis(ws.frames, j).cross(s - ws.frames[j].origin).dot(n);
   }
@@ -189,14 +192,17 @@ double ContactSet::clearance(const double* q, const Sphere& ball, Workspace& ws,
 namespace {
 
 /// y = H x for the leading n x n block of a column-major matrix.
-void multiply(const ContactSet::Matrix& h, const ContactSet::Vector& x, int n, ContactSet::Vector& y) {
+void multiply(const ContactSet::Matrix& h, const ContactSet::Vector& x, int n,
+              ContactSet::Vector& y) {
   const double* m = h.data();
   const Eigen::Index stride = h.rows();
-  for (int i = 0; i < n; ++i) y[i] = 0.0;
+  for (int i = 0; i < n; ++i)
+    y[i] = 0.0;
   for (int j = 0; j < n; ++j) {
     const double xj = x[j];
     const double* column = m + j * stride;
-    for (int i = 0; i < n; ++i) y[i] += column[i] * xj;
+    for (int i = 0; i < n; ++i)
+      y[i] += column[i] * xj;
   }
 }
 
@@ -238,8 +244,7 @@ void ContactSet::sqpStep(const Vector& query, double g, int n, const Vector& low
 
 ContactSet::Projection ContactSet::project(const Vector& query, const Vector& start,
                                            const Condition& condition, Workspace& ws,
-                                           int iterations, double tolerance,
-                                           double maxStep) const {
+                                           int iterations, double tolerance, double maxStep) const {
   const int n = dimension(condition);
   const Vector lower = lower_.head(n), upper = upper_.head(n);
   Projection result;
@@ -295,8 +300,8 @@ ContactSet::Projection ContactSet::project(const Vector& query, const Vector& st
       const Eigen::Index stride = ws.inverseHessian.rows();
       for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i)
-          h[j * stride + i] += a * ws.step[i] * ws.step[j] -
-                               b * (ws.w[i] * ws.step[j] + ws.step[i] * ws.w[j]);
+          h[j * stride + i] +=
+              a * ws.step[i] * ws.step[j] - b * (ws.w[i] * ws.step[j] + ws.step[i] * ws.w[j]);
     }
     ws.x.swap(ws.trial);
     ws.gradient.swap(ws.trialGradient);

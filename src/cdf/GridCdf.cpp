@@ -28,14 +28,16 @@ void distanceTransform1d(const std::vector<double>& f, double spacing, std::vect
   z[1] = std::numeric_limits<double>::infinity();
   for (int q = 1; q < n; ++q) {
     double s = intersect(q, v[k]);
-    while (s <= z[k]) s = intersect(q, v[--k]);
+    while (s <= z[k])
+      s = intersect(q, v[--k]);
     v[++k] = q;
     z[k] = s;
     z[k + 1] = std::numeric_limits<double>::infinity();
   }
   k = 0;
   for (int q = 0; q < n; ++q) {
-    while (z[k + 1] < q) ++k;
+    while (z[k + 1] < q)
+      ++k;
     out[q] = h2 * (q - v[k]) * (q - v[k]) + f[v[k]];
     arg[q] = v[k];
   }
@@ -55,7 +57,8 @@ GridCdf::GridCdf(std::shared_ptr<const RobotModel> robot, std::vector<Sphere> ob
   if (n_ < 16) throw Error("GridCdf: resolution " + std::to_string(n_) + " is below 16 nodes");
   lower_ = robot_->lowerLimits();
   spacing_ = (robot_->upperLimits() - robot_->lowerLimits()) / (n_ - 1);
-  for (const Sphere& ball : this->obstacles()) layers_.push_back(buildLayer(ball));
+  for (const Sphere& ball : this->obstacles())
+    layers_.push_back(buildLayer(ball));
 }
 
 Eigen::VectorXd GridCdf::nodePosition(int i, int j) const {
@@ -71,7 +74,8 @@ GridCdf::Layer GridCdf::buildLayer(const Sphere& ball) const {
   const int n = n_;
   std::vector<double> g(static_cast<std::size_t>(n) * n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) g[i * n + j] = clearance(nodePosition(i, j), ball);
+    for (int j = 0; j < n; ++j)
+      g[i * n + j] = clearance(nodePosition(i, j), ball);
 
   Layer layer;
   const auto addCrossing = [&](int a, int b, const Eigen::VectorXd& qa, const Eigen::VectorXd& qb) {
@@ -121,15 +125,19 @@ GridCdf::Layer GridCdf::buildLayer(const Sphere& ball) const {
   std::vector<int> arg(n), v(n), columnArg(g.size());
   std::vector<double> z(n + 1), columnDist(g.size());
   for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) f[j] = layer.firstCrossing[i * n + j] >= 0 ? 0.0 : kFar;
+    for (int j = 0; j < n; ++j)
+      f[j] = layer.firstCrossing[i * n + j] >= 0 ? 0.0 : kFar;
     distanceTransform1d(f, spacing_[1], d, arg, v, z);
-    for (int j = 0; j < n; ++j) columnDist[i * n + j] = d[j], columnArg[i * n + j] = arg[j];
+    for (int j = 0; j < n; ++j)
+      columnDist[i * n + j] = d[j], columnArg[i * n + j] = arg[j];
   }
   layer.nearestNode.resize(g.size());
   for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) f[i] = columnDist[i * n + j];
+    for (int i = 0; i < n; ++i)
+      f[i] = columnDist[i * n + j];
     distanceTransform1d(f, spacing_[0], d, arg, v, z);
-    for (int i = 0; i < n; ++i) layer.nearestNode[i * n + j] = arg[i] * n + columnArg[arg[i] * n + j];
+    for (int i = 0; i < n; ++i)
+      layer.nearestNode[i * n + j] = arg[i] * n + columnArg[arg[i] * n + j];
   }
   layer.nodeDistance.resize(g.size());
   for (int node = 0; node < n * n; ++node) {
@@ -199,7 +207,8 @@ void GridCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValu
       for (int b = std::max(0, sj - 1); b <= std::min(n_ - 1, sj + 1); ++b) {
         const int node = a * n_ + b;
         for (int k = layer.firstCrossing[node];
-             k >= 0 && k < static_cast<int>(layer.crossings.size()) && layer.crossings[k].node == node;
+             k >= 0 && k < static_cast<int>(layer.crossings.size()) &&
+             layer.crossings[k].node == node;
              ++k) {
           const double dist = (q.head<2>() - layer.crossings[k].q).norm();
           if (dist < best) best = dist, nearest = &layer.crossings[k];
@@ -219,8 +228,10 @@ void GridCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValu
   if (polished.converged && polished.distance < best) {
     contact.head(dims) = polished.q;
     contact.tail(2 - dims) = q.tail(2 - dims);
-    if (clearance(contact, ball) > -1e-7) best = polished.distance;
-    else contact = nearest->q;
+    if (clearance(contact, ball) > -1e-7)
+      best = polished.distance;
+    else
+      contact = nearest->q;
   }
   out.distance = sign * best;
   out.link = nearest->link;

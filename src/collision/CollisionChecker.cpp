@@ -1,8 +1,5 @@
 #include "cdf_mppi/collision/CollisionChecker.h"
 
-#include <boost/property_tree/ptree.hpp>
-#include <boost/property_tree/xml_parser.hpp>
-#include <cmath>
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
@@ -10,6 +7,9 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
+#include <boost/property_tree/ptree.hpp>
+#include <boost/property_tree/xml_parser.hpp>
+#include <cmath>
 #include <limits>
 
 #include "cdf_mppi/Error.h"
@@ -32,7 +32,8 @@ GeometryPtr makeGeometry(const Shape& shape) {
       auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
       std::vector<fcl::Triangle> triangles;
       triangles.reserve(shape.mesh->triangles.size());
-      for (const Eigen::Vector3i& t : shape.mesh->triangles) triangles.emplace_back(t[0], t[1], t[2]);
+      for (const Eigen::Vector3i& t : shape.mesh->triangles)
+        triangles.emplace_back(t[0], t[1], t[2]);
       model->beginModel();
       model->addSubModel(shape.mesh->vertices, triangles);
       model->endModel();
@@ -147,7 +148,9 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const RobotModel> robot, cons
 
 CollisionChecker::~CollisionChecker() = default;
 
-bool CollisionChecker::allowed(int linkA, int linkB) const { return allowed_[linkA][linkB]; }
+bool CollisionChecker::allowed(int linkA, int linkB) const {
+  return allowed_[linkA][linkB];
+}
 
 std::vector<std::pair<int, int>> CollisionChecker::selfCollisionPairs() const {
   std::vector<std::pair<int, int>> pairs;
@@ -271,8 +274,7 @@ bool CollisionChecker::segmentInCollision(const Eigen::VectorXd& from, const Eig
 }
 
 double CollisionChecker::segmentSignedDistance(const Eigen::VectorXd& from,
-                                               const Eigen::VectorXd& to,
-                                               double resolution) const {
+                                               const Eigen::VectorXd& to, double resolution) const {
   const int steps = segmentSteps(from, to, resolution);
   double best = std::numeric_limits<double>::infinity();
   for (int i = 0; i <= steps; ++i)
@@ -296,7 +298,8 @@ Eigen::VectorXd sampleFreeConfiguration(const CollisionChecker& checker, std::mt
   Eigen::VectorXd q(robot.dof());
   for (int attempt = 0; attempt < maxTries; ++attempt) {
     for (std::size_t i = 0; i < robot.dof(); ++i)
-      q[i] = std::uniform_real_distribution<double>(robot.lowerLimits()[i], robot.upperLimits()[i])(rng);
+      q[i] = std::uniform_real_distribution<double>(robot.lowerLimits()[i],
+                                                    robot.upperLimits()[i])(rng);
     if (!checker.inCollision(q)) return q;
   }
   throw Error("no collision-free configuration of '" + robot.name() + "' in " +

@@ -11,7 +11,9 @@ double angleFromDot(double dot, double normA, double normB) {
   return std::acos(std::clamp(dot / denominator, -1.0, 1.0));
 }
 
-double AngleCost::unit(double radians) const { return degrees ? radians * (180.0 / M_PI) : radians; }
+double AngleCost::unit(double radians) const {
+  return degrees ? radians * (180.0 / M_PI) : radians;
+}
 
 double AngleCost::obstacleAngle(double cosine) const {
   const double angle = std::acos(std::clamp(cosine, -1.0, 1.0));

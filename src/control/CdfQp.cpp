@@ -36,21 +36,25 @@ class QpNlp : public Ipopt::TNLP {
     return true;
   }
   bool get_bounds_info(Index n, Number* xl, Number* xu, Index m, Number* gl, Number* gu) override {
-    for (Index i = 0; i < n; ++i) xl[i] = p_.lowerU[i], xu[i] = p_.upperU[i];
-    for (Index j = 0; j < m; ++j) gl[j] = -2e19, gu[j] = p_.rightHandSides[j];
+    for (Index i = 0; i < n; ++i)
+      xl[i] = p_.lowerU[i], xu[i] = p_.upperU[i];
+    for (Index j = 0; j < m; ++j)
+      gl[j] = -2e19, gu[j] = p_.rightHandSides[j];
     return true;
   }
   bool get_starting_point(Index n, bool initX, Number* x, bool initZ, Number* zl, Number* zu,
                           Index m, bool initLambda, Number* lambda) override {
     if (initX)
-      for (Index i = 0; i < n; ++i) x[i] = std::clamp(p_.warmStart[i], p_.lowerU[i], p_.upperU[i]);
+      for (Index i = 0; i < n; ++i)
+        x[i] = std::clamp(p_.warmStart[i], p_.lowerU[i], p_.upperU[i]);
     // Multipliers of the previous step: this step's problem is a small change of it.
     const bool have = p_.lowerMultipliers.size() == n && p_.constraintMultipliers.size() == m;
     if (initZ)
       for (Index i = 0; i < n; ++i)
         zl[i] = have ? p_.lowerMultipliers[i] : 1.0, zu[i] = have ? p_.upperMultipliers[i] : 1.0;
     if (initLambda)
-      for (Index j = 0; j < m; ++j) lambda[j] = have ? p_.constraintMultipliers[j] : 0.0;
+      for (Index j = 0; j < m; ++j)
+        lambda[j] = have ? p_.constraintMultipliers[j] : 0.0;
     return true;
   }
   bool eval_f(Index n, const Number* x, bool, Number& f) override {
@@ -144,7 +148,8 @@ CdfQp::CdfQp(std::shared_ptr<const DistanceField> field, Eigen::VectorXd lower,
   options.SetNumericValue("mu_init", 1e-6);
   options.SetNumericValue("warm_start_bound_push", 1e-6);
   options.SetNumericValue("warm_start_mult_bound_push", 1e-6);
-  if (solver_->app->Initialize() != Ipopt::Solve_Succeeded) throw Error("QP: IPOPT failed to start");
+  if (solver_->app->Initialize() != Ipopt::Solve_Succeeded)
+    throw Error("QP: IPOPT failed to start");
   solver_->nlp = new QpNlp(*problem_);
 }
 

@@ -11,7 +11,8 @@ void GaussianPolicy::sample(NormalSampler& rng, double bound, Eigen::MatrixXd& s
   factor_.compute(covariance_);
   const Eigen::Index n = mean_.size();
   for (Eigen::Index i = 0; i < samples.cols(); ++i)
-    for (Eigen::Index k = 0; k < n; ++k) samples(k, i) = rng();
+    for (Eigen::Index k = 0; k < n; ++k)
+      samples(k, i) = rng();
   samples = (factor_.matrixL() * samples).colwise() + mean_;
   samples = samples.cwiseMax(-bound).cwiseMin(bound);
 }

@@ -25,9 +25,9 @@ void HorizonMppi::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std
   goal_ = goal;
   rng_.reseed(seed);
   const Eigen::Index n = lower_.size();
-  policies_.assign(parameters_.horizon,
-                   GaussianPolicy(Eigen::VectorXd::Zero(n), Eigen::MatrixXd::Identity(n, n) *
-                                                                std::pow(parameters_.initialStd, 2)));
+  policies_.assign(parameters_.horizon, GaussianPolicy(Eigen::VectorXd::Zero(n),
+                                                       Eigen::MatrixXd::Identity(n, n) *
+                                                           std::pow(parameters_.initialStd, 2)));
 }
 
 double HorizonMppi::rolloutCost(const Eigen::VectorXd& q, int i) {
@@ -45,7 +45,8 @@ double HorizonMppi::rolloutCost(const Eigen::VectorXd& q, int i) {
       if (certified_[k] > 0) continue;
       collision -= discount * fields_[k]->collisionDepth(state_, &certified_[k]);
     }
-    joint += discount * ((lower_ - state_).cwiseMax(0.0) + (state_ - upper_).cwiseMax(0.0)).squaredNorm();
+    joint += discount *
+             ((lower_ - state_).cwiseMax(0.0) + (state_ - upper_).cwiseMax(0.0)).squaredNorm();
     if (h + 1 < p.horizon) discount *= p.discount;
   }
   const double goal = p.goalWeight * (state_ - goal_).norm();
@@ -57,7 +58,8 @@ double HorizonMppi::rolloutCost(const Eigen::VectorXd& q, int i) {
 void HorizonMppi::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
   for (int h = 0; h < parameters_.horizon; ++h)
     policies_[h].sample(rng_, parameters_.maxVelocity, samples_[h]);
-  for (int i = 0; i < parameters_.samples; ++i) costs_[i] = rolloutCost(q, i);
+  for (int i = 0; i < parameters_.samples; ++i)
+    costs_[i] = rolloutCost(q, i);
   GaussianPolicy::weightsFromCosts(costs_, parameters_.update.temperature, weights_);
   for (int h = 0; h < parameters_.horizon; ++h)
     policies_[h].update(samples_[h], weights_, parameters_.update);

@@ -64,7 +64,8 @@ void OneStepMppi::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std
   goal_ = goal;
   rng_.reseed(seed);
   memories_.clear();
-  for (const auto& field : fields_) memories_.push_back(field->newMemory());
+  for (const auto& field : fields_)
+    memories_.push_back(field->newMemory());
   const Eigen::Index n = lower_.size();
   policy_ = GaussianPolicy(Eigen::VectorXd::Zero(n),
                            Eigen::MatrixXd::Identity(n, n) * std::pow(parameters_.initialStd, 2));
@@ -78,7 +79,9 @@ void OneStepMppi::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
   projectAndStep(q, next);
 }
 
-void OneStepMppi::sampleControls() { policy_.sample(rng_, parameters_.maxVelocity, samples_); }
+void OneStepMppi::sampleControls() {
+  policy_.sample(rng_, parameters_.maxVelocity, samples_);
+}
 
 void OneStepMppi::queryField(const Eigen::VectorXd& q) {
   for (std::size_t k = 0; k < fields_.size(); ++k)
@@ -125,8 +128,8 @@ void OneStepMppi::applyBarrier(const Eigen::VectorXd& q) {
     double largest = 0.0;
     for (std::size_t i = 0; i < m; ++i) {
       const FieldValue& v = barrier_[i];
-      const double violation =
-          -parameters_.safetyRate * (v.distance - parameters_.safetyDistance) - v.gradient.dot(control_);
+      const double violation = -parameters_.safetyRate * (v.distance - parameters_.safetyDistance) -
+                               v.gradient.dot(control_);
       const double next = std::max(0.0, multipliers_[i] + violation / v.gradient.squaredNorm());
       control_ += (next - multipliers_[i]) * v.gradient;
       largest = std::max(largest, std::abs(next - multipliers_[i]));

@@ -16,7 +16,8 @@ RandomSampling::RandomSampling(DistanceFields fields, Eigen::VectorXd lower, Eig
   samples_.resize(lower_.size(), parameters_.samples);
 }
 
-void RandomSampling::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std::uint64_t seed) {
+void RandomSampling::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal,
+                           std::uint64_t seed) {
   goal_ = goal;
   rng_.reseed(seed);
 }
@@ -25,7 +26,8 @@ void RandomSampling::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
   for (Eigen::Index i = 0; i < samples_.size(); ++i)
     samples_.data()[i] = std::clamp(parameters_.initialStd * rng_(), -parameters_.maxVelocity,
                                     parameters_.maxVelocity);
-  for (std::size_t k = 0; k < fields_.size(); ++k) fields_[k]->nearest(q, values_[k]);
+  for (std::size_t k = 0; k < fields_.size(); ++k)
+    fields_[k]->nearest(q, values_[k]);
   toGoal_ = goal_ - q;
   parameters_.cost.score(samples_, toGoal_, values_, costs_);
   Eigen::Index best = 0;

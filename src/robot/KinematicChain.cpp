@@ -18,14 +18,16 @@ KinematicChain::KinematicChain(const RobotModel& robot) {
   for (int j = 0; j < n; ++j) {
     const cdf_mppi::Joint& source = robot.joints()[robot.activeJoints()[j]];
     if (source.type == cdf_mppi::Joint::Type::Prismatic)
-      throw Error("joint '" + source.name + "' is prismatic; the kinematic chain of the distance "
+      throw Error("joint '" + source.name +
+                  "' is prismatic; the kinematic chain of the distance "
                   "fields supports revolute joints only");
     for (const cdf_mppi::Joint& other : robot.joints())
       if (other.mimicOf == robot.activeJoints()[j])
         throw Error("joint '" + other.name + "' mimics active joint '" + source.name +
                     "'; mimic joints are not supported by the kinematic chain");
     childLink[j] = source.childLink;
-    const Eigen::Isometry3d previous = j == 0 ? Eigen::Isometry3d::Identity() : poses[childLink[j - 1]];
+    const Eigen::Isometry3d previous =
+        j == 0 ? Eigen::Isometry3d::Identity() : poses[childLink[j - 1]];
     Step joint;
     joint.fixed = previous.inverse() * poses[childLink[j]];
     joint.axis = source.axis;
@@ -41,7 +43,8 @@ KinematicChain::KinematicChain(const RobotModel& robot) {
     }
     if (joint.permutes) {  // snap to the exact signed permutation
       Eigen::Matrix3d exact = Eigen::Matrix3d::Zero();
-      for (int c = 0; c < 3; ++c) exact(joint.column[c], c) = joint.sign[c];
+      for (int c = 0; c < 3; ++c)
+        exact(joint.column[c], c) = joint.sign[c];
       joint.fixed.linear() = exact;
     }
     joints_.push_back(joint);
@@ -61,7 +64,8 @@ void KinematicChain::forward(const double* q, int last, Frame* frames) const {
     origin += rotation * joint.fixed.translation();
     if (joint.permutes) {
       const Eigen::Matrix3d previous = rotation;
-      for (int c = 0; c < 3; ++c) rotation.col(c) = joint.sign[c] * previous.col(joint.column[c]);
+      for (int c = 0; c < 3; ++c)
+        rotation.col(c) = joint.sign[c] * previous.col(joint.column[c]);
     } else {
       rotation = rotation * joint.fixed.linear();
     }

@@ -41,9 +41,8 @@ void collect(const aiScene& scene, const aiNode& node, const aiMatrix4x4& parent
 std::shared_ptr<Mesh> loadMesh(const std::string& path, const Eigen::Vector3d& scale) {
   if (!fs::is_regular_file(path)) throw Error("mesh file '" + path + "' does not exist");
   Assimp::Importer importer;
-  const aiScene* scene =
-      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                  aiProcess_SortByPType);
+  const aiScene* scene = importer.ReadFile(
+      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (!scene || !scene->mRootNode)
     throw Error("cannot read mesh '" + path + "': " + importer.GetErrorString());
   auto mesh = std::make_shared<Mesh>();
@@ -62,11 +61,13 @@ std::string resolveResourcePath(const std::string& uri, const std::string& baseD
   if (uri.rfind(package, 0) == 0) {
     const std::string rest = uri.substr(package.size());
     const std::string name = rest.substr(0, rest.find('/'));
-    const std::string inside = rest.find('/') == std::string::npos ? "" : rest.substr(name.size() + 1);
+    const std::string inside =
+        rest.find('/') == std::string::npos ? "" : rest.substr(name.size() + 1);
     std::vector<fs::path> roots(packagePaths.begin(), packagePaths.end());
     roots.emplace_back(baseDir);
     roots.push_back(fs::path(baseDir).parent_path());
-    for (const fs::path& root : roots) candidates.push_back(root / name / inside);
+    for (const fs::path& root : roots)
+      candidates.push_back(root / name / inside);
     // A URDF that lives in its package's root folder names itself.
     if (fs::path(baseDir).filename() == name) candidates.push_back(fs::path(baseDir) / inside);
   } else if (uri.rfind(file, 0) == 0) {

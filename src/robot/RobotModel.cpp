@@ -55,7 +55,8 @@ void RobotModel::finalize(int tip) {
 
 std::vector<std::string> RobotModel::activeJointNames() const {
   std::vector<std::string> names;
-  for (int j : active_) names.push_back(joints_[j].name);
+  for (int j : active_)
+    names.push_back(joints_[j].name);
   return names;
 }
 
@@ -65,7 +66,9 @@ int RobotModel::findLink(const std::string& name) const {
   return -1;
 }
 
-bool RobotModel::jointMovesLink(int j, int link) const { return moves_[link][j]; }
+bool RobotModel::jointMovesLink(int j, int link) const {
+  return moves_[link][j];
+}
 
 void RobotModel::forwardKinematics(const Eigen::VectorXd& q,
                                    std::vector<Eigen::Isometry3d>& poses) const {
@@ -149,7 +152,8 @@ class Digest {
  public:
   void add(const void* data, std::size_t size) {
     const auto* bytes = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < size; ++i) value_ = (value_ ^ bytes[i]) * 1099511628211ull;
+    for (std::size_t i = 0; i < size; ++i)
+      value_ = (value_ ^ bytes[i]) * 1099511628211ull;
   }
   void add(double v) { add(&v, sizeof v); }
   void add(int v) { add(&v, sizeof v); }
@@ -176,7 +180,8 @@ std::uint64_t RobotModel::hash() const {
       d.add(s.shape.length);
       d.add(s.shape.size.data(), sizeof(double) * 3);
       if (s.shape.mesh)
-        d.add(s.shape.mesh->vertices.data(), sizeof(Eigen::Vector3d) * s.shape.mesh->vertices.size());
+        d.add(s.shape.mesh->vertices.data(),
+              sizeof(Eigen::Vector3d) * s.shape.mesh->vertices.size());
     }
   }
   for (const Joint& j : joints_) {

@@ -56,7 +56,8 @@ void Shape::validate(const std::string& what) const {
       requirePositive(length, "length", what);
       break;
     case Type::Box:
-      for (int i = 0; i < 3; ++i) requirePositive(size[i], "size", what);
+      for (int i = 0; i < 3; ++i)
+        requirePositive(size[i], "size", what);
       break;
     case Type::Mesh:
       if (!mesh || mesh->triangles.empty())

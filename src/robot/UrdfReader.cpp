@@ -39,10 +39,10 @@ std::mutex& parserMutex() {
 Eigen::Isometry3d toIsometry(const urdf::Pose& pose) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
-  t.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y,
-                                  pose.rotation.z)
-                   .normalized()
-                   .toRotationMatrix();
+  t.linear() =
+      Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
+          .normalized()
+          .toRotationMatrix();
   return t;
 }
 
@@ -87,9 +87,8 @@ class UrdfReader {
   }
 
   void addLinks(const urdf::ModelInterface& urdfModel, RobotModel& model) {
-    urdf::LinkConstSharedPtr base = options_.baseLink.empty()
-                                        ? urdfModel.getRoot()
-                                        : urdfModel.getLink(options_.baseLink);
+    urdf::LinkConstSharedPtr base =
+        options_.baseLink.empty() ? urdfModel.getRoot() : urdfModel.getLink(options_.baseLink);
     if (!base) throw error("base link '" + options_.baseLink + "' does not exist");
     // Breadth-first, so that every parent precedes its children.
     std::vector<std::pair<urdf::LinkConstSharedPtr, int>> queue{{base, -1}};
@@ -105,7 +104,8 @@ class UrdfReader {
       }
       addGeometry(*urdfLink, link);
       model.links_.push_back(std::move(link));
-      for (const urdf::LinkSharedPtr& child : urdfLink->child_links) queue.emplace_back(child, index);
+      for (const urdf::LinkSharedPtr& child : urdfLink->child_links)
+        queue.emplace_back(child, index);
     }
     resolveMimics(urdfModel, model);
   }
@@ -131,7 +131,8 @@ class UrdfReader {
         joint.type = Joint::Type::Fixed;
         break;
       default:
-        throw error("joint '" + j.name + "': only revolute, continuous, prismatic and fixed joints "
+        throw error("joint '" + j.name +
+                    "': only revolute, continuous, prismatic and fixed joints "
                     "are supported");
     }
     if (!joint.movable()) return joint;
@@ -163,7 +164,8 @@ class UrdfReader {
       for (std::size_t k = 0; k < model.joints_.size(); ++k)
         if (model.joints_[k].name == j->mimic->joint_name) joint.mimicOf = static_cast<int>(k);
       if (joint.mimicOf < 0)
-        throw error("joint '" + joint.name + "' mimics unknown joint '" + j->mimic->joint_name + "'");
+        throw error("joint '" + joint.name + "' mimics unknown joint '" + j->mimic->joint_name +
+                    "'");
       joint.mimicMultiplier = j->mimic->multiplier;
       joint.mimicOffset = j->mimic->offset;
     }
@@ -204,10 +206,12 @@ class UrdfReader {
       case urdf::Geometry::MESH: {
         const auto& m = static_cast<const urdf::Mesh&>(g);
         std::vector<std::string> tried;
-        const std::string path = resolveResourcePath(m.filename, baseDir_, options_.packagePaths, &tried);
+        const std::string path =
+            resolveResourcePath(m.filename, baseDir_, options_.packagePaths, &tried);
         if (path.empty()) {
           std::string where;
-          for (const std::string& t : tried) where += "\n  " + t;
+          for (const std::string& t : tried)
+            where += "\n  " + t;
           throw error("link '" + linkName + "': collision mesh '" + m.filename +
                       "' not found; looked at:" + where);
         }

@@ -32,7 +32,9 @@ Scene twoLinkScene() {
                 Obstacle::sphere("circle_2", Eigen::Vector3d(0.0, 2.45, 0.0), 0.3)});
 }
 
-Eigen::Vector2d twoLinkPaperStart() { return {2.1, 1.2}; }
+Eigen::Vector2d twoLinkPaperStart() {
+  return {2.1, 1.2};
+}
 
 Eigen::Vector2d twoLinkPaperGoal(int which) {
   if (which == 0) return {-2.1, -0.9};
@@ -67,7 +69,8 @@ Scene pandaCross(const Eigen::Vector3d& offset) {
   return scene;
 }
 
-ScenarioTrial pandaScenario1Trial(CollisionChecker& checker, std::uint64_t seed, std::size_t index) {
+ScenarioTrial pandaScenario1Trial(CollisionChecker& checker, std::uint64_t seed,
+                                  std::size_t index) {
   std::mt19937_64 rng(mix(seed, index));
   std::uniform_real_distribution<double> dx(0.0, 0.06), dz(-0.45, 0.0);
   ScenarioTrial t;
@@ -89,9 +92,9 @@ Scene pandaWallsAndRing() {
     for (int i = 0; i < 6; ++i) {
       for (int k = 0; k < 8; ++k) {
         const Eigen::Vector3d centre(0.25 + 0.09 * i, 0.5 * side, 0.1 + 0.1 * k);
-        scene.add(Obstacle::sphere(std::string(side > 0 ? "wall_left_" : "wall_right_") +
-                                       std::to_string(i * 8 + k),
-                                   centre, kBallRadius));
+        scene.add(Obstacle::sphere(
+            std::string(side > 0 ? "wall_left_" : "wall_right_") + std::to_string(i * 8 + k),
+            centre, kBallRadius));
       }
     }
   }
@@ -105,7 +108,8 @@ Scene pandaWallsAndRing() {
   return scene;
 }
 
-ScenarioTrial pandaScenario2Trial(CollisionChecker& checker, std::uint64_t seed, std::size_t index) {
+ScenarioTrial pandaScenario2Trial(CollisionChecker& checker, std::uint64_t seed,
+                                  std::size_t index) {
   std::mt19937_64 rng(mix(seed, index));
   ScenarioTrial t;
   t.seed = mix(seed, index);

@@ -122,7 +122,9 @@ void requireDimension(bool ok, const Obstacle& o, const char* field, double valu
   throw Error(msg.str());
 }
 
-bool positive(double v) { return std::isfinite(v) && v > 0.0; }
+bool positive(double v) {
+  return std::isfinite(v) && v > 0.0;
+}
 
 void validate(const Obstacle& o) {
   if (o.id.empty()) throw Error("obstacle without an id");
@@ -132,7 +134,8 @@ void validate(const Obstacle& o) {
       requireDimension(positive(o.radius), o, "radius", o.radius);
       break;
     case Obstacle::Type::Box:
-      for (int i = 0; i < 3; ++i) requireDimension(positive(o.size[i]), o, "size", o.size[i]);
+      for (int i = 0; i < 3; ++i)
+        requireDimension(positive(o.size[i]), o, "size", o.size[i]);
       break;
     case Obstacle::Type::Cylinder:
       requireDimension(positive(o.radius), o, "radius", o.radius);
@@ -147,7 +150,9 @@ void validate(const Obstacle& o) {
   }
 }
 
-json toJson(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json toJson(const Eigen::Vector3d& v) {
+  return json::array({v.x(), v.y(), v.z()});
+}
 
 }  // namespace
 
@@ -161,7 +166,8 @@ Obstacle Obstacle::sphere(std::string id, const Eigen::Vector3d& centre, double 
 }
 
 Scene::Scene(std::vector<Obstacle> obstacles) {
-  for (Obstacle& o : obstacles) add(std::move(o));
+  for (Obstacle& o : obstacles)
+    add(std::move(o));
 }
 
 void Scene::add(Obstacle obstacle) {
@@ -227,7 +233,8 @@ std::string Scene::toJson() const {
         break;
       case Obstacle::Type::PointCloud: {
         json points = json::array();
-        for (const Eigen::Vector3d& p : o.points) points.push_back(cdf_mppi::toJson(p));
+        for (const Eigen::Vector3d& p : o.points)
+          points.push_back(cdf_mppi::toJson(p));
         node["points"] = points;
         node["radius"] = o.radius;
         break;
@@ -278,7 +285,8 @@ std::vector<Eigen::Vector2d> rectangleGrid(double a, double b, double spacing) {
   const int nb = std::max(1, static_cast<int>(std::ceil(2 * b / spacing)));
   std::vector<Eigen::Vector2d> points;
   for (int i = 0; i <= na; ++i)
-    for (int j = 0; j <= nb; ++j) points.emplace_back(-a + 2 * a * i / na, -b + 2 * b * j / nb);
+    for (int j = 0; j <= nb; ++j)
+      points.emplace_back(-a + 2 * a * i / na, -b + 2 * b * j / nb);
   return points;
 }
 
@@ -312,7 +320,8 @@ void addCylinderSurface(const Obstacle& o, double spacing, int index, std::vecto
   for (const Eigen::Vector2d& g : rectangleGrid(o.radius, o.radius, spacing))
     if (g.norm() <= o.radius)
       for (double side : {-1.0, 1.0})
-        out.push_back({o.pose * Eigen::Vector3d(g.x(), g.y(), side * o.length / 2), spacing, index});
+        out.push_back(
+            {o.pose * Eigen::Vector3d(g.x(), g.y(), side * o.length / 2), spacing, index});
 }
 
 }  // namespace
@@ -328,7 +337,8 @@ std::vector<Sphere> Scene::spheres(double spacing) const {
         out.push_back({o.pose.translation(), o.radius, index});
         break;
       case Obstacle::Type::PointCloud:
-        for (const Eigen::Vector3d& p : o.points) out.push_back({p, o.radius, index});
+        for (const Eigen::Vector3d& p : o.points)
+          out.push_back({p, o.radius, index});
         break;
       case Obstacle::Type::Box:
         addBoxSurface(o, spacing, index, out);

@@ -18,7 +18,9 @@ struct Capsule {
   /// Point of the segment nearest to p.
   Eigen::Vector3d closestPoint(const Eigen::Vector3d& p) const;
   /// Signed distance from p to the capsule's surface (negative inside).
-  double signedDistance(const Eigen::Vector3d& p) const { return (closestPoint(p) - p).norm() - radius; }
+  double signedDistance(const Eigen::Vector3d& p) const {
+    return (closestPoint(p) - p).norm() - radius;
+  }
 };
 
 /// Capsule around the points along their principal axis, just large enough.

@@ -102,9 +102,8 @@ class ContactLibraryCdf : public DistanceField {
                    const Found* warm) const;
   /// The remembered contact alone, projected for q (free terms only).
   Found searchWarm(const Eigen::VectorXd& q, std::size_t term, const Found& warm) const;
-  void report(const Eigen::VectorXd& q, std::size_t term, const Found& found, FieldValue& out) const;
-  /// Gap (m) between self pair k's bounding spheres at the placed configuration.
-  double pairSphereGap(std::size_t k, const ContactSet::Workspace& ws) const;
+  void report(const Eigen::VectorXd& q, std::size_t term, const Found& found,
+              FieldValue& out) const;
 
   std::shared_ptr<const RobotModel> robot_;
   std::shared_ptr<const ContactLibrary> library_;

@@ -78,7 +78,8 @@ class ContactSet {
   double clearance(const double* q, const Sphere& ball, int b, Workspace& ws,
                    double* gradient = nullptr, int* link = nullptr) const;
   /// Smallest g over all bodies; `bestBody` receives which.
-  double clearance(const double* q, const Sphere& ball, Workspace& ws, int* bestBody = nullptr) const;
+  double clearance(const double* q, const Sphere& ball, Workspace& ws,
+                   int* bestBody = nullptr) const;
   /// Places every body at q (forward kinematics into ws), for bodyClearance.
   void place(const double* q, Workspace& ws) const;
   /// g of body b at the configuration last placed in ws; `nearest`

@@ -14,9 +14,9 @@ namespace cdf_mppi {
 
 /// The bodies involved in a collision or a nearest distance.
 struct Contact {
-  int link = -1;       ///< robot link
-  int otherLink = -1;  ///< second robot link for a self-collision, else -1
-  int obstacle = -1;   ///< obstacle index for a robot-obstacle pair, else -1
+  int link = -1;          ///< robot link
+  int otherLink = -1;     ///< second robot link for a self-collision, else -1
+  int obstacle = -1;      ///< obstacle index for a robot-obstacle pair, else -1
   double distance = 0.0;  ///< signed distance of the pair (m), negative when penetrating
 };
 
@@ -56,9 +56,8 @@ class CollisionChecker {
   /// Checks the straight joint-space segment at configurations no further
   /// apart than `resolution` (joint-space norm), both ends included. On a
   /// collision, `lastValid` receives the fraction of the segment known free.
-  bool segmentInCollision(const Eigen::VectorXd& from, const Eigen::VectorXd& to,
-                          double resolution, double* lastValid = nullptr,
-                          Contact* contact = nullptr) const;
+  bool segmentInCollision(const Eigen::VectorXd& from, const Eigen::VectorXd& to, double resolution,
+                          double* lastValid = nullptr, Contact* contact = nullptr) const;
   /// Smallest signed distance along the segment, sampled as above.
   double segmentSignedDistance(const Eigen::VectorXd& from, const Eigen::VectorXd& to,
                                double resolution) const;

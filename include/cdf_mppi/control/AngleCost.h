@@ -35,8 +35,8 @@ struct AngleCost {
   /// Costs of the candidate motions in the columns of `motions` (velocities or
   /// steps: the angles do not depend on their length) at a state whose goal
   /// direction is `toGoal` and whose field value is `field`.
-  void score(const Eigen::MatrixXd& motions, const Eigen::VectorXd& toGoal,
-             const FieldValue& field, Eigen::VectorXd& costs) const;
+  void score(const Eigen::MatrixXd& motions, const Eigen::VectorXd& toGoal, const FieldValue& field,
+             Eigen::VectorXd& costs) const;
   /// The same with several fields (obstacles, the robot itself): one theta_1
   /// term per field, each under the three rules. With one field, the paper.
   void score(const Eigen::MatrixXd& motions, const Eigen::VectorXd& toGoal,

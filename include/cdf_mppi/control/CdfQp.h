@@ -34,7 +34,8 @@ class CdfQp : public Controller {
   ~CdfQp() override;
 
   std::string name() const override { return "qp_ipopt"; }
-  void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, std::uint64_t seed) override;
+  void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+             std::uint64_t seed) override;
   void step(const Eigen::VectorXd& q, Eigen::VectorXd& next) override;
 
   /// Steps at which IPOPT did not report an optimal solution.

@@ -32,9 +32,9 @@ const char* toString(Outcome outcome);
 struct EpisodeResult {
   Outcome outcome = Outcome::StepLimit;
   int steps = 0;
-  double pathLength = 0.0;      ///< Eq. `path-len` (rad)
-  double controlSeconds = 0.0;  ///< time spent in Controller::step alone
-  Contact contact;              ///< what collided, for Outcome::Collision
+  double pathLength = 0.0;                  ///< Eq. `path-len` (rad)
+  double controlSeconds = 0.0;              ///< time spent in Controller::step alone
+  Contact contact;                          ///< what collided, for Outcome::Collision
   std::vector<Eigen::VectorXd> trajectory;  ///< q_0 .. q_T when recorded
 
   bool success() const { return outcome == Outcome::Reached; }

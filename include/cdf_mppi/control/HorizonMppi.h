@@ -7,8 +7,8 @@
 
 #include "cdf_mppi/cdf/DistanceField.h"
 #include "cdf_mppi/control/Controller.h"
-#include "cdf_mppi/control/NormalSampler.h"
 #include "cdf_mppi/control/GaussianPolicy.h"
+#include "cdf_mppi/control/NormalSampler.h"
 
 namespace cdf_mppi {
 
@@ -23,22 +23,22 @@ namespace cdf_mppi {
 class HorizonMppi : public Controller {
  public:
   struct Parameters {
-    int samples = 200;          ///< N
-    int horizon = 50;           ///< H
-    double timeStep = 0.01;     ///< dt (s)
-    double maxVelocity = 3.0;   ///< samples clipped to +-maxVelocity (rad/s)
-    double initialStd = 1.0;    ///< Sigma_0 = initialStd^2 I
-    double goalWeight = 10.0;        ///< alpha_g
-    double collisionWeight = 100.0;  ///< alpha_c
-    double jointLimitWeight = 100.0; ///< alpha_j
-    double stayWeight = 10.0;        ///< alpha_s
-    double stayEpsilon = 1e-3;       ///< eps of c_stay (rad), the authors' code's value
+    int samples = 200;                ///< N
+    int horizon = 50;                 ///< H
+    double timeStep = 0.01;           ///< dt (s)
+    double maxVelocity = 3.0;         ///< samples clipped to +-maxVelocity (rad/s)
+    double initialStd = 1.0;          ///< Sigma_0 = initialStd^2 I
+    double goalWeight = 10.0;         ///< alpha_g
+    double collisionWeight = 100.0;   ///< alpha_c
+    double jointLimitWeight = 100.0;  ///< alpha_j
+    double stayWeight = 10.0;         ///< alpha_s
+    double stayEpsilon = 1e-3;        ///< eps of c_stay (rad), the authors' code's value
     /// The authors' code instead scores alpha_s (alpha_g |q_H - q_f|)
     /// min(stayCap, 1 / (|q_H - q_0| + eps)): the stay term fades at the goal.
     /// With the paper's term the controller cannot settle at the goal.
     bool stayTimesGoal = false;
     double stayCap = std::numeric_limits<double>::infinity();
-    double discount = 1.0;           ///< gamma
+    double discount = 1.0;  ///< gamma
     PolicyUpdate update{2.0, 0.5, 0.3, 1e-3};
   };
 
@@ -47,7 +47,8 @@ class HorizonMppi : public Controller {
               const Parameters& parameters);
 
   std::string name() const override { return "mppi_original"; }
-  void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, std::uint64_t seed) override;
+  void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+             std::uint64_t seed) override;
   void step(const Eigen::VectorXd& q, Eigen::VectorXd& next) override;
 
  private:

@@ -6,8 +6,8 @@
 #include "cdf_mppi/cdf/DistanceField.h"
 #include "cdf_mppi/control/AngleCost.h"
 #include "cdf_mppi/control/Controller.h"
-#include "cdf_mppi/control/NormalSampler.h"
 #include "cdf_mppi/control/GaussianPolicy.h"
+#include "cdf_mppi/control/NormalSampler.h"
 
 namespace cdf_mppi {
 
@@ -52,7 +52,8 @@ class OneStepMppi : public Controller {
               const Parameters& parameters);
 
   std::string name() const override { return "cdf_mppi"; }
-  void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, std::uint64_t seed) override;
+  void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+             std::uint64_t seed) override;
   void step(const Eigen::VectorXd& q, Eigen::VectorXd& next) override;
 
   const Parameters& parameters() const { return parameters_; }

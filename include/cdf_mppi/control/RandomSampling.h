@@ -28,7 +28,8 @@ class RandomSampling : public Controller {
                  const Parameters& parameters);
 
   std::string name() const override { return "random_sampling"; }
-  void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, std::uint64_t seed) override;
+  void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+             std::uint64_t seed) override;
   void step(const Eigen::VectorXd& q, Eigen::VectorXd& next) override;
 
  private:

@@ -38,7 +38,9 @@ class KinematicChain {
   /// Frame of joint 0 at q0 = 0, in the base frame: its z axis is joint 0's axis.
   const Eigen::Isometry3d& firstJointFrame() const { return joints_.front().fixed; }
   /// World axis of joint j (unit).
-  Eigen::Vector3d axis(const Frame* frames, int j) const { return frames[j].rotation * joints_[j].axis; }
+  Eigen::Vector3d axis(const Frame* frames, int j) const {
+    return frames[j].rotation * joints_[j].axis;
+  }
   /// Distance between the origins of frames j - 1 and j (0 for j = 0):
   /// constant, because the origin of a revolute joint's frame is on its axis.
   double linkLength(int j) const { return joints_[j].fixed.translation().norm(); }

@@ -28,12 +28,13 @@ struct Joint {
   Type type = Type::Fixed;
   int parentLink = -1;
   int childLink = -1;
-  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< child frame in parent frame at q = 0
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();           ///< unit axis in the child frame
-  double lower = 0.0, upper = 0.0;  ///< position limits (rad or m)
-  int activeIndex = -1;             ///< coordinate in q, or -1
-  double heldValue = 0.0;           ///< position of a movable joint that is not active
-  int mimicOf = -1;                 ///< active joint this one mimics, or -1
+  Eigen::Isometry3d origin =
+      Eigen::Isometry3d::Identity();                ///< child frame in parent frame at q = 0
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit axis in the child frame
+  double lower = 0.0, upper = 0.0;                  ///< position limits (rad or m)
+  int activeIndex = -1;                             ///< coordinate in q, or -1
+  double heldValue = 0.0;  ///< position of a movable joint that is not active
+  int mimicOf = -1;        ///< active joint this one mimics, or -1
   double mimicMultiplier = 1.0, mimicOffset = 0.0;
 
   bool movable() const { return type != Type::Fixed; }

@@ -20,8 +20,8 @@ struct Shape {
   enum class Type { Sphere, Box, Cylinder, Mesh };
 
   Type type = Type::Sphere;
-  double radius = 0.0;                       ///< sphere, cylinder (m)
-  double length = 0.0;                       ///< cylinder (m)
+  double radius = 0.0;                             ///< sphere, cylinder (m)
+  double length = 0.0;                             ///< cylinder (m)
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box full extents (m)
   std::shared_ptr<const cdf_mppi::Mesh> mesh;
 

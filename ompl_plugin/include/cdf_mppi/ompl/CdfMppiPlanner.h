@@ -79,8 +79,20 @@ class CdfMppiPlanner : public ::ompl::base::Planner {
   double getCovarianceFilter() const { return parameters_.update.covarianceFilter; }
   void setCovarianceFloor(double floor);
   double getCovarianceFloor() const { return parameters_.update.covarianceFloor; }
-  void setSafetyRate(double kappa);  ///< barrier rate (1/s), 0: the paper
+  // Beyond the paper: the control barrier (OneStepMppi::Parameters::safetyRate).
+  void setSafetyRate(double kappa);  ///< 1/s; 0: off, the paper
   double getSafetyRate() const { return parameters_.safetyRate; }
+  void setSafetyMargin(double radians);
+  double getSafetyMargin() const { return parameters_.safetyMargin; }
+  void setSafetyDistance(double radians);
+  double getSafetyDistance() const { return parameters_.safetyDistance; }
+  // The authors' code where it differs from the paper (DESIGN.md).
+  void setApplyWeightedMean(bool apply);
+  bool getApplyWeightedMean() const { return parameters_.applyWeightedMean; }
+  void setHingeObstacleAngle(bool hinge);
+  bool getHingeObstacleAngle() const { return parameters_.cost.hingeObstacleAngle; }
+  void setDegrees(bool degrees);
+  bool getDegrees() const { return parameters_.cost.degrees; }
   void setParameters(const OneStepMppi::Parameters& parameters);
   const OneStepMppi::Parameters& parameters() const { return parameters_; }
 
@@ -120,8 +132,11 @@ class CdfMppiPlanner : public ::ompl::base::Planner {
   /// Builds the controller from the fields, the parameters and the space's
   /// bounds; on failure leaves it null and the reason in configurationError_.
   void buildController();
-  /// Reads the first start state and a goal configuration; begins a new
-  /// episode unless they are those of the episode in progress.
+  /// Why a start or goal state cannot be planned from or to, or null.
+  const char* stateFault(const ::ompl::base::State* state) const;
+  /// Reads the first start state and a goal configuration and begins a new
+  /// episode unless they are those of the episode in progress. UNKNOWN when
+  /// the query can be planned, else the status solve() reports.
   ::ompl::base::PlannerStatus readQuery();
   double goalToleranceFor(const ::ompl::base::Goal& goal) const;
   void beginAttempt();
