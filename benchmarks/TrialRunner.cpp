@@ -89,7 +89,7 @@ class Progress {
     const std::size_t every = interactive_ ? 1 : std::max<std::size_t>(1, total_ / 10);
     if (finished % every != 0 && finished != total_) return;
     std::fprintf(stderr,
-                 interactive_ ? "\r  %-24s %5zu / %zu trials" : "  %-24s %5zu / %zu trials\n",
+                 interactive_ ? "\r  %-30s %5zu / %zu trials" : "  %-30s %5zu / %zu trials\n",
                  name_.c_str(), finished, total_);
     if (interactive_ && finished == total_) std::fprintf(stderr, "\n");
   }
@@ -204,10 +204,10 @@ MethodReport runMethod(const std::string& name, const std::function<TrialFunctio
 }
 
 void printTable(const std::vector<MethodReport>& reports) {
-  std::printf("%-24s %9s %9s %9s %12s %10s\n", "method", "succ (%)", "length", "steps", "Hz mean",
+  std::printf("%-30s %9s %9s %9s %12s %10s\n", "method", "succ (%)", "length", "steps", "Hz mean",
               "Hz std");
   for (const MethodReport& r : reports)
-    std::printf("%-24s %9.1f %9.2f %9.0f %12.0f %10.0f\n", r.name.c_str(), r.successPct(),
+    std::printf("%-30s %9.1f %9.2f %9.0f %12.0f %10.0f\n", r.name.c_str(), r.successPct(),
                 r.meanPathLength(), r.meanSteps(), r.hzMean(), r.hzStd());
 }
 

@@ -36,6 +36,7 @@ struct Setup {
   double temperature = 0.03;
   double covarianceFloor = 1e-3;
   double safetyRate = 5.0;
+  int escapeWindow = 50;
   int refreshSteps = 10;
 };
 
@@ -55,14 +56,33 @@ OneStepMppi::Parameters pandaOneStep(double temperature, double floor) {
   return p;
 }
 
+/// A one-step method's name: cdf_mppi, then any of _safe (the barrier),
+/// _escape (deadlock escape), _spheres (balls with their radii), in order.
+struct OneStepVariant {
+  bool known = false, safe = false, escape = false, spheres = false;
+};
+
+OneStepVariant oneStepVariant(std::string name) {
+  OneStepVariant v;
+  const std::string base = "cdf_mppi";
+  if (name.compare(0, base.size(), base) != 0) return v;
+  name.erase(0, base.size());
+  for (auto [flag, token] :
+       {std::pair{&v.safe, "_safe"}, {&v.escape, "_escape"}, {&v.spheres, "_spheres"}}) {
+    const std::string t = token;
+    if (name.compare(0, t.size(), t) == 0) *flag = true, name.erase(0, t.size());
+  }
+  v.known = name.empty();
+  return v;
+}
+
 /// What a method sees: the obstacle field (ball centres, or the balls with
 /// their radii for `_spheres` methods) and the robot's own field (its self
 /// pairs, including the base), as separate fields so that the nearest of one
 /// does not hide the other.
 DistanceFields fieldsFor(const std::string& method, const Setup& s, const Scene& scene) {
   std::vector<Sphere> balls = scene.spheres();
-  const bool spheres = method.size() > 8 && method.substr(method.size() - 8) == "_spheres";
-  if (!spheres)
+  if (!oneStepVariant(method).spheres)
     for (Sphere& b : balls)
       b.radius = 0.0;
   ContactLibraryCdf::Options options;
@@ -76,12 +96,10 @@ DistanceFields fieldsFor(const std::string& method, const Setup& s, const Scene&
 std::unique_ptr<Controller> makeController(const std::string& method, const Setup& s,
                                            const DistanceFields& fields) {
   const Eigen::VectorXd lo = s.robot->lowerLimits(), hi = s.robot->upperLimits();
-  if (method == "cdf_mppi" || method == "cdf_mppi_spheres")
-    return std::make_unique<OneStepMppi>(fields, lo, hi,
-                                         pandaOneStep(s.temperature, s.covarianceFloor));
-  if (method == "cdf_mppi_safe" || method == "cdf_mppi_safe_spheres") {
+  if (const OneStepVariant v = oneStepVariant(method); v.known) {
     OneStepMppi::Parameters p = pandaOneStep(s.temperature, s.covarianceFloor);
-    p.safetyRate = s.safetyRate;
+    if (v.safe) p.safetyRate = s.safetyRate;
+    if (v.escape) p.escapeWindow = s.escapeWindow;
     return std::make_unique<OneStepMppi>(fields, lo, hi, p);
   }
   if (method == "mppi_original" || method == "mppi_original_code_stay") {
@@ -106,8 +124,8 @@ std::unique_ptr<Controller> makeController(const std::string& method, const Setu
     return std::make_unique<CdfQp>(fields.front(), lo, hi, p);  // the paper's QP: obstacles
   }
   throw Error("unknown method '" + method +
-              "' (cdf_mppi, cdf_mppi_spheres, cdf_mppi_safe, cdf_mppi_safe_spheres, qp_ipopt, "
-              "mppi_original, mppi_original_code_stay)");
+              "' (cdf_mppi[_safe][_escape][_spheres], qp_ipopt, mppi_original, "
+              "mppi_original_code_stay)");
 }
 
 ScenarioTrial makeTrial(const Setup& s, CollisionChecker& judge, std::size_t index) {
@@ -149,13 +167,16 @@ int main(int argc, char** argv) {
       "json", po::value(&json), "write the report to this file")(
       "methods",
       po::value(&methods)->default_value(
-          "cdf_mppi,cdf_mppi_spheres,cdf_mppi_safe_spheres,qp_ipopt,mppi_original"),
+          "cdf_mppi,cdf_mppi_spheres,cdf_mppi_safe_spheres,cdf_mppi_safe_escape_spheres,qp_ipopt,"
+          "mppi_original"),
       "comma-separated methods")("temperature", po::value(&setup.temperature)->default_value(0.03),
                                  "beta of cdf_mppi")(
       "covariance-floor", po::value(&setup.covarianceFloor)->default_value(1e-3),
       "added to cdf_mppi's covariance each step")(
       "safety-rate", po::value(&setup.safetyRate)->default_value(5.0),
       "kappa (1/s) of the barrier of the _safe methods")(
+      "escape-window", po::value(&setup.escapeWindow)->default_value(50),
+      "steps of the progress window and of an escape, _escape methods")(
       "refresh-steps", po::value(&setup.refreshSteps)->default_value(10),
       "queries between full searches of a remembered contact (0: always full)")(
       "max-steps", po::value(&options.maxSteps)->default_value(1000), "step limit per trial")(

@@ -23,13 +23,18 @@ cdf_mppi_test(test_ompl_plugin)
 # The exported package as a user sees it: install into a temporary prefix,
 # then configure, build and run ompl_plugin/example against that prefix
 # alone (its data too: CDF_MPPI_DATA_DIR, so the source tree cannot stand in).
+# A sanitized library needs its runtime in the example too.
+set(example_flags "")
+if(CDF_MPPI_SANITIZE)
+  set(example_flags "-fsanitize=address,undefined")
+endif()
 add_test(NAME OmplExampleAgainstInstalledPackage
   COMMAND sh -c "set -e
 rm -rf \"$0\"
 \"$1\" --install \"$2\" --prefix \"$0/prefix\"
-\"$1\" -S \"$3\" -B \"$0/build\" -DCMAKE_PREFIX_PATH=\"$0/prefix\" -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON
+\"$1\" -S \"$3\" -B \"$0/build\" -DCMAKE_PREFIX_PATH=\"$0/prefix\" -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON \"-DCMAKE_CXX_FLAGS=$4\"
 \"$1\" --build \"$0/build\"
 CDF_MPPI_DATA_DIR=\"$0/prefix/share/cdf_mppi\" \"$0/build/plan_two_link\""
     ${CMAKE_CURRENT_BINARY_DIR}/example_against_install ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
-    ${PROJECT_SOURCE_DIR}/ompl_plugin/example)
+    ${PROJECT_SOURCE_DIR}/ompl_plugin/example "${example_flags}")
 set_tests_properties(OmplExampleAgainstInstalledPackage PROPERTIES TIMEOUT 600)

@@ -48,7 +48,55 @@ FieldValue fieldAt(double distance, const Eigen::Vector2d& gradient) {
   return v;
 }
 
+/// A disc of configurations around `centre`: the field of a joint-space ball,
+/// exact and 1-Lipschitz, with which a deadlock can be set up by hand.
+class DiscField : public DistanceField {
+ public:
+  DiscField(Eigen::Vector2d centre, double radius)
+      : DistanceField({Sphere{Eigen::Vector3d::Zero(), 0.0}}), centre_(centre), radius_(radius) {}
+  std::size_t dof() const override { return 2; }
+  void evaluate(const Eigen::VectorXd& q, std::size_t, FieldValue& out) const override {
+    const Eigen::Vector2d away = q - centre_;
+    out.distance = away.norm() - radius_;
+    out.gradient = away.normalized();
+    out.obstacle = 0;
+  }
+
+ private:
+  Eigen::Vector2d centre_;
+  double radius_;
+};
+
 }  // namespace
+
+// Too slow to make progress, the controller deadlocks by construction: after
+// each window of no progress its cost steers tangent to the disc for a window,
+// then toward the goal again; with the escape off it always steers to the goal.
+TEST(Control, EscapeSteersAlongTheLevelSetAfterAWindowWithoutProgress) {
+  const auto disc = std::make_shared<DiscField>(Eigen::Vector2d::Zero(), 0.5);
+  const Eigen::Vector2d start(-1.5, 0.2), goal(1.5, 0.0);
+  OneStepMppi::Parameters p = tableParameters();
+  p.maxVelocity = 0.05;  // 0.005 rad in a window of 10 steps
+  p.escapeProgress = 0.05;
+  for (const bool escape : {false, true}) {
+    p.escapeWindow = escape ? 10 : 0;
+    OneStepMppi mppi(disc, Eigen::Vector2d(-3, -3), Eigen::Vector2d(3, 3), p);
+    mppi.reset(start, goal, 1);
+    Eigen::VectorXd q = start, next;
+    for (int t = 0; t < 40; ++t) {
+      mppi.step(q, next);
+      const Eigen::VectorXd toGoal = goal - q;
+      const bool escaping = escape && (t / 10) % 2 == 1;  // steps 10-19, 30-39
+      const Eigen::VectorXd& steered = mppi.goalDirection();
+      EXPECT_NEAR(steered.norm(), toGoal.norm(), 1e-12) << "step " << t;
+      if (escaping)
+        EXPECT_NEAR(steered.dot(disc->nearest(q).gradient), 0.0, 1e-9) << "step " << t;
+      else
+        EXPECT_LT((steered - toGoal).norm(), 1e-12) << "step " << t;
+      q = next;
+    }
+  }
+}
 
 TEST(AngleCost, AnglesOfHandMadeVectors) {
   EXPECT_NEAR(angleFromDot(Eigen::Vector2d(1, 0).dot(Eigen::Vector2d(0, 2)), 1, 2), M_PI / 2,
@@ -217,6 +265,12 @@ TEST(Control, BadInputIsRejected) {
     EXPECT_NE(std::string(e.what()).find("'temperature' = -1"), std::string::npos) << e.what();
   }
   p.update.temperature = std::nan("");
+  EXPECT_THROW(OneStepMppi(w.field, lo, hi, p), Error);
+  p = tableParameters();
+  p.safetyRate = -1.0;  // would push the robot into the obstacles
+  EXPECT_THROW(OneStepMppi(w.field, lo, hi, p), Error);
+  p = tableParameters();
+  p.escapeWindow = -5;
   EXPECT_THROW(OneStepMppi(w.field, lo, hi, p), Error);
   OneStepMppi mppi(w.field, lo, hi, tableParameters());
   const Eigen::Vector2d free(2.1, 1.2);

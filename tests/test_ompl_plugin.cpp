@@ -187,6 +187,8 @@ TEST(OmplCdfMppiPlanner, EveryParameterRoundTripsThroughTheParamSet) {
                                                               {"safety_rate", 4},
                                                               {"safety_margin", 0.3},
                                                               {"safety_distance", 0.03},
+                                                              {"escape_window", 60},
+                                                              {"escape_progress", 0.07},
                                                               {"apply_weighted_mean", 1},
                                                               {"hinge_obstacle_angle", 1},
                                                               {"degrees", 1},

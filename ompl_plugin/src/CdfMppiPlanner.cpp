@@ -30,20 +30,6 @@ namespace {
 /// Goal samples tried before a sampleable region is declared unreachable.
 constexpr unsigned int kGoalSamples = 100;
 
-/// OneStepMppi::validate, plus the barrier's knobs it has no rule for: a
-/// negative rate, margin or distance would turn the barrier inside out.
-void validateParameters(const OneStepMppi::Parameters& p, std::size_t dof) {
-  OneStepMppi::validate(p, dof);
-  const auto nonNegative = [](double value, const char* name) {
-    if (!(value >= 0) || !std::isfinite(value))
-      throw Error(std::string("MPPI parameter '") + name + "' = " + std::to_string(value) +
-                  " is invalid: must be finite and not negative");
-  };
-  nonNegative(p.safetyRate, "safetyRate");
-  nonNegative(p.safetyMargin, "safetyMargin");
-  nonNegative(p.safetyDistance, "safetyDistance");
-}
-
 }  // namespace
 
 CdfMppiPlanner::CdfMppiPlanner(const ob::SpaceInformationPtr& si, DistanceFields fields,
@@ -82,6 +68,9 @@ void CdfMppiPlanner::declareParameters() {
   declareParam<double>("safety_margin", this, &P::setSafetyMargin, &P::getSafetyMargin, "0:0.05:1");
   declareParam<double>("safety_distance", this, &P::setSafetyDistance, &P::getSafetyDistance,
                        "0:0.01:0.2");
+  declareParam<int>("escape_window", this, &P::setEscapeWindow, &P::getEscapeWindow, "0:10:500");
+  declareParam<double>("escape_progress", this, &P::setEscapeProgress, &P::getEscapeProgress,
+                       "0:0.01:0.5");
   declareParam<bool>("apply_weighted_mean", this, &P::setApplyWeightedMean,
                      &P::getApplyWeightedMean, "0,1");
   declareParam<bool>("hinge_obstacle_angle", this, &P::setHingeObstacleAngle,
@@ -101,7 +90,7 @@ void CdfMppiPlanner::changeParameters(Change change) {
   OneStepMppi::Parameters candidate = parameters_;
   change(candidate);
   try {
-    validateParameters(candidate, std::max(1u, si_->getStateDimension()));
+    OneStepMppi::validate(candidate, std::max(1u, si_->getStateDimension()));
   } catch (const Error& e) {
     throw std::invalid_argument(getName() + ": " + e.what());
   }
@@ -151,6 +140,12 @@ void CdfMppiPlanner::setSafetyMargin(double radians) {
 }
 void CdfMppiPlanner::setSafetyDistance(double radians) {
   changeParameters([&](auto& p) { p.safetyDistance = radians; });
+}
+void CdfMppiPlanner::setEscapeWindow(int steps) {
+  changeParameters([&](auto& p) { p.escapeWindow = steps; });
+}
+void CdfMppiPlanner::setEscapeProgress(double radians) {
+  changeParameters([&](auto& p) { p.escapeProgress = radians; });
 }
 void CdfMppiPlanner::setApplyWeightedMean(bool apply) {
   changeParameters([&](auto& p) { p.applyWeightedMean = apply; });
@@ -203,7 +198,7 @@ void CdfMppiPlanner::buildController() {
     if (fields_.empty()) throw Error("no distance field given");
     for (const auto& field : fields_)
       if (!field) throw Error("a distance field is null");
-    validateParameters(parameters_, lower.size());
+    OneStepMppi::validate(parameters_, lower.size());
     controller_ = std::make_unique<OneStepMppi>(fields_, lower, upper, parameters_);
     configurationError_.clear();
   } catch (const std::exception& e) {

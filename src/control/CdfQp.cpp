@@ -170,16 +170,22 @@ void CdfQp::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
   p.lowerU = ((lower_ - q) / dt).cwiseMax(-parameters_.maxVelocity);
   p.upperU = ((upper_ - q) / dt).cwiseMin(parameters_.maxVelocity);
   const std::size_t m = distanceField_->obstacles().size();
-  p.gradients.resize(static_cast<Eigen::Index>(m), q.size());
-  p.rightHandSides.resize(static_cast<Eigen::Index>(m));
-  FieldValue value;
-  for (std::size_t j = 0; j < m; ++j) {
-    distanceField_->evaluate(q, j, value);
-    p.gradients.row(static_cast<Eigen::Index>(j)) = value.gradient.transpose();
+  // A ball's constraint can bind only where ln(f_c + gamma) is below the
+  // largest -grad f_c . u dt over U, at most dt maxVelocity sqrt(n) for a
+  // unit gradient (10% slack): farther balls get a row that always holds
+  // (0 <= that bound), which keeps IPOPT's problem structure fixed.
+  const double reach =
+      1.1 * dt * parameters_.maxVelocity * std::sqrt(static_cast<double>(q.size()));
+  p.gradients.setZero(static_cast<Eigen::Index>(m), q.size());
+  p.rightHandSides.setConstant(static_cast<Eigen::Index>(m), reach);
+  distanceField_->within(q, std::exp(reach) - parameters_.safetyMargin, near_);
+  for (const FieldValue& value : near_) {
+    if (value.obstacle < 0) continue;  // a self pair: not the paper's constraint
+    const auto j = static_cast<Eigen::Index>(value.obstacle);
+    p.gradients.row(j) = value.gradient.transpose();
     // Inside an obstacle deeper than gamma the logarithm is undefined: the
     // constraint then asks for a very large escape rate, i.e. is infeasible.
-    p.rightHandSides[static_cast<Eigen::Index>(j)] =
-        std::log(std::max(value.distance + parameters_.safetyMargin, 1e-12));
+    p.rightHandSides[j] = std::log(std::max(value.distance + parameters_.safetyMargin, 1e-12));
   }
   // After the first solve the problem's structure is known: re-optimising
   // keeps IPOPT's and MUMPS's set-up, most of the cost of a solve this small.

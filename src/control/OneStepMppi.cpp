@@ -36,6 +36,16 @@ void OneStepMppi::validate(const Parameters& p, std::size_t dof) {
           "must not be negative");
   require(p.cost.activationDistance >= 0, "activationDistance", p.cost.activationDistance,
           "must not be negative");
+  // A negative rate, margin or distance would turn the barrier inside out.
+  require(p.safetyRate >= 0 && std::isfinite(p.safetyRate), "safetyRate", p.safetyRate,
+          "must be finite and not negative");
+  require(p.safetyMargin >= 0 && std::isfinite(p.safetyMargin), "safetyMargin", p.safetyMargin,
+          "must be finite and not negative");
+  require(p.safetyDistance >= 0 && std::isfinite(p.safetyDistance), "safetyDistance",
+          p.safetyDistance, "must be finite and not negative");
+  require(p.escapeWindow >= 0, "escapeWindow", p.escapeWindow, "must not be negative");
+  require(p.escapeProgress >= 0 && std::isfinite(p.escapeProgress), "escapeProgress",
+          p.escapeProgress, "must be finite and not negative");
 }
 
 OneStepMppi::OneStepMppi(std::shared_ptr<const DistanceField> field, Eigen::VectorXd lower,
@@ -62,6 +72,7 @@ OneStepMppi::OneStepMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Ve
 
 void OneStepMppi::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std::uint64_t seed) {
   goal_ = goal;
+  escapeLeft_ = windowStep_ = 0;
   rng_.reseed(seed);
   memories_.clear();
   for (const auto& field : fields_)
@@ -74,7 +85,8 @@ void OneStepMppi::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std
 void OneStepMppi::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
   sampleControls();
   queryField(q);
-  scoreSamples(q);
+  steer(q);
+  scoreSamples();
   updatePolicy();
   projectAndStep(q, next);
 }
@@ -88,8 +100,51 @@ void OneStepMppi::queryField(const Eigen::VectorXd& q) {
     fields_[k]->nearest(q, memories_[k].get(), values_[k]);
 }
 
-void OneStepMppi::scoreSamples(const Eigen::VectorXd& q) {
+void OneStepMppi::steer(const Eigen::VectorXd& q) {
   toGoal_ = goal_ - q;
+  const int window = parameters_.escapeWindow;
+  if (window == 0) return;
+  const double distance = toGoal_.norm();
+  if (escapeLeft_ == 0) {
+    if (windowStep_ == 0) windowStart_ = distance;
+    if (windowStep_ < window) {
+      ++windowStep_;
+      return;
+    }
+    if (windowStart_ - distance >= parameters_.escapeProgress) {  // progress: a new window
+      windowStart_ = distance;
+      windowStep_ = 1;
+      return;
+    }
+    windowStep_ = 0;
+    beginEscape();
+  }
+  // The cost's rules compare the field with the goal distance: keep it.
+  followLevelSet();
+  toGoal_ = distance * escapeDirection_;
+  --escapeLeft_;
+}
+
+void OneStepMppi::beginEscape() {
+  escapeDirection_.resize(toGoal_.size());
+  for (Eigen::Index i = 0; i < escapeDirection_.size(); ++i)
+    escapeDirection_[i] = rng_();
+  escapeLeft_ = parameters_.escapeWindow;
+}
+
+void OneStepMppi::followLevelSet() {
+  const FieldValue* nearest = nullptr;
+  for (const FieldValue& v : values_)
+    if (v.gradient.size() == toGoal_.size() && v.gradient.squaredNorm() > 1e-12 &&
+        (nearest == nullptr || v.distance < nearest->distance))
+      nearest = &v;
+  if (nearest != nullptr)
+    escapeDirection_ -= escapeDirection_.dot(nearest->gradient) / nearest->gradient.squaredNorm() *
+                        nearest->gradient;
+  escapeDirection_.normalize();
+}
+
+void OneStepMppi::scoreSamples() {
   parameters_.cost.score(samples_, toGoal_, values_, costs_);
 }
 

@@ -41,6 +41,17 @@ class OneStepMppi : public Controller {
     double safetyRate = 0.0;
     double safetyMargin = 0.2;     ///< rad
     double safetyDistance = 0.02;  ///< rad
+    /// Beyond the paper: a reactive controller deadlocks where the goal lies
+    /// straight behind an obstacle and the goal and obstacle angles balance
+    /// (the weighted mean of symmetric samples is zero). When the distance to
+    /// the goal has fallen by less than escapeProgress over escapeWindow
+    /// steps, the goal direction of the cost is replaced for the next
+    /// escapeWindow steps by a random direction, projected at each step onto
+    /// the tangent plane of the nearest level set (following it), then
+    /// restored.
+    /// 0: off, the paper.
+    int escapeWindow = 0;
+    double escapeProgress = 0.05;  ///< rad
   };
 
   /// `lower`/`upper`: joint limits. Throws Error on invalid parameters.
@@ -58,6 +69,9 @@ class OneStepMppi : public Controller {
 
   const Parameters& parameters() const { return parameters_; }
   const GaussianPolicy& policy() const { return policy_; }
+  /// The goal direction the last step's cost used: goal - q_t, or during an
+  /// escape a tangent direction of the same length.
+  const Eigen::VectorXd& goalDirection() const { return toGoal_; }
   /// Value of the first field at the last step's q_t.
   const FieldValue& lastField() const { return values_.front(); }
 
@@ -67,7 +81,12 @@ class OneStepMppi : public Controller {
  private:
   void sampleControls();
   void queryField(const Eigen::VectorXd& q);
-  void scoreSamples(const Eigen::VectorXd& q);
+  /// Sets toGoal_: the goal direction, or the escape direction of a deadlock.
+  void steer(const Eigen::VectorXd& q);
+  void beginEscape();
+  /// Keeps the escape direction tangent to the nearest level set at q_t.
+  void followLevelSet();
+  void scoreSamples();
   void updatePolicy();
   void projectAndStep(const Eigen::VectorXd& q, Eigen::VectorXd& next);
   void applyBarrier(const Eigen::VectorXd& q);
@@ -84,6 +103,9 @@ class OneStepMppi : public Controller {
   std::vector<std::unique_ptr<FieldMemory>> memories_;  // one per field, per episode
   std::vector<FieldValue> barrier_, within_;
   std::vector<double> multipliers_;
+  Eigen::VectorXd escapeDirection_;
+  int escapeLeft_ = 0, windowStep_ = 0;  // steps of the escape, of the progress window
+  double windowStart_ = 0.0;             // goal distance when the window opened
 };
 
 }  // namespace cdf_mppi

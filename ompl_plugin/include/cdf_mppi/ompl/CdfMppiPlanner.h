@@ -86,6 +86,11 @@ class CdfMppiPlanner : public ::ompl::base::Planner {
   double getSafetyMargin() const { return parameters_.safetyMargin; }
   void setSafetyDistance(double radians);
   double getSafetyDistance() const { return parameters_.safetyDistance; }
+  // Beyond the paper: deadlock escape (OneStepMppi::Parameters::escapeWindow).
+  void setEscapeWindow(int steps);  ///< 0: off, the paper
+  int getEscapeWindow() const { return parameters_.escapeWindow; }
+  void setEscapeProgress(double radians);
+  double getEscapeProgress() const { return parameters_.escapeProgress; }
   // The authors' code where it differs from the paper (DESIGN.md).
   void setApplyWeightedMean(bool apply);
   bool getApplyWeightedMean() const { return parameters_.applyWeightedMean; }
