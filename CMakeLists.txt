@@ -18,6 +18,10 @@ add_compile_options(-Wall -Wextra)
 if(CDF_MPPI_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan, Eigen would switch to its own aligned allocator while the
+  # uninstrumented libompl frees Eigen matrices we allocate with plain free();
+  # glibc's malloc is aligned enough on 64-bit targets either way.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

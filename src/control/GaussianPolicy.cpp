@@ -8,12 +8,13 @@ GaussianPolicy::GaussianPolicy(const Eigen::VectorXd& mean, const Eigen::MatrixX
     : mean_(mean), covariance_(covariance) {}
 
 void GaussianPolicy::sample(NormalSampler& rng, double bound, Eigen::MatrixXd& samples) {
-  factor_.compute(covariance_);
+  factor_ = covariance_;
+  const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> cholesky(factor_);
   const Eigen::Index n = mean_.size();
   for (Eigen::Index i = 0; i < samples.cols(); ++i)
     for (Eigen::Index k = 0; k < n; ++k)
       samples(k, i) = rng();
-  samples = (factor_.matrixL() * samples).colwise() + mean_;
+  samples = (cholesky.matrixL() * samples).colwise() + mean_;
   samples = samples.cwiseMax(-bound).cwiseMin(bound);
 }
 

@@ -45,7 +45,7 @@ class GaussianPolicy {
  private:
   Eigen::VectorXd mean_, weightedMean_;
   Eigen::MatrixXd covariance_, deviations_, weightedCovariance_;
-  Eigen::LLT<Eigen::MatrixXd> factor_;
+  Eigen::MatrixXd factor_;  // sample()'s scratch: the Cholesky factor, in place
 };
 
 }  // namespace cdf_mppi
