@@ -1,8 +1,9 @@
 // ompl_bench: CDF-MPPI next to OMPL's planners in ompl::tools::Benchmark.
 //
 // One problem (the two-link paper pair or a random trial, or a Panda
-// scenario trial), every planner on the same SimpleSetup: CDF-MPPI with and
-// without restarts; RRT, RRTConnect, PRM, RRT*, BIT* and KPIECE1 each with
+// scenario trial), every planner on the same SimpleSetup: CDF-MPPI as the
+// paper has it, with restarts, and with restarts, barrier and escape
+// ("+safe"); RRT, RRTConnect, PRM, RRT*, BIT* and KPIECE1 each with
 // OMPL's DiscreteMotionValidator and with the CDF motion validator (switched
 // per run by the benchmark's pre-run event; "+CDF-MV" in the planner's
 // name). Writes the OMPL log into --out, turns every log there into
@@ -94,6 +95,15 @@ std::vector<Entry> makeEntries(const std::vector<std::string>& names, const co::
       restarting.planner->setName("CDF-MPPI+restarts");
       restarting.planner->params().setParam("restarts", "1");
       entries.push_back(restarting);
+      // Beyond the paper, as bench_panda's cdf_mppi_safe_escape_spheres:
+      // the barrier and the deadlock escape, with restarts.
+      Entry safe{co::makePlanner(name, problem), false};
+      safe.planner->setName("CDF-MPPI+safe");
+      for (const auto& [param, value] :
+           {std::pair{"restarts", "1"}, {"safety_rate", "5"}, {"escape_window", "50"}})
+        if (!safe.planner->params().setParam(param, value))
+          throw Error(std::string("CDF-MPPI refuses ") + param + " = " + value);
+      entries.push_back(safe);
       continue;
     }
     entries.push_back({makeBenchmarkPlanner(name, problem), false});

@@ -43,8 +43,10 @@ int main() {
       goal[i] = cdf_mppi::twoLinkPaperGoal(0)[i];
     }
     setup.setStartAndGoalStates(start, goal, 0.1);  // the paper's allow_range (rad)
-    setup.setPlanner(std::make_shared<cdf_mppi::ompl::CdfMppiPlanner>(
-        setup.getSpaceInformation(), fields, cdf_mppi::ompl::twoLinkParameters()));
+    auto planner = std::make_shared<cdf_mppi::ompl::CdfMppiPlanner>(
+        setup.getSpaceInformation(), fields, cdf_mppi::ompl::twoLinkParameters());
+    planner->params().setParam("samples", "200");  // every MPPI parameter is in the ParamSet
+    setup.setPlanner(planner);
 
     const ob::PlannerStatus status = setup.solve(5.0);
     std::printf("CDF-MPPI: %s, %u states, path length %.3f rad\n", status.asString().c_str(),
