@@ -129,6 +129,37 @@ TEST(GridCdf, SignMatchesTheExactChecker) {
   }
 }
 
+// collisionDepth's certified radius, read from the grid without a query far
+// from contact, never reaches a configuration the exact checker calls in
+// collision; the depth is the field's where q collides.
+TEST(GridCdf, CertifiedRadiusOfCollisionDepthIsFree) {
+  const auto robot = twoLinkRobot();
+  const GridCdf field(robot, paperCircles(), 256);
+  CollisionChecker checker(robot);
+  checker.setObstacles(
+      {{Shape::sphere(0.3), Eigen::Isometry3d(Eigen::Translation3d(2.3, -2.3, 0)), "a"},
+       {Shape::sphere(0.3), Eigen::Isometry3d(Eigen::Translation3d(0, 2.45, 0)), "b"}});
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), unit(-1.0, 1.0);
+  int certifiedSome = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    const Eigen::VectorXd q = Eigen::Vector2d(angle(rng), angle(rng));
+    double radius = -1.0;
+    const double depth = field.collisionDepth(q, &radius);
+    EXPECT_NEAR(depth, std::min(0.0, field.nearest(q).distance), 1e-9) << q.transpose();
+    ASSERT_GE(radius, 0.0);
+    if (radius > 0) ++certifiedSome;
+    for (int k = 0; k < 20 && radius > 0; ++k) {
+      Eigen::Vector2d step(unit(rng), unit(rng));
+      // Clamped into the limits: still within the radius of q (the box is convex).
+      const Eigen::VectorXd p =
+          (q + radius * unit(rng) * step.normalized()).cwiseMax(-M_PI).cwiseMin(M_PI);
+      EXPECT_FALSE(checker.inCollision(p)) << q.transpose() << " radius " << radius;
+    }
+  }
+  EXPECT_GT(certifiedSome, 250);  // the test certifies something
+}
+
 TEST(GridCdf, RejectsRobotsThatAreNotPlanar2Dof) {
   const auto panda = std::make_shared<const RobotModel>(test::panda());
   EXPECT_THROW(GridCdf(panda, paperCircles(), 64), Error);

@@ -167,18 +167,28 @@ double GridCdf::certifiedDistance(const Eigen::VectorXd& q) const {
 }
 
 double GridCdf::collisionDepth(const Eigen::VectorXd& q) const {
+  return collisionDepth(q, nullptr);
+}
+
+double GridCdf::collisionDepth(const Eigen::VectorXd& q, double* certified) const {
   // The field is 1-Lipschitz: a node value above the node's distance from q
-  // (plus the crossings' own error) proves q free without a query.
+  // (plus the crossings' own error) proves q free without a query, and the
+  // excess is a certified radius.
   const double margin = 2.0 * spacing_.norm();
   const int node = nearestNodeIndex(q);
-  double depth = 0.0;
+  double depth = 0.0, radius = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < obstacles().size(); ++i) {
     const Layer& layer = layers_[i];
-    if (!layer.crossings.empty() && layer.nodeDistance[node] > margin) continue;
+    if (!layer.crossings.empty() && layer.nodeDistance[node] > margin) {
+      radius = std::min(radius, layer.nodeDistance[node] - margin);
+      continue;
+    }
     thread_local FieldValue value;
     evaluate(q, i, value);
     depth = std::min(depth, value.distance);
+    radius = std::min(radius, value.distance - spacing_.norm());  // as certifiedDistance
   }
+  if (certified) *certified = depth < 0 ? 0.0 : std::max(0.0, radius);
   return depth;
 }
 

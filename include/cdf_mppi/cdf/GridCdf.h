@@ -31,6 +31,9 @@ class GridCdf : public DistanceField {
   void evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValue& out) const override;
   using DistanceField::evaluate;
   double collisionDepth(const Eigen::VectorXd& q) const override;
+  /// The certified radius from the nearest node's values where they prove q
+  /// free, from the value where they do not: no query far from contact.
+  double collisionDepth(const Eigen::VectorXd& q, double* certified) const override;
   /// The value less a cell's diagonal, far above the value's own error.
   double certifiedDistance(const Eigen::VectorXd& q) const override;
 
