@@ -3,12 +3,11 @@ function(cdf_mppi_program name)
   target_link_libraries(${name} PRIVATE cdf_mppi::cdf_mppi Boost::program_options nlohmann_json::nlohmann_json)
 endfunction()
 
-cdf_mppi_program(fit_capsules)
 
 # SvgCanvas writes the figures of docs/; its colour maps are PNGs deflated by zlib.
 find_package(ZLIB REQUIRED)
 add_library(cdf_mppi_bench STATIC TrialRunner.cpp ProgramSupport.cpp TwoLinkMethods.cpp SvgCanvas.cpp)
-target_link_libraries(cdf_mppi_bench PUBLIC cdf_mppi::cdf_mppi nlohmann_json::nlohmann_json)
+target_link_libraries(cdf_mppi_bench PUBLIC cdf_mppi::cdf_mppi Boost::program_options nlohmann_json::nlohmann_json)
 target_link_libraries(cdf_mppi_bench PRIVATE ZLIB::ZLIB)
 
 function(cdf_mppi_benchmark name)
@@ -16,6 +15,7 @@ function(cdf_mppi_benchmark name)
   target_link_libraries(${name} PRIVATE cdf_mppi_bench)
 endfunction()
 
+cdf_mppi_benchmark(fit_capsules)
 cdf_mppi_benchmark(bench_two_link)
 cdf_mppi_benchmark(cdf_build)
 cdf_mppi_benchmark(cdf_accuracy)

@@ -9,6 +9,30 @@
 
 namespace cdf_mppi::bench {
 
+std::optional<boost::program_options::variables_map> parseCommandLine(
+    int argc, char** argv, const boost::program_options::options_description& desc) {
+  namespace po = boost::program_options;
+  po::variables_map vm;
+  po::store(po::parse_command_line(argc, argv, desc), vm);
+  if (vm.count("help")) {
+    std::cout << desc << "\n";
+    return std::nullopt;
+  }
+  po::notify(vm);
+  return vm;
+}
+
+std::vector<std::string> splitList(const std::string& list) {
+  std::vector<std::string> out;
+  std::size_t begin = 0;
+  while (begin <= list.size()) {
+    const std::size_t end = std::min(list.find(',', begin), list.size());
+    if (end > begin) out.push_back(list.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  return out;
+}
+
 RobotModel loadRobot(const std::string& nameOrPath) {
   if (nameOrPath == "panda") return RobotModel::loadUrdf(dataPath("robots/panda/panda.urdf"));
   if (nameOrPath == "two_link")

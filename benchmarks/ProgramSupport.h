@@ -1,13 +1,24 @@
 #pragma once
 // Small pieces every command-line program here shares.
 
+#include <boost/program_options.hpp>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "cdf_mppi/cdf/ContactLibrary.h"
 #include "cdf_mppi/robot/RobotModel.h"
 
 namespace cdf_mppi::bench {
+
+/// Parses the command line against `desc`; prints the help and returns
+/// nothing for --help. Throws boost's errors for unknown or bad options.
+std::optional<boost::program_options::variables_map> parseCommandLine(
+    int argc, char** argv, const boost::program_options::options_description& desc);
+
+/// "a,b,,c" -> {"a", "b", "c"}: a comma-separated list, empty items dropped.
+std::vector<std::string> splitList(const std::string& list);
 
 /// "panda" and "two_link" name the shipped robots; anything else is a URDF path.
 RobotModel loadRobot(const std::string& nameOrPath);

@@ -139,17 +139,6 @@ std::unique_ptr<CollisionChecker> makeJudge(const Setup& s) {
   return std::make_unique<CollisionChecker>(s.robot, options);
 }
 
-std::vector<std::string> split(const std::string& list) {
-  std::vector<std::string> out;
-  std::size_t begin = 0;
-  while (begin <= list.size()) {
-    const std::size_t end = std::min(list.find(',', begin), list.size());
-    if (end > begin) out.push_back(list.substr(begin, end - begin));
-    begin = end + 1;
-  }
-  return out;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -187,13 +176,8 @@ int main(int argc, char** argv) {
       "threads", po::value(&threads)->default_value(2), "worker threads or processes")(
       "trial", po::value(&replay), "run only this trial index, printing its states");
   try {
-    po::variables_map vm;
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    if (vm.count("help")) {
-      std::cout << desc << "\n";
-      return 0;
-    }
-    po::notify(vm);
+    const std::optional<po::variables_map> vm = bench::parseCommandLine(argc, argv, desc);
+    if (!vm) return 0;  // --help
     if (setup.scenario != 1 && setup.scenario != 2) throw Error("--scenario must be 1 or 2");
     if (trials < 1) throw Error("--trials must be at least 1");
     setup.robot = std::make_shared<const RobotModel>(bench::loadRobot("panda"));
@@ -221,7 +205,7 @@ int main(int argc, char** argv) {
     std::vector<bench::MethodReport> reports;
     std::vector<std::vector<std::uint64_t>> methodSeeds;  // per method, its trials' seeds
     const std::vector<std::size_t> allIndices = indices;
-    for (const std::string& method : split(methods)) {
+    for (const std::string& method : bench::splitList(methods)) {
       indices = allIndices;
       if (method.rfind("mppi_original", 0) == 0 && replay < 0 &&
           static_cast<int>(indices.size()) > horizonTrials)

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <map>
 
+#include "ProgramSupport.h"
 #include "TrialRunner.h"
 #include "TwoLinkMethods.h"
 #include "cdf_mppi/Error.h"
@@ -17,20 +18,7 @@
 using namespace cdf_mppi;
 namespace po = boost::program_options;
 
-namespace {
-
-std::vector<std::string> split(const std::string& list) {
-  std::vector<std::string> out;
-  std::size_t begin = 0;
-  while (begin <= list.size()) {
-    const std::size_t end = std::min(list.find(',', begin), list.size());
-    if (end > begin) out.push_back(list.substr(begin, end - begin));
-    begin = end + 1;
-  }
-  return out;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 int main(int argc, char** argv) {
   int trials = 500, resolution = 1024, threads = 2, replay = -1;
@@ -57,13 +45,8 @@ int main(int argc, char** argv) {
       "threads", po::value(&threads)->default_value(2), "worker threads (each trial on one)")(
       "trial", po::value(&replay), "replay only this trial index, printing each step");
   try {
-    po::variables_map vm;
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    if (vm.count("help")) {
-      std::cout << desc << "\n";
-      return 0;
-    }
-    po::notify(vm);
+    const std::optional<po::variables_map> vm = bench::parseCommandLine(argc, argv, desc);
+    if (!vm) return 0;  // --help
     if (trials < 1) throw Error("--trials must be at least 1");
 
     std::fprintf(stderr, "building the grid CDF (%d x %d nodes per obstacle)...\n", resolution,
@@ -92,7 +75,7 @@ int main(int argc, char** argv) {
     }
 
     std::vector<bench::MethodReport> reports;
-    for (const std::string& method : split(methods)) {
+    for (const std::string& method : bench::splitList(methods)) {
       bench::makeController(method, setup);  // unknown names fail before any work
       // IPOPT's MUMPS solver is not thread-safe: the QP's workers are processes.
       const auto makeWorker = [&]() -> bench::TrialFunction {

@@ -148,13 +148,8 @@ int main(int argc, char** argv) {
       "field value above which q counts as free")("threads", po::value(&threads)->default_value(2),
                                                   "worker threads");
   try {
-    po::variables_map vm;
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    if (vm.count("help")) {
-      std::cout << desc << "\n";
-      return 0;
-    }
-    po::notify(vm);
+    const std::optional<po::variables_map> vm = bench::parseCommandLine(argc, argv, desc);
+    if (!vm) return 0;  // --help
     const auto robot = std::make_shared<const RobotModel>(bench::loadRobot(robotName));
     if (libraryPath.empty()) libraryPath = bench::defaultLibraryPath(*robot, preset);
     const auto library = bench::cachedLibrary(*robot, libraryPath, preset, threads);

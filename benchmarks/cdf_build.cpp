@@ -22,13 +22,8 @@ int main(int argc, char** argv) {
       "preset", po::value(&preset)->default_value("full"), "small (tests) or full")(
       "threads", po::value(&threads)->default_value(2), "build threads");
   try {
-    po::variables_map vm;
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    if (vm.count("help")) {
-      std::cout << desc << "\n";
-      return 0;
-    }
-    po::notify(vm);
+    const std::optional<po::variables_map> vm = bench::parseCommandLine(argc, argv, desc);
+    if (!vm) return 0;  // --help
     const RobotModel robot = bench::loadRobot(robotName);
     if (out.empty()) out = bench::defaultLibraryPath(robot, preset);
     ContactLibrary::Options options = bench::libraryPreset(preset);

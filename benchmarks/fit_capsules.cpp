@@ -12,6 +12,7 @@
 #include <iostream>
 #include <random>
 
+#include "ProgramSupport.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/cdf/CapsuleModel.h"
 #include "cdf_mppi/robot/RobotModel.h"
@@ -190,13 +191,8 @@ int main(int argc, char** argv) {
       "split-gain", po::value(&splitGain)->default_value(0.25),
       "volume fraction a second capsule must save");
   try {
-    po::variables_map vm;
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    if (vm.count("help")) {
-      std::cout << desc << "\n";
-      return 0;
-    }
-    po::notify(vm);
+    const std::optional<po::variables_map> vm = bench::parseCommandLine(argc, argv, desc);
+    if (!vm) return 0;  // --help
     RobotModel::LoadOptions options;
     options.tipLink = tip;
     const RobotModel robot = RobotModel::loadUrdf(urdf, options);

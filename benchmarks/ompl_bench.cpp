@@ -54,17 +54,6 @@ struct Entry {
   int runsStarted = 0;
 };
 
-std::vector<std::string> split(const std::string& list) {
-  std::vector<std::string> out;
-  std::size_t begin = 0;
-  while (begin <= list.size()) {
-    const std::size_t end = std::min(list.find(',', begin), list.size());
-    if (end > begin) out.push_back(list.substr(begin, end - begin));
-    begin = end + 1;
-  }
-  return out;
-}
-
 /// OMPL 1.5.2's BIT* reports "current free states" and "current graph
 /// vertices" by listing its nearest-neighbour structures from the
 /// benchmark's progress thread while the planning thread rebuilds them: a
@@ -296,13 +285,8 @@ int main(int argc, char** argv) {
       "Panda contact library (built there if missing or stale)")(
       "json", po::value(&json), "also write the summary to this file");
   try {
-    po::variables_map vm;
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    if (vm.count("help")) {
-      std::cout << desc << "\n";
-      return 0;
-    }
-    po::notify(vm);
+    const std::optional<po::variables_map> vm = bench::parseCommandLine(argc, argv, desc);
+    if (!vm) return 0;  // --help
     if (runs < 1) throw Error("--runs must be at least 1");
     if (!(timeLimit > 0)) throw Error("--time must be positive");
     if (segments < 0) throw Error("--segments must not be negative");
@@ -311,7 +295,7 @@ int main(int argc, char** argv) {
       throw Error(std::string(kStatistics) +
                   " is not on PATH: it comes with OMPL (Debian: libompl-dev) and makes "
                   "benchmark.db from the logs");
-    const std::vector<std::string> plannerNames = split(plannerList);
+    const std::vector<std::string> plannerNames = bench::splitList(plannerList);
     if (plannerNames.empty()) throw Error("--planners names no planner");
 
     ::ompl::msg::setLogLevel(::ompl::msg::LOG_WARN);
@@ -334,7 +318,7 @@ int main(int argc, char** argv) {
     const auto judge = problem.makeChecker();
 
     std::string experiment = problemName;
-    if (vm.count("trial")) experiment += "_trial_" + std::to_string(trial);
+    if (vm->count("trial")) experiment += "_trial_" + std::to_string(trial);
     ::ompl::tools::Benchmark benchmark(*problem.setup, experiment);
     benchmark.addExperimentParameter("trial", "INTEGER", std::to_string(trial));
     benchmark.addExperimentParameter("goal_tolerance", "REAL",
@@ -437,7 +421,7 @@ int main(int argc, char** argv) {
                                    {"time_mean", s.meanTime()}});
     if (segments > 0) {
       const double length =
-          vm.count("segment-length") ? segmentLength : 0.2 * si->getMaximumExtent();
+          vm->count("segment-length") ? segmentLength : 0.2 * si->getMaximumExtent();
       if (!(length > 0)) throw Error("--segment-length must be positive");
       compareValidators(problem, segments, length, 0.001, seed, report);
     }

@@ -220,13 +220,8 @@ int main(int argc, char** argv) {
       "seed", po::value(&seed)->default_value(1), "seed of the scenes, starts and goals")(
       "out", po::value(&out), "SVG file to write");
   try {
-    po::variables_map vm;
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    if (vm.count("help")) {
-      std::cout << desc << "\n";
-      return 0;
-    }
-    po::notify(vm);
+    const std::optional<po::variables_map> vm = bench::parseCommandLine(argc, argv, desc);
+    if (!vm) return 0;  // --help
     if (out.empty()) throw Error("--out FILE.svg is required");
     if (scenario != 1 && scenario != 2) throw Error("--scenario must be 1 or 2");
     if (trials < 1) throw Error("--trials must be at least 1");

@@ -16,6 +16,7 @@
 #include <iostream>
 #include <thread>
 
+#include "ProgramSupport.h"
 #include "SvgCanvas.h"
 #include "TwoLinkMethods.h"
 #include "cdf_mppi/Error.h"
@@ -434,13 +435,8 @@ int main(int argc, char** argv) {
       "pixels per joint of the CDF colour map")("seed", po::value(&seed)->default_value(1),
                                                 "seed of the controllers' sample streams");
   try {
-    po::variables_map vm;
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    if (vm.count("help")) {
-      std::cout << desc << "\n";
-      return 0;
-    }
-    po::notify(vm);
+    const std::optional<po::variables_map> vm = bench::parseCommandLine(argc, argv, desc);
+    if (!vm) return 0;  // --help
     if (out.empty()) throw Error("--out FILE.svg is required");
     if (resolution < 16 || resolution > 2048) throw Error("--resolution must be in 16..2048");
     std::fprintf(stderr, "building the grid CDF (%d x %d nodes per obstacle)...\n", kGridResolution,
