@@ -6,22 +6,14 @@
 #include "cdf_mppi/control/CdfQp.h"
 #include "cdf_mppi/control/HorizonMppi.h"
 #include "cdf_mppi/control/RandomSampling.h"
+#include "cdf_mppi/ompl/ProblemFactory.h"
 #include "cdf_mppi/scene/Scenarios.h"
 
 namespace cdf_mppi::bench {
 
 OneStepMppi::Parameters paperOneStep(double temperature) {
-  OneStepMppi::Parameters p;
-  p.samples = 200;
-  p.timeStep = 0.01;
-  p.maxVelocity = 3.0;
-  p.cost.obstacleAngleWeight = 20.0;
-  p.cost.goalAngleWeight = 10.0;
-  p.cost.activationDistance = 0.5;
+  OneStepMppi::Parameters p = cdf_mppi::ompl::twoLinkParameters();
   p.update.temperature = temperature;
-  p.update.meanFilter = 0.5;
-  p.update.covarianceFilter = 0.5;
-  p.update.covarianceFloor = 1e-3;
   return p;
 }
 

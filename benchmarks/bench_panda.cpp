@@ -19,6 +19,7 @@
 #include "cdf_mppi/control/CdfQp.h"
 #include "cdf_mppi/control/HorizonMppi.h"
 #include "cdf_mppi/control/OneStepMppi.h"
+#include "cdf_mppi/ompl/ProblemFactory.h"
 #include "cdf_mppi/scene/Scenarios.h"
 
 using namespace cdf_mppi;
@@ -42,16 +43,8 @@ struct Setup {
 
 /// Table `tab:hyper7d`, "Ours", with the covariance floor of DESIGN.md.
 OneStepMppi::Parameters pandaOneStep(double temperature, double floor) {
-  OneStepMppi::Parameters p;
-  p.samples = 200;
-  p.timeStep = 0.01;
-  p.maxVelocity = 2.7;
-  p.cost.obstacleAngleWeight = 20.0;
-  p.cost.goalAngleWeight = 10.0;
-  p.cost.activationDistance = 1.0;
+  OneStepMppi::Parameters p = cdf_mppi::ompl::pandaParameters();
   p.update.temperature = temperature;
-  p.update.meanFilter = 0.5;
-  p.update.covarianceFilter = 0.5;
   p.update.covarianceFloor = floor;
   return p;
 }
