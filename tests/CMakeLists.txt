@@ -23,10 +23,11 @@ cdf_mppi_test(test_ompl_plugin)
 # The exported package as a user sees it: install into a temporary prefix,
 # then configure, build and run ompl_plugin/example against that prefix
 # alone (its data too: CDF_MPPI_DATA_DIR, so the source tree cannot stand in).
-# A sanitized library needs its runtime in the example too.
+# A sanitized library needs its runtime in the example too, and the same
+# Eigen allocator (CMakeLists.txt).
 set(example_flags "")
 if(CDF_MPPI_SANITIZE)
-  set(example_flags "-fsanitize=address,undefined")
+  set(example_flags "-fsanitize=address,undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1")
 endif()
 add_test(NAME OmplExampleAgainstInstalledPackage
   COMMAND sh -c "set -e
