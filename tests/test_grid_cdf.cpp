@@ -22,6 +22,16 @@ std::vector<Sphere> paperCircles() {
   return {{Eigen::Vector3d(2.3, -2.3, 0), 0.3, 0}, {Eigen::Vector3d(0.0, 2.45, 0), 0.3, 1}};
 }
 
+/// The exact checker of the arm against paperCircles().
+std::unique_ptr<CollisionChecker> paperCirclesChecker(
+    const std::shared_ptr<const RobotModel>& robot) {
+  auto checker = std::make_unique<CollisionChecker>(robot);
+  checker->setObstacles(
+      {{Shape::sphere(0.3), Eigen::Isometry3d(Eigen::Translation3d(2.3, -2.3, 0)), "a"},
+       {Shape::sphere(0.3), Eigen::Isometry3d(Eigen::Translation3d(0, 2.45, 0)), "b"}});
+  return checker;
+}
+
 /// Brute-force contact set: along every line q1 = const and q2 = const of an
 /// m x m grid, each sign change of the clearance, located by bisection.
 std::vector<Eigen::Vector2d> denseContacts(const GridCdf& field, const Sphere& ball, int m) {
@@ -115,17 +125,14 @@ TEST(GridCdf, GradientIsUnitAndMatchesFiniteDifferences) {
 TEST(GridCdf, SignMatchesTheExactChecker) {
   const auto robot = twoLinkRobot();
   const GridCdf field(robot, paperCircles(), 256);
-  CollisionChecker checker(robot);
-  checker.setObstacles(
-      {{Shape::sphere(0.3), Eigen::Isometry3d(Eigen::Translation3d(2.3, -2.3, 0)), "a"},
-       {Shape::sphere(0.3), Eigen::Isometry3d(Eigen::Translation3d(0, 2.45, 0)), "b"}});
+  const auto checker = paperCirclesChecker(robot);
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> angle(-M_PI, M_PI);
   for (int trial = 0; trial < 2000; ++trial) {
     const Eigen::VectorXd q = Eigen::Vector2d(angle(rng), angle(rng));
     const double d = field.nearest(q).distance;
     if (std::abs(d) < 1e-6) continue;
-    EXPECT_EQ(d < 0, checker.inCollision(q)) << q.transpose() << " field " << d;
+    EXPECT_EQ(d < 0, checker->inCollision(q)) << q.transpose() << " field " << d;
   }
 }
 
@@ -135,10 +142,7 @@ TEST(GridCdf, SignMatchesTheExactChecker) {
 TEST(GridCdf, CertifiedRadiusOfCollisionDepthIsFree) {
   const auto robot = twoLinkRobot();
   const GridCdf field(robot, paperCircles(), 256);
-  CollisionChecker checker(robot);
-  checker.setObstacles(
-      {{Shape::sphere(0.3), Eigen::Isometry3d(Eigen::Translation3d(2.3, -2.3, 0)), "a"},
-       {Shape::sphere(0.3), Eigen::Isometry3d(Eigen::Translation3d(0, 2.45, 0)), "b"}});
+  const auto checker = paperCirclesChecker(robot);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> angle(-M_PI, M_PI), unit(-1.0, 1.0);
   int certifiedSome = 0;
@@ -154,7 +158,7 @@ TEST(GridCdf, CertifiedRadiusOfCollisionDepthIsFree) {
       // Clamped into the limits: still within the radius of q (the box is convex).
       const Eigen::VectorXd p =
           (q + radius * unit(rng) * step.normalized()).cwiseMax(-M_PI).cwiseMin(M_PI);
-      EXPECT_FALSE(checker.inCollision(p)) << q.transpose() << " radius " << radius;
+      EXPECT_FALSE(checker->inCollision(p)) << q.transpose() << " radius " << radius;
     }
   }
   EXPECT_GT(certifiedSome, 250);  // the test certifies something

@@ -14,6 +14,15 @@ void require(bool ok, const char* name, double value, const char* rule) {
   msg << "MPPI parameter '" << name << "' = " << value << " is invalid: " << rule;
   throw Error(msg.str());
 }
+
+void requireNonNegative(double value, const char* name) {
+  require(value >= 0 && std::isfinite(value), name, value, "must be finite and not negative");
+}
+
+/// Whether a field value has a direction the controller can use in R^n.
+bool hasDirection(const FieldValue& v, Eigen::Index n) {
+  return v.gradient.size() == n && v.gradient.squaredNorm() > 1e-12;
+}
 }  // namespace
 
 void OneStepMppi::validate(const Parameters& p, std::size_t dof) {
@@ -37,15 +46,11 @@ void OneStepMppi::validate(const Parameters& p, std::size_t dof) {
   require(p.cost.activationDistance >= 0, "activationDistance", p.cost.activationDistance,
           "must not be negative");
   // A negative rate, margin or distance would turn the barrier inside out.
-  require(p.safetyRate >= 0 && std::isfinite(p.safetyRate), "safetyRate", p.safetyRate,
-          "must be finite and not negative");
-  require(p.safetyMargin >= 0 && std::isfinite(p.safetyMargin), "safetyMargin", p.safetyMargin,
-          "must be finite and not negative");
-  require(p.safetyDistance >= 0 && std::isfinite(p.safetyDistance), "safetyDistance",
-          p.safetyDistance, "must be finite and not negative");
+  requireNonNegative(p.safetyRate, "safetyRate");
+  requireNonNegative(p.safetyMargin, "safetyMargin");
+  requireNonNegative(p.safetyDistance, "safetyDistance");
   require(p.escapeWindow >= 0, "escapeWindow", p.escapeWindow, "must not be negative");
-  require(p.escapeProgress >= 0 && std::isfinite(p.escapeProgress), "escapeProgress",
-          p.escapeProgress, "must be finite and not negative");
+  requireNonNegative(p.escapeProgress, "escapeProgress");
 }
 
 OneStepMppi::OneStepMppi(std::shared_ptr<const DistanceField> field, Eigen::VectorXd lower,
@@ -135,8 +140,7 @@ void OneStepMppi::beginEscape() {
 void OneStepMppi::followLevelSet() {
   const FieldValue* nearest = nullptr;
   for (const FieldValue& v : values_)
-    if (v.gradient.size() == toGoal_.size() && v.gradient.squaredNorm() > 1e-12 &&
-        (nearest == nullptr || v.distance < nearest->distance))
+    if (hasDirection(v, toGoal_.size()) && (nearest == nullptr || v.distance < nearest->distance))
       nearest = &v;
   if (nearest != nullptr)
     escapeDirection_ -= escapeDirection_.dot(nearest->gradient) / nearest->gradient.squaredNorm() *
@@ -166,9 +170,7 @@ void OneStepMppi::applyBarrier(const Eigen::VectorXd& q) {
   for (const auto& field : fields_) {
     field->within(q, parameters_.safetyMargin, within_);
     for (const FieldValue& v : within_)
-      if (std::isfinite(v.distance) && v.gradient.size() == control_.size() &&
-          v.gradient.squaredNorm() > 1e-12)
-        barrier_.push_back(v);
+      if (std::isfinite(v.distance) && hasDirection(v, control_.size())) barrier_.push_back(v);
   }
   // The nearest control to the MPPI mean in the polyhedron
   //   grad f_i . u >= -kappa (f_i - delta),  lower <= q + dt u <= upper,
