@@ -68,6 +68,7 @@ add_library(cdf_mppi
   ompl_plugin/src/CdfMotionValidator.cpp
   ompl_plugin/src/CdfMppiPlanner.cpp
   ompl_plugin/src/ProblemFactory.cpp
+  ompl_plugin/src/ValidatorComparison.cpp
 )
 add_library(cdf_mppi::cdf_mppi ALIAS cdf_mppi)
 target_include_directories(cdf_mppi

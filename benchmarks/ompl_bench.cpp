@@ -20,21 +20,19 @@
 #include <ompl/util/RandomNumbers.h>
 #include <unistd.h>
 #include <boost/program_options.hpp>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
-#include <random>
 
 #include "ProgramSupport.h"
 #include "TrialRunner.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/ompl/CdfMotionValidator.h"
 #include "cdf_mppi/ompl/CdfMppiPlanner.h"
-#include "cdf_mppi/ompl/CdfStateValidityChecker.h"
 #include "cdf_mppi/ompl/ProblemFactory.h"
+#include "cdf_mppi/ompl/ValidatorComparison.h"
 
 using namespace cdf_mppi;
 namespace co = cdf_mppi::ompl;
@@ -114,10 +112,6 @@ Eigen::VectorXd vectorOf(const ob::State* s, unsigned int n) {
   return Eigen::Map<const Eigen::VectorXd>(s->as<ob::RealVectorStateSpace::StateType>()->values, n);
 }
 
-void setValues(ob::State* s, const Eigen::VectorXd& q) {
-  Eigen::Map<Eigen::VectorXd>(s->as<ob::RealVectorStateSpace::StateType>()->values, q.size()) = q;
-}
-
 /// Whether the exact checker finds the path inside the limits and free,
 /// checked at kJudgeResolution.
 bool judgedFree(const ::ompl::geometric::PathGeometric& path, const CollisionChecker& judge) {
@@ -165,93 +159,46 @@ std::vector<PlannerSummary> summarise(const ::ompl::tools::Benchmark::CompleteEx
   return out;
 }
 
-struct ValidatorCounts {
-  int accepted = 0;
-  std::size_t exactChecks = 0, certificates = 0;
-  double seconds = 0.0;
-};
-
-/// Both motion validators at `resolution` on the same random segments: a
-/// free first state, an end up to `maxLength` away in a random direction.
+/// Both motion validators at `resolution` on the same random segments,
+/// printed and recorded in `report`.
 void compareValidators(const co::Problem& problem, int count, double maxLength, double resolution,
                        std::uint64_t seed, nlohmann::json& report) {
-  using Clock = std::chrono::steady_clock;
-  const ob::SpaceInformationPtr& si = problem.setup->getSpaceInformation();
-  const unsigned int n = si->getStateDimension();
-  const double savedFraction = si->getStateValidityCheckingResolution();
-  si->setStateValidityCheckingResolution(resolution / si->getMaximumExtent());
-  si->setup();
-  auto cdf = std::dynamic_pointer_cast<co::CdfMotionValidator>(
-      co::makeCdfMotionValidator(problem, resolution));
-  ob::DiscreteMotionValidator discrete(si);
-  auto* validity = dynamic_cast<co::CdfStateValidityChecker*>(si->getStateValidityChecker().get());
-
-  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> segments;
-  {
-    const auto checker = problem.makeChecker();
-    std::mt19937_64 rng(seed);
-    std::normal_distribution<double> normal;
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
-    while (static_cast<int>(segments.size()) < count) {
-      const Eigen::VectorXd from = sampleFreeConfiguration(*checker, rng);
-      Eigen::VectorXd direction(n);
-      for (unsigned int i = 0; i < n; ++i)
-        direction[i] = normal(rng);
-      segments.emplace_back(from, problem.robot->clampToLimits(from + maxLength * unit(rng) *
-                                                                          direction.normalized()));
-    }
-  }
-  ob::State *a = si->allocState(), *b = si->allocState();
-  ValidatorCounts byCdf, byDiscrete;
-  int disagreements = 0;
   bench::ProgressBar bar("motion validators");
-  for (std::size_t k = 0; k < segments.size(); ++k) {
-    setValues(a, segments[k].first);
-    setValues(b, segments[k].second);
-    Clock::time_point begin = Clock::now();
-    const bool c = cdf->checkMotion(a, b);
-    byCdf.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
-    const std::size_t before = validity->exactChecks();
-    begin = Clock::now();
-    const bool d = discrete.checkMotion(a, b);
-    byDiscrete.seconds += std::chrono::duration<double>(Clock::now() - begin).count();
-    byDiscrete.exactChecks += validity->exactChecks() - before;
-    byCdf.accepted += c;
-    byDiscrete.accepted += d;
-    disagreements += c != d;
-    bar.update(static_cast<double>(k + 1) / segments.size());
-  }
-  byCdf.exactChecks = cdf->exactChecks();
-  byCdf.certificates = cdf->certificates();
-  si->freeState(a);
-  si->freeState(b);
-  si->setStateValidityCheckingResolution(savedFraction);
-  si->setup();
+  // No dense re-check of the accepted segments: tests/test_ompl_plugin.cpp
+  // makes it, and for 2000 Panda segments it would cost more than the rest.
+  const co::ValidatorComparison c =
+      co::compareMotionValidators(problem, co::randomMotions(problem, count, maxLength, seed),
+                                  resolution, false, [&](double done) { bar.update(done); });
 
   std::printf(
       "\nMotion validators on the same %d random segments (%s; free start, length up to "
       "%.2f rad), resolution %.3f rad:\n",
       count, problem.name.c_str(), maxLength, resolution);
   std::printf("  %-26s accepts %5d  exact checks %10zu  field certificates %9zu  %7.3f s\n",
-              "CdfMotionValidator", byCdf.accepted, byCdf.exactChecks, byCdf.certificates,
-              byCdf.seconds);
+              "CdfMotionValidator", c.acceptedByCdf, c.cdfExactChecks, c.cdfCertificates,
+              c.cdfSeconds);
   std::printf("  %-26s accepts %5d  exact checks %10zu  %29s %7.3f s\n", "DiscreteMotionValidator",
-              byDiscrete.accepted, byDiscrete.exactChecks, "", byDiscrete.seconds);
+              c.acceptedByDiscrete, c.discreteExactChecks, "", c.discreteSeconds);
   std::printf(
       "  %.1fx fewer exact checks; %d segments judged differently (collisions thinner "
       "than the resolution)\n",
-      static_cast<double>(byDiscrete.exactChecks) /
-          static_cast<double>(std::max<std::size_t>(1, byCdf.exactChecks)),
-      disagreements);
-  const auto counts = [](const ValidatorCounts& v) {
-    return nlohmann::json{{"accepted", v.accepted},
-                          {"exact_checks", v.exactChecks},
-                          {"field_certificates", v.certificates},
-                          {"seconds", v.seconds}};
+      static_cast<double>(c.discreteExactChecks) /
+          static_cast<double>(std::max<std::size_t>(1, c.cdfExactChecks)),
+      c.disagreements);
+  const auto counts = [](int accepted, std::size_t exactChecks, std::size_t certificates,
+                         double seconds) {
+    return nlohmann::json{{"accepted", accepted},
+                          {"exact_checks", exactChecks},
+                          {"field_certificates", certificates},
+                          {"seconds", seconds}};
   };
-  report["motion_validators"] = {{"segments", count},        {"max_length", maxLength},
-                                 {"resolution", resolution}, {"disagreements", disagreements},
-                                 {"cdf", counts(byCdf)},     {"discrete", counts(byDiscrete)}};
+  report["motion_validators"] = {
+      {"segments", count},
+      {"max_length", maxLength},
+      {"resolution", resolution},
+      {"disagreements", c.disagreements},
+      {"cdf", counts(c.acceptedByCdf, c.cdfExactChecks, c.cdfCertificates, c.cdfSeconds)},
+      {"discrete", counts(c.acceptedByDiscrete, c.discreteExactChecks, 0, c.discreteSeconds)}};
 }
 
 }  // namespace

@@ -3,7 +3,6 @@
 // validator against the exact checker and OMPL's DiscreteMotionValidator.
 #include <gtest/gtest.h>
 
-#include <ompl/base/DiscreteMotionValidator.h>
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -17,10 +16,10 @@
 #include "TestRobots.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/cdf/ContactLibraryCdf.h"
-#include "cdf_mppi/ompl/CdfMotionValidator.h"
 #include "cdf_mppi/ompl/CdfMppiPlanner.h"
 #include "cdf_mppi/ompl/CdfStateValidityChecker.h"
 #include "cdf_mppi/ompl/ProblemFactory.h"
+#include "cdf_mppi/ompl/ValidatorComparison.h"
 #include "cdf_mppi/scene/Scenarios.h"
 
 using namespace cdf_mppi;
@@ -59,71 +58,15 @@ Eigen::VectorXd configurationInCollision(const co::Problem& problem, std::mt1993
   }
 }
 
-/// A random segment of the kind planners check: a valid first state and an
-/// end up to `maxLength` away in a random direction, inside the limits.
-struct Segment {
-  Eigen::VectorXd from, to;
-};
-std::vector<Segment> randomSegments(const co::Problem& problem, int count, double maxLength,
-                                    std::uint32_t seed) {
-  const auto checker = problem.makeChecker();
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> normal;
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::vector<Segment> segments;
-  while (static_cast<int>(segments.size()) < count) {
-    const Eigen::VectorXd from = test::randomConfiguration(*problem.robot, rng);
-    if (checker->inCollision(from)) continue;
-    Eigen::VectorXd direction(from.size());
-    for (Eigen::Index i = 0; i < direction.size(); ++i)
-      direction[i] = normal(rng);
-    const Eigen::VectorXd to =
-        problem.robot->clampToLimits(from + maxLength * unit(rng) * direction.normalized());
-    segments.push_back({from, to});
-  }
-  return segments;
-}
-
-struct ValidatorComparison {
-  int segments = 0, acceptedByCdf = 0, acceptedByDiscrete = 0, unsound = 0;
-  std::size_t cdfExactChecks = 0, cdfCertificates = 0, discreteExactChecks = 0;
-};
-
-/// Runs the CDF motion validator and OMPL's discrete one at the same
-/// resolution on the same segments, and re-checks every segment the CDF
-/// validator accepts densely with the exact checker.
-ValidatorComparison compareValidators(const co::Problem& problem,
-                                      const std::vector<Segment>& segments, double resolution) {
-  const ob::SpaceInformationPtr& si = problem.setup->getSpaceInformation();
-  si->setStateValidityCheckingResolution(resolution / si->getMaximumExtent());
-  si->setup();
-  auto cdf = std::dynamic_pointer_cast<co::CdfMotionValidator>(
-      co::makeCdfMotionValidator(problem, resolution));
-  ob::DiscreteMotionValidator discrete(si);
-  auto* validity = dynamic_cast<co::CdfStateValidityChecker*>(si->getStateValidityChecker().get());
-  const auto judge = problem.makeChecker();
-  ob::State *a = si->allocState(), *b = si->allocState();
-  ValidatorComparison c;
-  for (const Segment& s : segments) {
-    setValues(a, s.from);
-    setValues(b, s.to);
-    const bool byCdf = cdf->checkMotion(a, b);
-    const std::size_t before = validity->exactChecks();
-    const bool byDiscrete = discrete.checkMotion(a, b);
-    c.discreteExactChecks += validity->exactChecks() - before;
-    ++c.segments;
-    c.acceptedByCdf += byCdf;
-    c.acceptedByDiscrete += byDiscrete;
-    if (byCdf && judge->segmentInCollision(s.from, s.to, resolution)) ++c.unsound;
-  }
-  c.cdfExactChecks = cdf->exactChecks();
-  c.cdfCertificates = cdf->certificates();
-  si->freeState(a);
-  si->freeState(b);
+/// Both validators at 0.001 rad on the motions, every motion the CDF
+/// validator accepts re-checked by the exact checker; prints the counts.
+co::ValidatorComparison compareAtFineResolution(const co::Problem& problem,
+                                                const std::vector<co::Motion>& motions) {
+  const co::ValidatorComparison c = co::compareMotionValidators(problem, motions, 0.001, true);
   std::printf(
       "  %d segments: CDF validator accepts %d with %zu exact checks (+%zu field "
       "certificates); DiscreteMotionValidator accepts %d with %zu exact checks (%.1fx)\n",
-      c.segments, c.acceptedByCdf, c.cdfExactChecks, c.cdfCertificates, c.acceptedByDiscrete,
+      c.motions, c.acceptedByCdf, c.cdfExactChecks, c.cdfCertificates, c.acceptedByDiscrete,
       c.discreteExactChecks,
       static_cast<double>(c.discreteExactChecks) / std::max<std::size_t>(1, c.cdfExactChecks));
   return c;
@@ -346,11 +289,11 @@ TEST(OmplCdfStateValidityChecker, AgreesWithTheExactCheckerAndRejectsNanAndOutOf
 
 TEST(OmplCdfMotionValidator, TwoLinkNeverAcceptsACollidingSegmentAndChecksFarLess) {
   const co::Problem problem = twoLinkPaperProblem();
-  const ValidatorComparison c =
-      compareValidators(problem, randomSegments(problem, 3000, 1.0, 11), 0.001);
+  const co::ValidatorComparison c =
+      compareAtFineResolution(problem, co::randomMotions(problem, 3000, 1.0, 11));
   EXPECT_EQ(c.unsound, 0);
-  EXPECT_GT(c.segments - c.acceptedByCdf, 100);  // the set has colliding segments
-  EXPECT_GT(c.acceptedByCdf, 1000);              // and free ones
+  EXPECT_GT(c.motions - c.acceptedByCdf, 100);  // the set has colliding segments
+  EXPECT_GT(c.acceptedByCdf, 1000);             // and free ones
   // Both are discrete at 0.001 rad near the obstacles: they agree but for
   // collisions thinner than the resolution.
   EXPECT_LE(std::abs(c.acceptedByCdf - c.acceptedByDiscrete), 3);
@@ -364,7 +307,7 @@ TEST(OmplCdfMotionValidator, LastValidStateIsFreeAndOnTheSegment) {
   const auto judge = problem.makeChecker();
   ob::State *a = si->allocState(), *b = si->allocState(), *last = si->allocState();
   int invalid = 0;
-  for (const Segment& s : randomSegments(problem, 500, 2.0, 12)) {
+  for (const co::Motion& s : co::randomMotions(problem, 500, 2.0, 12)) {
     setValues(a, s.from);
     setValues(b, s.to);
     std::pair<ob::State*, double> lastValid(last, -1.0);
@@ -396,10 +339,10 @@ TEST(OmplCdfMotionValidator, PandaNeverAcceptsACollidingSegmentAndChecksFarLess)
       ContactLibrary::build(*robot, ContactLibrary::Options::small()));
   const co::Problem problem = co::pandaProblem(1, 0, options);
   ASSERT_EQ(problem.fields.size(), 2u);  // the cross and the robot itself
-  const ValidatorComparison c =
-      compareValidators(problem, randomSegments(problem, 300, 0.5, 13), 0.001);
+  const co::ValidatorComparison c =
+      compareAtFineResolution(problem, co::randomMotions(problem, 300, 0.5, 13));
   EXPECT_EQ(c.unsound, 0);
-  EXPECT_GT(c.segments - c.acceptedByCdf, 10);
+  EXPECT_GT(c.motions - c.acceptedByCdf, 10);
   EXPECT_GT(c.acceptedByCdf, 100);
   EXPECT_LE(std::abs(c.acceptedByCdf - c.acceptedByDiscrete), 3);
   EXPECT_LT(3 * c.cdfExactChecks, c.discreteExactChecks);
