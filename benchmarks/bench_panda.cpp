@@ -36,8 +36,7 @@ struct Setup {
   std::uint64_t seed = 1;
   double temperature = 0.03;
   double covarianceFloor = 1e-3;
-  double safetyRate = 5.0;
-  int escapeWindow = 50;
+  OneStepMppi::Parameters extensions = cdf_mppi::ompl::withExtensions({});  // their values
   int refreshSteps = 10;
 };
 
@@ -50,9 +49,10 @@ OneStepMppi::Parameters pandaOneStep(double temperature, double floor) {
 }
 
 /// A one-step method's name: cdf_mppi, then any of _safe (the barrier),
-/// _escape (deadlock escape), _spheres (balls with their radii), in order.
+/// _escape (deadlock escape), _arrive (slowing on arrival), _spheres (balls
+/// with their radii), in order.
 struct OneStepVariant {
-  bool known = false, safe = false, escape = false, spheres = false;
+  bool known = false, safe = false, escape = false, arrive = false, spheres = false;
 };
 
 OneStepVariant oneStepVariant(std::string name) {
@@ -60,8 +60,10 @@ OneStepVariant oneStepVariant(std::string name) {
   const std::string base = "cdf_mppi";
   if (name.compare(0, base.size(), base) != 0) return v;
   name.erase(0, base.size());
-  for (auto [flag, token] :
-       {std::pair{&v.safe, "_safe"}, {&v.escape, "_escape"}, {&v.spheres, "_spheres"}}) {
+  for (auto [flag, token] : {std::pair{&v.safe, "_safe"},
+                             {&v.escape, "_escape"},
+                             {&v.arrive, "_arrive"},
+                             {&v.spheres, "_spheres"}}) {
     const std::string t = token;
     if (name.compare(0, t.size(), t) == 0) *flag = true, name.erase(0, t.size());
   }
@@ -91,8 +93,9 @@ std::unique_ptr<Controller> makeController(const std::string& method, const Setu
   const Eigen::VectorXd lo = s.robot->lowerLimits(), hi = s.robot->upperLimits();
   if (const OneStepVariant v = oneStepVariant(method); v.known) {
     OneStepMppi::Parameters p = pandaOneStep(s.temperature, s.covarianceFloor);
-    if (v.safe) p.safetyRate = s.safetyRate;
-    if (v.escape) p.escapeWindow = s.escapeWindow;
+    if (v.safe) p.safetyRate = s.extensions.safetyRate;
+    if (v.escape) p.escapeWindow = s.extensions.escapeWindow;
+    if (v.arrive) p.goalGain = s.extensions.goalGain;
     return std::make_unique<OneStepMppi>(fields, lo, hi, p);
   }
   if (method == "mppi_original" || method == "mppi_original_code_stay") {
@@ -117,7 +120,7 @@ std::unique_ptr<Controller> makeController(const std::string& method, const Setu
     return std::make_unique<CdfQp>(fields.front(), lo, hi, p);  // the paper's QP: obstacles
   }
   throw Error("unknown method '" + method +
-              "' (cdf_mppi[_safe][_escape][_spheres], qp_ipopt, mppi_original, "
+              "' (cdf_mppi[_safe][_escape][_arrive][_spheres], qp_ipopt, mppi_original, "
               "mppi_original_code_stay)");
 }
 
@@ -135,7 +138,7 @@ std::unique_ptr<CollisionChecker> makeJudge(const Setup& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int trials = 100, threads = 2, replay = -1, horizonTrials = 20;
+  int trials = 100, threads = 2, replay = -1, horizonTrials = 20, printEvery = 20;
   std::string json, methods, libraryPath;
   Setup setup;
   EpisodeOptions options;
@@ -149,16 +152,20 @@ int main(int argc, char** argv) {
       "json", po::value(&json), "write the report to this file")(
       "methods",
       po::value(&methods)->default_value(
-          "cdf_mppi,cdf_mppi_spheres,cdf_mppi_safe_spheres,cdf_mppi_safe_escape_spheres,qp_ipopt,"
-          "mppi_original"),
+          "cdf_mppi,cdf_mppi_spheres,cdf_mppi_safe_spheres,cdf_mppi_safe_arrive_spheres,"
+          "cdf_mppi_safe_escape_arrive_spheres,qp_ipopt,mppi_original"),
       "comma-separated methods")("temperature", po::value(&setup.temperature)->default_value(0.03),
                                  "beta of cdf_mppi")(
       "covariance-floor", po::value(&setup.covarianceFloor)->default_value(1e-3),
       "added to cdf_mppi's covariance each step")(
-      "safety-rate", po::value(&setup.safetyRate)->default_value(5.0),
+      "safety-rate",
+      po::value(&setup.extensions.safetyRate)->default_value(setup.extensions.safetyRate),
       "kappa (1/s) of the barrier of the _safe methods")(
-      "escape-window", po::value(&setup.escapeWindow)->default_value(50),
+      "escape-window",
+      po::value(&setup.extensions.escapeWindow)->default_value(setup.extensions.escapeWindow),
       "steps of the progress window and of an escape, _escape methods")(
+      "goal-gain", po::value(&setup.extensions.goalGain)->default_value(setup.extensions.goalGain),
+      "k (1/s) of the speed cap k |q_f - q| of the _arrive methods")(
       "refresh-steps", po::value(&setup.refreshSteps)->default_value(10),
       "queries between full searches of a remembered contact (0: always full)")(
       "max-steps", po::value(&options.maxSteps)->default_value(1000), "step limit per trial")(
@@ -167,12 +174,15 @@ int main(int argc, char** argv) {
       "horizon-trials", po::value(&horizonTrials)->default_value(20),
       "the horizon MPPI runs on the first this many trials only (it is some 50 times slower)")(
       "threads", po::value(&threads)->default_value(2), "worker threads or processes")(
-      "trial", po::value(&replay), "run only this trial index, printing its states");
+      "trial", po::value(&replay), "run only this trial index, printing its states")(
+      "print-every", po::value(&printEvery)->default_value(20),
+      "with --trial: print every this many states");
   try {
     const std::optional<po::variables_map> vm = bench::parseCommandLine(argc, argv, desc);
     if (!vm) return 0;  // --help
     if (setup.scenario != 1 && setup.scenario != 2) throw Error("--scenario must be 1 or 2");
     if (trials < 1) throw Error("--trials must be at least 1");
+    if (printEvery < 1) throw Error("--print-every must be at least 1");
     setup.robot = std::make_shared<const RobotModel>(bench::loadRobot("panda"));
     setup.srdf = dataPath("robots/panda/panda.srdf");
     setup.library = bench::cachedLibrary(*setup.robot, libraryPath, "full", threads);
@@ -224,8 +234,9 @@ int main(int argc, char** argv) {
         std::printf("%s: %s after %d steps, path %.3f rad %s\n", method.c_str(),
                     toString(r.outcome), r.steps, r.pathLength,
                     reports.back().outcomes[0].contact.c_str());
-        for (std::size_t t = 0; t < r.trajectory.size(); t += 20) {
-          std::printf("  step %4zu  q =", t);
+        const Eigen::VectorXd& goal = scenario[replay].goal;
+        for (std::size_t t = 0; t < r.trajectory.size(); t += printEvery) {
+          std::printf("  step %4zu  to goal %.3f rad  q =", t, (goal - r.trajectory[t]).norm());
           for (int j = 0; j < 7; ++j)
             std::printf(" %+.3f", r.trajectory[t][j]);
           std::printf("\n");

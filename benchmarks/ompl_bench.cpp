@@ -2,16 +2,15 @@
 //
 // One problem (the two-link paper pair or a random trial, or a Panda
 // scenario trial), every planner on the same SimpleSetup: CDF-MPPI as the
-// paper has it, with restarts, and with restarts, barrier and escape
-// ("+safe"); RRT, RRTConnect, PRM, RRT*, BIT* and KPIECE1 each with
-// OMPL's DiscreteMotionValidator and with the CDF motion validator (switched
-// per run by the benchmark's pre-run event; "+CDF-MV" in the planner's
-// name). Writes the OMPL log into --out, turns every log there into
-// benchmark.db with ompl_benchmark_statistics, and prints per planner the
-// success rate and mean solution length. A run counts as a success when the
-// planner reports an exact solution *and* the exact checker finds its path
-// free at 0.001 rad. Then both motion validators check the same random
-// segments at 0.001 rad, and their exact-check counts are printed.
+// paper has it, with restarts, and with restarts and the project's
+// extensions ("+safe", ProblemFactory's withExtensions); RRT, RRTConnect, PRM, RRT*, BIT* and
+// KPIECE1 each with OMPL's DiscreteMotionValidator and with the CDF motion validator (switched per
+// run by the benchmark's pre-run event; "+CDF-MV" in the planner's name). Writes the OMPL log into
+// --out, turns every log there into benchmark.db with ompl_benchmark_statistics, and prints per
+// planner the success rate and mean solution length. A run counts as a success when the planner
+// reports an exact solution *and* the exact checker finds its path free at 0.001 rad. Then both
+// motion validators check the same random segments at 0.001 rad, and their exact-check counts are
+// printed.
 #include <ompl/base/DiscreteMotionValidator.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
@@ -82,14 +81,14 @@ std::vector<Entry> makeEntries(const std::vector<std::string>& names, const co::
       restarting.planner->setName("CDF-MPPI+restarts");
       restarting.planner->params().setParam("restarts", "1");
       entries.push_back(restarting);
-      // Beyond the paper, as bench_panda's cdf_mppi_safe_escape_spheres:
-      // the barrier and the deadlock escape, with restarts.
-      Entry safe{co::makePlanner(name, problem), false};
+      // Beyond the paper, as bench_panda's cdf_mppi_safe_escape_arrive_spheres:
+      // the barrier, the deadlock escape and the slowing on arrival, with
+      // restarts.
+      co::Problem extended = problem;
+      extended.parameters = co::withExtensions(problem.parameters);
+      Entry safe{co::makePlanner(name, extended), false};
       safe.planner->setName("CDF-MPPI+safe");
-      for (const auto& [param, value] :
-           {std::pair{"restarts", "1"}, {"safety_rate", "5"}, {"escape_window", "50"}})
-        if (!safe.planner->params().setParam(param, value))
-          throw Error(std::string("CDF-MPPI refuses ") + param + " = " + value);
+      safe.planner->params().setParam("restarts", "1");
       entries.push_back(safe);
       continue;
     }

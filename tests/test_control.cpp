@@ -98,6 +98,33 @@ TEST(Control, EscapeSteersAlongTheLevelSetAfterAWindowWithoutProgress) {
   }
 }
 
+// The angle cost sets only the direction: without the gain the arm arrives at
+// the sampled speed; with it each step is at most goalGain dt |q_f - q_t| long,
+// so the distance to the goal shrinks geometrically once the direction holds.
+TEST(Control, GoalGainSlowsTheArrival) {
+  const auto far = std::make_shared<DiscField>(Eigen::Vector2d(10, 10), 0.5);
+  const Eigen::Vector2d start(0.3, -0.2), goal(0.0, 0.0);
+  OneStepMppi::Parameters p = tableParameters();
+  for (const double gain : {0.0, 5.0}) {
+    p.goalGain = gain;
+    OneStepMppi mppi(far, Eigen::Vector2d(-3, -3), Eigen::Vector2d(3, 3), p);
+    mppi.reset(start, goal, 1);
+    Eigen::VectorXd q = start, next;
+    double longest = 0.0;  // the longest step relative to dt |q_f - q_t|
+    for (int t = 0; t < 300; ++t) {
+      mppi.step(q, next);
+      longest = std::max(longest, (next - q).norm() / (p.timeStep * (goal - q).norm()));
+      q = next;
+    }
+    if (gain > 0) {
+      EXPECT_LE(longest, gain + 1e-9);
+      EXPECT_LT((goal - q).norm(), 1e-3);
+    } else {
+      EXPECT_GT(longest, 20.0);  // steps near the goal as long as far from it
+    }
+  }
+}
+
 TEST(AngleCost, AnglesOfHandMadeVectors) {
   EXPECT_NEAR(angleFromDot(Eigen::Vector2d(1, 0).dot(Eigen::Vector2d(0, 2)), 1, 2), M_PI / 2,
               1e-12);
@@ -271,6 +298,9 @@ TEST(Control, BadInputIsRejected) {
   EXPECT_THROW(OneStepMppi(w.field, lo, hi, p), Error);
   p = tableParameters();
   p.escapeWindow = -5;
+  EXPECT_THROW(OneStepMppi(w.field, lo, hi, p), Error);
+  p = tableParameters();
+  p.goalGain = -1.0;
   EXPECT_THROW(OneStepMppi(w.field, lo, hi, p), Error);
   OneStepMppi mppi(w.field, lo, hi, tableParameters());
   const Eigen::Vector2d free(2.1, 1.2);

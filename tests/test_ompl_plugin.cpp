@@ -132,6 +132,7 @@ TEST(OmplCdfMppiPlanner, EveryParameterRoundTripsThroughTheParamSet) {
                                                               {"safety_distance", 0.03},
                                                               {"escape_window", 60},
                                                               {"escape_progress", 0.07},
+                                                              {"goal_gain", 4},
                                                               {"apply_weighted_mean", 1},
                                                               {"hinge_obstacle_angle", 1},
                                                               {"degrees", 1},

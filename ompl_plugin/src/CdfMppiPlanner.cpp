@@ -71,6 +71,7 @@ void CdfMppiPlanner::declareParameters() {
   declareParam<int>("escape_window", this, &P::setEscapeWindow, &P::getEscapeWindow, "0:10:500");
   declareParam<double>("escape_progress", this, &P::setEscapeProgress, &P::getEscapeProgress,
                        "0:0.01:0.5");
+  declareParam<double>("goal_gain", this, &P::setGoalGain, &P::getGoalGain, "0:1:50");
   declareParam<bool>("apply_weighted_mean", this, &P::setApplyWeightedMean,
                      &P::getApplyWeightedMean, "0,1");
   declareParam<bool>("hinge_obstacle_angle", this, &P::setHingeObstacleAngle,
@@ -146,6 +147,9 @@ void CdfMppiPlanner::setEscapeWindow(int steps) {
 }
 void CdfMppiPlanner::setEscapeProgress(double radians) {
   changeParameters([&](auto& p) { p.escapeProgress = radians; });
+}
+void CdfMppiPlanner::setGoalGain(double perSecond) {
+  changeParameters([&](auto& p) { p.goalGain = perSecond; });
 }
 void CdfMppiPlanner::setApplyWeightedMean(bool apply) {
   changeParameters([&](auto& p) { p.applyWeightedMean = apply; });

@@ -54,6 +54,13 @@ OneStepMppi::Parameters pandaParameters() {
   return p;
 }
 
+OneStepMppi::Parameters withExtensions(OneStepMppi::Parameters p) {
+  p.safetyRate = 5.0;
+  p.escapeWindow = 50;
+  p.goalGain = 3.0;
+  return p;
+}
+
 namespace {
 
 /// The obstacle field (the scene's balls with their radii: a field of the

@@ -51,6 +51,7 @@ void OneStepMppi::validate(const Parameters& p, std::size_t dof) {
   requireNonNegative(p.safetyDistance, "safetyDistance");
   require(p.escapeWindow >= 0, "escapeWindow", p.escapeWindow, "must not be negative");
   requireNonNegative(p.escapeProgress, "escapeProgress");
+  requireNonNegative(p.goalGain, "goalGain");
 }
 
 OneStepMppi::OneStepMppi(std::shared_ptr<const DistanceField> field, Eigen::VectorXd lower,
@@ -82,9 +83,13 @@ void OneStepMppi::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std
   memories_.clear();
   for (const auto& field : fields_)
     memories_.push_back(field->newMemory());
+  widenPolicy(Eigen::VectorXd::Zero(lower_.size()));
+}
+
+void OneStepMppi::widenPolicy(const Eigen::VectorXd& mean) {
   const Eigen::Index n = lower_.size();
-  policy_ = GaussianPolicy(Eigen::VectorXd::Zero(n),
-                           Eigen::MatrixXd::Identity(n, n) * std::pow(parameters_.initialStd, 2));
+  policy_ =
+      GaussianPolicy(mean, Eigen::MatrixXd::Identity(n, n) * std::pow(parameters_.initialStd, 2));
 }
 
 void OneStepMppi::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
@@ -135,6 +140,9 @@ void OneStepMppi::beginEscape() {
   for (Eigen::Index i = 0; i < escapeDirection_.size(); ++i)
     escapeDirection_[i] = rng_();
   escapeLeft_ = parameters_.escapeWindow;
+  // At a deadlock the covariance has shrunk onto the balanced mean: the
+  // escape needs the initial spread to find its way.
+  widenPolicy(policy_.mean());
 }
 
 void OneStepMppi::followLevelSet() {
@@ -160,9 +168,15 @@ void OneStepMppi::updatePolicy() {
 
 void OneStepMppi::projectAndStep(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
   control_ = *executed_;
+  if (parameters_.goalGain > 0) arrive(q);
   if (parameters_.safetyRate > 0) applyBarrier(q);
   projectIntoLimits(q, lower_, upper_, parameters_.timeStep, control_);
   next = q + parameters_.timeStep * control_;
+}
+
+void OneStepMppi::arrive(const Eigen::VectorXd& q) {
+  const double cap = parameters_.goalGain * (goal_ - q).norm(), speed = control_.norm();
+  if (speed > cap) control_ *= cap / speed;
 }
 
 void OneStepMppi::applyBarrier(const Eigen::VectorXd& q) {

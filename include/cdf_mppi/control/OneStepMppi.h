@@ -48,10 +48,17 @@ class OneStepMppi : public Controller {
     /// steps, the goal direction of the cost is replaced for the next
     /// escapeWindow steps by a random direction, projected at each step onto
     /// the tangent plane of the nearest level set (following it), then
-    /// restored.
+    /// restored; the escape starts from the initial covariance Sigma_0.
     /// 0: off, the paper.
     int escapeWindow = 0;
     double escapeProgress = 0.05;  ///< rad
+    /// Beyond the paper: the angle cost sets only the direction of the
+    /// motion, so the arm reaches the goal region at the sampled speed and,
+    /// with the filtered mean lagging the turning goal direction, can circle
+    /// the goal. The applied velocity's norm is capped at goalGain |q_f - q_t|
+    /// (1/s), the paper's linear input u = k (q_f - q) near the goal, so that
+    /// the arrival converges. 0: off, the paper.
+    double goalGain = 0.0;
   };
 
   /// `lower`/`upper`: joint limits. Throws Error on invalid parameters.
@@ -84,11 +91,14 @@ class OneStepMppi : public Controller {
   /// Sets toGoal_: the goal direction, or the escape direction of a deadlock.
   void steer(const Eigen::VectorXd& q);
   void beginEscape();
+  /// The Gaussian of mean `mean` and the initial covariance Sigma_0.
+  void widenPolicy(const Eigen::VectorXd& mean);
   /// Keeps the escape direction tangent to the nearest level set at q_t.
   void followLevelSet();
   void scoreSamples();
   void updatePolicy();
   void projectAndStep(const Eigen::VectorXd& q, Eigen::VectorXd& next);
+  void arrive(const Eigen::VectorXd& q);
   void applyBarrier(const Eigen::VectorXd& q);
 
   DistanceFields fields_;

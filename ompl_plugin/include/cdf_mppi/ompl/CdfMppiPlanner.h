@@ -91,6 +91,9 @@ class CdfMppiPlanner : public ::ompl::base::Planner {
   int getEscapeWindow() const { return parameters_.escapeWindow; }
   void setEscapeProgress(double radians);
   double getEscapeProgress() const { return parameters_.escapeProgress; }
+  // Beyond the paper: slowing on arrival (OneStepMppi::Parameters::goalGain).
+  void setGoalGain(double perSecond);  ///< 0: off, the paper
+  double getGoalGain() const { return parameters_.goalGain; }
   // The authors' code where it differs from the paper (DESIGN.md).
   void setApplyWeightedMean(bool apply);
   bool getApplyWeightedMean() const { return parameters_.applyWeightedMean; }

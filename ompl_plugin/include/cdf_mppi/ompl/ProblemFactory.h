@@ -61,6 +61,11 @@ struct ProblemOptions {
 OneStepMppi::Parameters twoLinkParameters();
 /// Table `tab:hyper7d` ("Ours"), as bench_panda runs it.
 OneStepMppi::Parameters pandaParameters();
+/// `p` with what this project adds to the paper switched on, at the values
+/// bench_panda measured: the control barrier (safetyRate 5/s), the deadlock
+/// escape (escapeWindow 50 steps) and the slowing on arrival (goalGain 3/s).
+/// ompl_bench's "CDF-MPPI+safe" and bench_panda's defaults.
+OneStepMppi::Parameters withExtensions(OneStepMppi::Parameters p);
 
 /// The paper's 2-DoF experiment: the two circles; the paper's start (2.1, 1.2)
 /// and goal (-2.1, -0.9) when `trial` < 0, else trial `trial` of the random
