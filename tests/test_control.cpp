@@ -83,8 +83,16 @@ TEST(Control, EscapeSteersAlongTheLevelSetAfterAWindowWithoutProgress) {
     OneStepMppi mppi(disc, Eigen::Vector2d(-3, -3), Eigen::Vector2d(3, 3), p);
     mppi.reset(start, goal, 1);
     Eigen::VectorXd q = start, next;
+    double spread = 0.0;  // trace of the covariance after the previous step
     for (int t = 0; t < 40; ++t) {
       mppi.step(q, next);
+      // An escape starts from Sigma_0: the covariance, shrunk by the
+      // deadlock, widens again on its first step.
+      const double trace = mppi.policy().covariance().trace();
+      if (t % 20 == 10) {
+        EXPECT_EQ(trace > 4 * spread, escape) << "step " << t << ": " << spread << " -> " << trace;
+      }
+      spread = trace;
       const Eigen::VectorXd toGoal = goal - q;
       const bool escaping = escape && (t / 10) % 2 == 1;  // steps 10-19, 30-39
       const Eigen::VectorXd& steered = mppi.goalDirection();
