@@ -2,6 +2,7 @@
 
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -204,10 +205,13 @@ MethodReport runMethod(const std::string& name, const std::function<TrialFunctio
 }
 
 void printTable(const std::vector<MethodReport>& reports) {
-  std::printf("%-30s %9s %9s %9s %12s %10s\n", "method", "succ (%)", "length", "steps", "Hz mean",
-              "Hz std");
+  int width = 30;
   for (const MethodReport& r : reports)
-    std::printf("%-30s %9.1f %9.2f %9.0f %12.0f %10.0f\n", r.name.c_str(), r.successPct(),
+    width = std::max(width, static_cast<int>(r.name.size()));
+  std::printf("%-*s %9s %9s %9s %12s %10s\n", width, "method", "succ (%)", "length", "steps",
+              "Hz mean", "Hz std");
+  for (const MethodReport& r : reports)
+    std::printf("%-*s %9.1f %9.2f %9.0f %12.0f %10.0f\n", width, r.name.c_str(), r.successPct(),
                 r.meanPathLength(), r.meanSteps(), r.hzMean(), r.hzStd());
 }
 
