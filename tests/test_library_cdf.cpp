@@ -110,6 +110,40 @@ TEST(ContactLibraryCdf, SignFlipsWhereTheExactCheckerFindsContact) {
   EXPECT_GT(crossings, 20);
 }
 
+// An arm driven into a joint limit (the controller's projection puts it
+// there) must still see its near self pairs: the projection onto a pair's
+// contact set holds the limited joint and moves the others. "Near": the
+// capsules within 1 cm, and the free joints able to close the gap at
+// 5 cm/rad, so that the contact lies within some 0.2 rad.
+TEST(ContactLibraryCdf, SelfPairsNearAJointLimitHaveADirection) {
+  const Arm& arm = panda();
+  ContactLibraryCdf::Options options;
+  options.selfPairs = CollisionChecker(arm.robot).selfCollisionPairs();
+  const ContactLibraryCdf field(arm.robot, arm.library, {}, options);
+  const ContactSet& contacts = field.contacts();
+  ContactSet::Workspace ws;
+  std::mt19937 rng(9);
+  int near = 0, directed = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
+    q[3] = arm.robot->lowerLimits()[3];  // the elbow folded to its limit
+    for (std::size_t k = 0; k < contacts.selfPairs().size(); ++k) {
+      const ContactSet::Condition pair{nullptr, static_cast<int>(k)};
+      const int n = contacts.dimension(pair);
+      ContactSet::Vector gradient(n);
+      const double gap = contacts.clearance(pair, q.data(), ws, gradient.data());
+      gradient[3] = 0.0;
+      if (!(gap > 0 && gap < 0.01 && gradient.norm() > 0.05)) continue;
+      ++near;
+      FieldValue v;
+      field.evaluateSelfPair(q, k, v);
+      directed += v.gradient.squaredNorm() > 0.5;
+    }
+  }
+  EXPECT_GT(near, 20);
+  EXPECT_GE(directed, 0.95 * near) << directed << " of " << near;
+}
+
 TEST(ContactLibraryCdf, SymmetricAboutTheFirstJoint) {
   const Arm& arm = panda();
   std::mt19937 rng(8);

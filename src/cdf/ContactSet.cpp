@@ -277,12 +277,17 @@ ContactSet::Projection ContactSet::project(const Vector& query, const Vector& st
     if (norm2 < 1e-18) break;  // no joint moves the body towards the ball
     const double multiplier = ws.gradient.dot(query - ws.x) / norm2;
     sqpStep(query, g, n, lower, upper, ws);
+    // The penalty's scale is |grad g| over the coordinates the step may move
+    // (sqpStep leaves that gradient in ws.change): with a joint held at its
+    // limit the set is farther than g / |grad g|, and the full gradient's
+    // norm would make the merit reject every step towards it.
+    const double scale = ws.change.norm();
+    if (scale < 1e-9) break;  // only held joints move the body towards the set
     const double length = ws.step.norm();
     if (std::abs(g) < tolerance && length < 1e-10) break;  // a local nearest point
     if (length > radius) ws.step *= radius / length;
     ws.trial = (ws.x + ws.step).cwiseMax(lower).cwiseMin(upper);
     const double gTrial = clearance(condition, ws.trial.data(), ws, ws.trialGradient.data());
-    const double scale = std::sqrt(norm2);
     if (!(merit(ws.trial, gTrial, scale) <= merit(ws.x, g, scale) + 1e-12)) {
       radius = std::min(radius, length) / 4;
       if (radius < 1e-12) break;
