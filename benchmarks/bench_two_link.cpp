@@ -18,8 +18,6 @@
 using namespace cdf_mppi;
 namespace po = boost::program_options;
 
-namespace {}  // namespace
-
 int main(int argc, char** argv) {
   int trials = 500, resolution = 1024, threads = 2, replay = -1;
   std::uint64_t seed = 1;

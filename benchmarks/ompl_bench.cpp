@@ -3,14 +3,16 @@
 // One problem (the two-link paper pair or a random trial, or a Panda
 // scenario trial), every planner on the same SimpleSetup: CDF-MPPI as the
 // paper has it, with restarts, and with restarts and the project's
-// extensions ("+safe", ProblemFactory's withExtensions); RRT, RRTConnect, PRM, RRT*, BIT* and
-// KPIECE1 each with OMPL's DiscreteMotionValidator and with the CDF motion validator (switched per
-// run by the benchmark's pre-run event; "+CDF-MV" in the planner's name). Writes the OMPL log into
-// --out, turns every log there into benchmark.db with ompl_benchmark_statistics, and prints per
-// planner the success rate and mean solution length. A run counts as a success when the planner
-// reports an exact solution *and* the exact checker finds its path free at 0.001 rad. Then both
-// motion validators check the same random segments at 0.001 rad, and their exact-check counts are
-// printed.
+// extensions ("+safe", ProblemFactory's withExtensions); RRT, RRTConnect,
+// PRM, RRT*, BIT* and KPIECE1 each with OMPL's DiscreteMotionValidator and
+// with the CDF motion validator (switched per run by the benchmark's pre-run
+// event; "+CDF-MV" in the planner's name). Writes the OMPL log into --out,
+// turns every log there into benchmark.db with ompl_benchmark_statistics,
+// and prints per planner the success rate and mean solution length. A run
+// counts as a success when the planner reports an exact solution *and* the
+// exact checker finds its path free at 0.001 rad. Then both motion
+// validators check the same random segments at 0.001 rad, and their
+// exact-check counts are printed.
 #include <ompl/base/DiscreteMotionValidator.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
