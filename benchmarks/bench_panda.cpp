@@ -124,6 +124,30 @@ std::unique_ptr<Controller> makeController(const std::string& method, const Setu
               "mppi_original_code_stay)");
 }
 
+/// One line per printed state: the distance to the goal, what the method's
+/// fields (obstacles, self) say there, and q; the goal's own line first, since
+/// a goal close to an obstacle is what a barrier holds the arm off.
+void printReplay(const std::vector<Eigen::VectorXd>& trajectory, const Eigen::VectorXd& goal,
+                 const DistanceFields& fields, int every) {
+  const auto print = [&](const char* label, const Eigen::VectorXd& q) {
+    std::printf("  %s  to goal %.3f rad  field", label, (goal - q).norm());
+    for (const auto& field : fields) {
+      const FieldValue v = field->nearest(q);
+      std::printf(" %+.3f (link %d)", v.distance, v.link);
+    }
+    std::printf("  q =");
+    for (Eigen::Index j = 0; j < q.size(); ++j)
+      std::printf(" %+.3f", q[j]);
+    std::printf("\n");
+  };
+  print("goal     ", goal);
+  char label[32];
+  for (std::size_t t = 0; t < trajectory.size(); t += every) {
+    std::snprintf(label, sizeof label, "step %4zu", t);
+    print(label, trajectory[t]);
+  }
+}
+
 ScenarioTrial makeTrial(const Setup& s, CollisionChecker& judge, std::size_t index) {
   return s.scenario == 1 ? pandaScenario1Trial(judge, s.seed, index)
                          : pandaScenario2Trial(judge, s.seed, index);
@@ -234,13 +258,8 @@ int main(int argc, char** argv) {
         std::printf("%s: %s after %d steps, path %.3f rad %s\n", method.c_str(),
                     toString(r.outcome), r.steps, r.pathLength,
                     reports.back().outcomes[0].contact.c_str());
-        const Eigen::VectorXd& goal = scenario[replay].goal;
-        for (std::size_t t = 0; t < r.trajectory.size(); t += printEvery) {
-          std::printf("  step %4zu  to goal %.3f rad  q =", t, (goal - r.trajectory[t]).norm());
-          for (int j = 0; j < 7; ++j)
-            std::printf(" %+.3f", r.trajectory[t][j]);
-          std::printf("\n");
-        }
+        printReplay(r.trajectory, scenario[replay].goal,
+                    fieldsFor(method, setup, scenario[replay].scene), printEvery);
       }
     }
     std::printf(

@@ -133,6 +133,28 @@ TEST(Control, GoalGainSlowsTheArrival) {
   }
 }
 
+// The barrier holds the field above its distance delta = 0.02 rad; a goal
+// 0.01 rad from the disc would lie outside that safe set, so for it delta is
+// half the goal's clearance: the arm arrives, and never comes nearer the disc.
+TEST(Control, BarrierLetsTheArmReachAGoalCloseToAnObstacle) {
+  const auto disc = std::make_shared<DiscField>(Eigen::Vector2d::Zero(), 0.5);
+  const Eigen::Vector2d start(1.5, 0.3), goal(0.51, 0.0);
+  OneStepMppi::Parameters p = tableParameters();
+  p.safetyRate = 5.0;
+  p.goalGain = 3.0;
+  OneStepMppi mppi(disc, Eigen::Vector2d(-3, -3), Eigen::Vector2d(3, 3), p);
+  mppi.reset(start, goal, 1);
+  Eigen::VectorXd q = start, next;
+  double closest = disc->nearest(q).distance;
+  for (int t = 0; t < 600; ++t) {
+    mppi.step(q, next);
+    q = next;
+    closest = std::min(closest, disc->nearest(q).distance);
+  }
+  EXPECT_LT((goal - q).norm(), 2e-3);
+  EXPECT_GT(closest, 0.005 - 1e-4);  // delta, up to one step's linearisation
+}
+
 TEST(AngleCost, AnglesOfHandMadeVectors) {
   EXPECT_NEAR(angleFromDot(Eigen::Vector2d(1, 0).dot(Eigen::Vector2d(0, 2)), 1, 2), M_PI / 2,
               1e-12);

@@ -1,5 +1,6 @@
 #include "cdf_mppi/control/OneStepMppi.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -81,9 +82,20 @@ void OneStepMppi::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std
   escapeLeft_ = windowStep_ = 0;
   rng_.reseed(seed);
   memories_.clear();
-  for (const auto& field : fields_)
+  safetyDistances_.clear();
+  for (const auto& field : fields_) {
     memories_.push_back(field->newMemory());
+    safetyDistances_.push_back(goalSafetyDistance(*field));
+  }
   widenPolicy(Eigen::VectorXd::Zero(lower_.size()));
+}
+
+double OneStepMppi::goalSafetyDistance(const DistanceField& field) const {
+  if (parameters_.safetyRate == 0) return parameters_.safetyDistance;
+  // f - |f|/2: half the clearance, and below the value where the field says
+  // the goal collides, so that h = f - delta is positive at the goal.
+  const double clearance = field.nearest(goal_).distance;
+  return std::min(parameters_.safetyDistance, clearance - 0.5 * std::abs(clearance));
 }
 
 void OneStepMppi::widenPolicy(const Eigen::VectorXd& mean) {
@@ -181,10 +193,14 @@ void OneStepMppi::arrive(const Eigen::VectorXd& q) {
 
 void OneStepMppi::applyBarrier(const Eigen::VectorXd& q) {
   barrier_.clear();
-  for (const auto& field : fields_) {
-    field->within(q, parameters_.safetyMargin, within_);
+  barrierDistances_.clear();
+  for (std::size_t k = 0; k < fields_.size(); ++k) {
+    fields_[k]->within(q, parameters_.safetyMargin, within_);
     for (const FieldValue& v : within_)
-      if (std::isfinite(v.distance) && hasDirection(v, control_.size())) barrier_.push_back(v);
+      if (std::isfinite(v.distance) && hasDirection(v, control_.size())) {
+        barrier_.push_back(v);
+        barrierDistances_.push_back(safetyDistances_[k]);
+      }
   }
   // The nearest control to the MPPI mean in the polyhedron
   //   grad f_i . u >= -kappa (f_i - delta),  lower <= q + dt u <= upper,
@@ -199,8 +215,8 @@ void OneStepMppi::applyBarrier(const Eigen::VectorXd& q) {
     double largest = 0.0;
     for (std::size_t i = 0; i < m; ++i) {
       const FieldValue& v = barrier_[i];
-      const double violation = -parameters_.safetyRate * (v.distance - parameters_.safetyDistance) -
-                               v.gradient.dot(control_);
+      const double violation =
+          -parameters_.safetyRate * (v.distance - barrierDistances_[i]) - v.gradient.dot(control_);
       const double next = std::max(0.0, multipliers_[i] + violation / v.gradient.squaredNorm());
       control_ += (next - multipliers_[i]) * v.gradient;
       largest = std::max(largest, std::abs(next - multipliers_[i]));

@@ -36,8 +36,10 @@ class OneStepMppi : public Controller {
     /// pair i whose own field is below safetyMargin (DistanceField::within),
     /// so that f_i - safetyDistance can fall no faster than exp(-kappa t) (a
     /// control barrier function; the distance absorbs what one step of dt
-    /// moves beyond the linearisation). It costs these extra field queries.
-    /// 0: off, the paper.
+    /// moves beyond the linearisation). A goal closer to a field's contact
+    /// set than safetyDistance would lie outside the safe set and could not
+    /// be reached: that field's distance is lowered to half the goal's
+    /// clearance. It costs these extra field queries. 0: off, the paper.
     double safetyRate = 0.0;
     double safetyMargin = 0.2;     ///< rad
     double safetyDistance = 0.02;  ///< rad
@@ -100,6 +102,8 @@ class OneStepMppi : public Controller {
   void projectAndStep(const Eigen::VectorXd& q, Eigen::VectorXd& next);
   void arrive(const Eigen::VectorXd& q);
   void applyBarrier(const Eigen::VectorXd& q);
+  /// The barrier's delta for `field`, lowered where the goal is closer.
+  double goalSafetyDistance(const DistanceField& field) const;
 
   DistanceFields fields_;
   Eigen::VectorXd lower_, upper_, goal_;
@@ -112,6 +116,8 @@ class OneStepMppi : public Controller {
   std::vector<FieldValue> values_;
   std::vector<std::unique_ptr<FieldMemory>> memories_;  // one per field, per episode
   std::vector<FieldValue> barrier_, within_;
+  std::vector<double> safetyDistances_;   // per field, this episode's delta
+  std::vector<double> barrierDistances_;  // delta of each barrier_ entry
   std::vector<double> multipliers_;
   Eigen::VectorXd escapeDirection_;
   int escapeLeft_ = 0, windowStep_ = 0;  // steps of the escape, of the progress window
