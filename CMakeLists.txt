@@ -59,6 +59,7 @@ add_library(cdf_mppi
   src/control/NormalSampler.cpp
   src/control/GaussianPolicy.cpp
   src/control/AngleCost.cpp
+  src/control/ProgressWindow.cpp
   src/control/OneStepMppi.cpp
   src/control/RandomSampling.cpp
   src/control/HorizonMppi.cpp
@@ -69,6 +70,7 @@ add_library(cdf_mppi
   ompl_plugin/src/CdfMppiPlanner.cpp
   ompl_plugin/src/ProblemFactory.cpp
   ompl_plugin/src/ValidatorComparison.cpp
+  ompl_plugin/src/GuidedMppi.cpp
 )
 add_library(cdf_mppi::cdf_mppi ALIAS cdf_mppi)
 target_include_directories(cdf_mppi

@@ -19,6 +19,7 @@
 #include "cdf_mppi/control/CdfQp.h"
 #include "cdf_mppi/control/HorizonMppi.h"
 #include "cdf_mppi/control/OneStepMppi.h"
+#include "cdf_mppi/ompl/GuidedMppi.h"
 #include "cdf_mppi/ompl/ProblemFactory.h"
 #include "cdf_mppi/scene/Scenarios.h"
 
@@ -49,10 +50,11 @@ OneStepMppi::Parameters pandaOneStep(double temperature, double floor) {
 }
 
 /// A one-step method's name: cdf_mppi, then any of _safe (the barrier),
-/// _escape (deadlock escape), _arrive (slowing on arrival), _spheres (balls
-/// with their radii), in order.
+/// _escape (deadlock escape), _arrive (slowing on arrival), _guided (a
+/// planned guide out of deadlocks, GuidedMppi), _spheres (balls with their
+/// radii), in order.
 struct OneStepVariant {
-  bool known = false, safe = false, escape = false, arrive = false, spheres = false;
+  bool known = false, safe = false, escape = false, arrive = false, guided = false, spheres = false;
 };
 
 OneStepVariant oneStepVariant(std::string name) {
@@ -63,6 +65,7 @@ OneStepVariant oneStepVariant(std::string name) {
   for (auto [flag, token] : {std::pair{&v.safe, "_safe"},
                              {&v.escape, "_escape"},
                              {&v.arrive, "_arrive"},
+                             {&v.guided, "_guided"},
                              {&v.spheres, "_spheres"}}) {
     const std::string t = token;
     if (name.compare(0, t.size(), t) == 0) *flag = true, name.erase(0, t.size());
@@ -88,14 +91,26 @@ DistanceFields fieldsFor(const std::string& method, const Setup& s, const Scene&
           std::make_shared<ContactLibraryCdf>(s.robot, s.library, std::vector<Sphere>{}, self)};
 }
 
+std::unique_ptr<CollisionChecker> makeJudge(const Setup& s) {
+  CollisionChecker::Options options;
+  options.srdfPath = s.srdf;
+  return std::make_unique<CollisionChecker>(s.robot, options);
+}
+
 std::unique_ptr<Controller> makeController(const std::string& method, const Setup& s,
-                                           const DistanceFields& fields) {
+                                           const Scene& scene, const DistanceFields& fields) {
   const Eigen::VectorXd lo = s.robot->lowerLimits(), hi = s.robot->upperLimits();
   if (const OneStepVariant v = oneStepVariant(method); v.known) {
     OneStepMppi::Parameters p = pandaOneStep(s.temperature, s.covarianceFloor);
     if (v.safe) p.safetyRate = s.extensions.safetyRate;
     if (v.escape) p.escapeWindow = s.extensions.escapeWindow;
     if (v.arrive) p.goalGain = s.extensions.goalGain;
+    if (v.guided) {  // the guide's planner has a checker of its own, like OMPL's in ompl_bench
+      std::unique_ptr<CollisionChecker> checker = makeJudge(s);
+      checker->setObstacles(scene.collisionShapes());
+      return std::make_unique<cdf_mppi::ompl::GuidedMppi>(
+          fields, lo, hi, p, cdf_mppi::ompl::GuidedMppi::Parameters(), std::move(checker));
+    }
     return std::make_unique<OneStepMppi>(fields, lo, hi, p);
   }
   if (method == "mppi_original" || method == "mppi_original_code_stay") {
@@ -120,7 +135,7 @@ std::unique_ptr<Controller> makeController(const std::string& method, const Setu
     return std::make_unique<CdfQp>(fields.front(), lo, hi, p);  // the paper's QP: obstacles
   }
   throw Error("unknown method '" + method +
-              "' (cdf_mppi[_safe][_escape][_arrive][_spheres], qp_ipopt, mppi_original, "
+              "' (cdf_mppi[_safe][_escape][_arrive][_guided][_spheres], qp_ipopt, mppi_original, "
               "mppi_original_code_stay)");
 }
 
@@ -153,12 +168,6 @@ ScenarioTrial makeTrial(const Setup& s, CollisionChecker& judge, std::size_t ind
                          : pandaScenario2Trial(judge, s.seed, index);
 }
 
-std::unique_ptr<CollisionChecker> makeJudge(const Setup& s) {
-  CollisionChecker::Options options;
-  options.srdfPath = s.srdf;
-  return std::make_unique<CollisionChecker>(s.robot, options);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -177,7 +186,8 @@ int main(int argc, char** argv) {
       "methods",
       po::value(&methods)->default_value(
           "cdf_mppi,cdf_mppi_spheres,cdf_mppi_safe_spheres,cdf_mppi_safe_arrive_spheres,"
-          "cdf_mppi_safe_escape_arrive_spheres,qp_ipopt,mppi_original"),
+          "cdf_mppi_safe_escape_arrive_spheres,cdf_mppi_safe_arrive_guided_spheres,qp_ipopt,"
+          "mppi_original"),
       "comma-separated methods")("temperature", po::value(&setup.temperature)->default_value(0.03),
                                  "beta of cdf_mppi")(
       "covariance-floor", po::value(&setup.covarianceFloor)->default_value(1e-3),
@@ -207,6 +217,7 @@ int main(int argc, char** argv) {
     if (setup.scenario != 1 && setup.scenario != 2) throw Error("--scenario must be 1 or 2");
     if (trials < 1) throw Error("--trials must be at least 1");
     if (printEvery < 1) throw Error("--print-every must be at least 1");
+    ::ompl::msg::setLogLevel(::ompl::msg::LOG_WARN);  // the guide's planner would narrate
     setup.robot = std::make_shared<const RobotModel>(bench::loadRobot("panda"));
     setup.srdf = dataPath("robots/panda/panda.srdf");
     setup.library = bench::cachedLibrary(*setup.robot, libraryPath, "full", threads);
@@ -237,12 +248,14 @@ int main(int argc, char** argv) {
       if (method.rfind("mppi_original", 0) == 0 && replay < 0 &&
           static_cast<int>(indices.size()) > horizonTrials)
         indices.resize(std::max(1, horizonTrials));
-      makeController(method, setup, fieldsFor(method, setup, scenario[0].scene));  // names first
+      makeController(method, setup, scenario[0].scene,
+                     fieldsFor(method, setup, scenario[0].scene));  // names first
       const auto makeWorker = [&]() -> bench::TrialFunction {
         std::shared_ptr<CollisionChecker> judge = makeJudge(setup);
         return [=, &scenario, &indices, &options](std::size_t k) {
           const ScenarioTrial& t = scenario[indices[k]];
-          const auto controller = makeController(method, setup, fieldsFor(method, setup, t.scene));
+          const auto controller =
+              makeController(method, setup, t.scene, fieldsFor(method, setup, t.scene));
           judge->setObstacles(t.scene.collisionShapes());
           return bench::runTrial(*controller, *judge, {t.start, t.goal, t.seed}, options);
         };

@@ -11,6 +11,7 @@
 #include "cdf_mppi/control/HorizonMppi.h"
 #include "cdf_mppi/control/NormalSampler.h"
 #include "cdf_mppi/control/OneStepMppi.h"
+#include "cdf_mppi/control/ProgressWindow.h"
 #include "cdf_mppi/control/RandomSampling.h"
 #include "cdf_mppi/scene/Scenarios.h"
 
@@ -344,4 +345,22 @@ TEST(Control, BadInputIsRejected) {
     EXPECT_NE(std::string(e.what()).find("goal is in collision"), std::string::npos) << e.what();
   }
   EXPECT_THROW(runEpisode(mppi, *w.judge, Eigen::Vector2d(-M_PI / 4, 0.0), free, 1, {}), Error);
+}
+
+TEST(Control, ProgressWindowReportsAWindowWithoutProgressOnly) {
+  ProgressWindow window(3, 0.1);
+  // A window opens at 1.0 and closes three steps later at 0.95: no progress.
+  for (double d : {1.0, 0.99, 0.97})
+    EXPECT_FALSE(window.stalled(d));
+  EXPECT_TRUE(window.stalled(0.95));
+  // The next opens at 0.95; 0.8 three steps later is progress: it reopens there.
+  for (double d : {0.95, 0.9, 0.85, 0.8, 0.8, 0.8})
+    EXPECT_FALSE(window.stalled(d));
+  EXPECT_TRUE(window.stalled(0.79));
+  window.restart();
+  for (double d : {5.0, 5.0, 5.0})
+    EXPECT_FALSE(window.stalled(d));
+  ProgressWindow off;
+  for (int i = 0; i < 10; ++i)
+    EXPECT_FALSE(off.stalled(1.0));
 }

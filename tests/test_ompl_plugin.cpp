@@ -18,6 +18,7 @@
 #include "cdf_mppi/cdf/ContactLibraryCdf.h"
 #include "cdf_mppi/ompl/CdfMppiPlanner.h"
 #include "cdf_mppi/ompl/CdfStateValidityChecker.h"
+#include "cdf_mppi/ompl/GuidedMppi.h"
 #include "cdf_mppi/ompl/ProblemFactory.h"
 #include "cdf_mppi/ompl/ValidatorComparison.h"
 #include "cdf_mppi/scene/Scenarios.h"
@@ -383,4 +384,67 @@ TEST(OmplProblemFactory, TwoLinkTrialsAreFreeAndReproducible) {
   EXPECT_FALSE(judge->inCollision(a.goal));
   EXPECT_GT((a.goal - a.start).norm(), a.goalTolerance);
   EXPECT_NE(a.start, co::twoLinkProblem(5).start);
+}
+
+// Too slow to make progress, the controller stalls by construction after one
+// window: GuidedMppi then plans from where the arm is to the goal and steers
+// at the guide's first vertex. The guide is free by the exact checker, ends at
+// the goal, and is the same for the same seed.
+TEST(OmplGuidedMppi, PlansAFreeGuideAtAStallAndSteersAtIt) {
+  const co::Problem problem = twoLinkPaperProblem();
+  OneStepMppi::Parameters slow = problem.parameters;
+  slow.maxVelocity = 0.05;  // 0.005 rad in a window of 10 steps
+  co::GuidedMppi::Parameters guide;
+  guide.window = 10;
+  const auto checker = problem.makeChecker();
+  std::vector<std::vector<Eigen::VectorXd>> guides;
+  for (int run = 0; run < 2; ++run) {
+    co::GuidedMppi mppi(problem.fields, problem.robot->lowerLimits(), problem.robot->upperLimits(),
+                        slow, guide, problem.makeChecker());
+    mppi.reset(problem.start, problem.goal, 7);
+    Eigen::VectorXd q = problem.start, next;
+    for (int t = 0; t <= guide.window; ++t) {
+      EXPECT_EQ(mppi.plans(), 0) << "step " << t;
+      mppi.step(q, next);
+      q = next;
+    }
+    ASSERT_EQ(mppi.plans(), 1);
+    ASSERT_EQ(mppi.guides(), 1);
+    const std::vector<Eigen::VectorXd>& w = mppi.waypoints();
+    ASSERT_FALSE(w.empty());
+    EXPECT_LT((w.back() - problem.goal).norm(), 1e-12);
+    Eigen::VectorXd from = problem.start;  // near it: the plan began one step back
+    for (const Eigen::VectorXd& to : w) {
+      for (int i = 1; i <= 200; ++i)
+        EXPECT_FALSE(checker->inCollision(from + (to - from) * i / 200.0));
+      from = to;
+    }
+    mppi.step(q, next);
+    EXPECT_LT((mppi.controller().goalDirection() - (w.front() - q)).norm(), 1e-12);
+    guides.push_back(w);
+  }
+  ASSERT_EQ(guides[0].size(), guides[1].size());
+  for (std::size_t i = 0; i < guides[0].size(); ++i)
+    EXPECT_EQ(guides[0][i], guides[1][i]);
+}
+
+TEST(OmplGuidedMppi, RejectsBadParametersAndAnEscapeOfItsOwn) {
+  const co::Problem problem = twoLinkPaperProblem();
+  const auto make = [&](OneStepMppi::Parameters p, co::GuidedMppi::Parameters g) {
+    co::GuidedMppi(problem.fields, problem.robot->lowerLimits(), problem.robot->upperLimits(), p, g,
+                   problem.makeChecker());
+  };
+  OneStepMppi::Parameters escaping = problem.parameters;
+  escaping.escapeWindow = 50;
+  EXPECT_THROW(make(escaping, {}), Error);
+  co::GuidedMppi::Parameters g;
+  g.window = 0;
+  EXPECT_THROW(make(problem.parameters, g), Error);
+  g = {};
+  g.planSeconds = std::nan("");
+  EXPECT_THROW(make(problem.parameters, g), Error);
+  EXPECT_THROW(co::GuidedMppi(problem.fields, problem.robot->lowerLimits(),
+                              problem.robot->upperLimits(), problem.parameters, {}, nullptr),
+               Error);
+  EXPECT_NO_THROW(make(problem.parameters, {}));
 }

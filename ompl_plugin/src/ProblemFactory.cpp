@@ -12,6 +12,7 @@
 #include <ompl/tools/config/MagicConstants.h>
 #include <random>
 
+#include "StateConversion.h"
 #include "cdf_mppi/DataPath.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/cdf/ContactLibraryCdf.h"
@@ -111,15 +112,10 @@ void makeSetup(Problem& p) {
   robot.validateConfiguration(p.start, "problem '" + p.name + "' start");
   robot.validateConfiguration(p.goal, "problem '" + p.name + "' goal");
   const unsigned int n = static_cast<unsigned int>(robot.dof());
-  auto space = std::make_shared<ob::RealVectorStateSpace>(n);
-  ob::RealVectorBounds bounds(n);
+  const auto space = detail::jointSpace(robot.lowerLimits(), robot.upperLimits());
   const std::vector<std::string> names = robot.activeJointNames();
-  for (unsigned int i = 0; i < n; ++i) {
-    bounds.setLow(i, robot.lowerLimits()[i]);
-    bounds.setHigh(i, robot.upperLimits()[i]);
+  for (unsigned int i = 0; i < n; ++i)
     space->setDimensionName(i, names[i]);
-  }
-  space->setBounds(bounds);
   if (n <= 2) registerWorkingProjection(*space);
   p.setup = std::make_shared<og::SimpleSetup>(space);
   const ob::SpaceInformationPtr& si = p.setup->getSpaceInformation();

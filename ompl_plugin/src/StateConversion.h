@@ -5,6 +5,7 @@
 #include <ompl/base/State.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 
 #include "cdf_mppi/Error.h"
@@ -36,6 +37,20 @@ inline void realVectorBounds(const ::ompl::base::StateSpace& space, const std::s
   lower = Eigen::Map<const Eigen::VectorXd>(b.low.data(), static_cast<Eigen::Index>(b.low.size()));
   upper =
       Eigen::Map<const Eigen::VectorXd>(b.high.data(), static_cast<Eigen::Index>(b.high.size()));
+}
+
+/// A RealVectorStateSpace bounded by the joint limits.
+inline std::shared_ptr<::ompl::base::RealVectorStateSpace> jointSpace(
+    const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) {
+  const auto n = static_cast<unsigned int>(lower.size());
+  auto space = std::make_shared<::ompl::base::RealVectorStateSpace>(n);
+  ::ompl::base::RealVectorBounds bounds(n);
+  for (unsigned int i = 0; i < n; ++i) {
+    bounds.setLow(i, lower[i]);
+    bounds.setHigh(i, upper[i]);
+  }
+  space->setBounds(bounds);
+  return space;
 }
 
 }  // namespace cdf_mppi::ompl::detail

@@ -79,7 +79,9 @@ OneStepMppi::OneStepMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Ve
 
 void OneStepMppi::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std::uint64_t seed) {
   goal_ = goal;
-  escapeLeft_ = windowStep_ = 0;
+  waypoint_.reset();
+  escapeLeft_ = 0;
+  progress_ = ProgressWindow(parameters_.escapeWindow, parameters_.escapeProgress);
   rng_.reseed(seed);
   memories_.clear();
   safetyDistances_.clear();
@@ -122,23 +124,30 @@ void OneStepMppi::queryField(const Eigen::VectorXd& q) {
     fields_[k]->nearest(q, memories_[k].get(), values_[k]);
 }
 
+void OneStepMppi::setWaypoint(const Eigen::VectorXd& waypoint) {
+  if (waypoint.size() != lower_.size())
+    throw Error("OneStepMppi::setWaypoint: " + std::to_string(waypoint.size()) +
+                " coordinates for " + std::to_string(lower_.size()) + " joints");
+  waypoint_ = waypoint;
+  retarget();
+}
+
+void OneStepMppi::clearWaypoint() {
+  waypoint_.reset();
+  retarget();
+}
+
+void OneStepMppi::retarget() {
+  escapeLeft_ = 0;
+  progress_.restart();
+}
+
 void OneStepMppi::steer(const Eigen::VectorXd& q) {
-  toGoal_ = goal_ - q;
-  const int window = parameters_.escapeWindow;
-  if (window == 0) return;
+  toGoal_ = (waypoint_ ? *waypoint_ : goal_) - q;
+  if (parameters_.escapeWindow == 0) return;
   const double distance = toGoal_.norm();
   if (escapeLeft_ == 0) {
-    if (windowStep_ == 0) windowStart_ = distance;
-    if (windowStep_ < window) {
-      ++windowStep_;
-      return;
-    }
-    if (windowStart_ - distance >= parameters_.escapeProgress) {  // progress: a new window
-      windowStart_ = distance;
-      windowStep_ = 1;
-      return;
-    }
-    windowStep_ = 0;
+    if (!progress_.stalled(distance)) return;
     beginEscape();
   }
   // The cost's rules compare the field with the goal distance: keep it.
@@ -169,6 +178,12 @@ void OneStepMppi::followLevelSet() {
 }
 
 void OneStepMppi::scoreSamples() {
+  if (waypoint_) {  // a straight way to it is known: the goal angle alone
+    AngleCost track = parameters_.cost;
+    track.obstacleAngleWeight = 0.0;
+    track.score(samples_, toGoal_, values_, costs_);
+    return;
+  }
   parameters_.cost.score(samples_, toGoal_, values_, costs_);
 }
 

@@ -2,12 +2,14 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 
 #include "cdf_mppi/cdf/DistanceField.h"
 #include "cdf_mppi/control/AngleCost.h"
 #include "cdf_mppi/control/Controller.h"
 #include "cdf_mppi/control/GaussianPolicy.h"
 #include "cdf_mppi/control/NormalSampler.h"
+#include "cdf_mppi/control/ProgressWindow.h"
 
 namespace cdf_mppi {
 
@@ -76,10 +78,18 @@ class OneStepMppi : public Controller {
              std::uint64_t seed) override;
   void step(const Eigen::VectorXd& q, Eigen::VectorXd& next) override;
 
+  /// Steers at `waypoint` instead of the goal until clearWaypoint(): a
+  /// planned guide's vertex, reachable in a straight line, so the cost keeps
+  /// its goal angle alone (the obstacle angles would hold the arm off the
+  /// way the guide found); the barrier still keeps it off the contact sets,
+  /// and the arrival cap refers to the goal. Either call ends an escape.
+  void setWaypoint(const Eigen::VectorXd& waypoint);
+  void clearWaypoint();
+
   const Parameters& parameters() const { return parameters_; }
   const GaussianPolicy& policy() const { return policy_; }
-  /// The goal direction the last step's cost used: goal - q_t, or during an
-  /// escape a tangent direction of the same length.
+  /// The goal direction the last step's cost used: goal (or waypoint) - q_t,
+  /// or during an escape a tangent direction of the same length.
   const Eigen::VectorXd& goalDirection() const { return toGoal_; }
   /// Value of the first field at the last step's q_t.
   const FieldValue& lastField() const { return values_.front(); }
@@ -93,6 +103,7 @@ class OneStepMppi : public Controller {
   /// Sets toGoal_: the goal direction, or the escape direction of a deadlock.
   void steer(const Eigen::VectorXd& q);
   void beginEscape();
+  void retarget();
   /// The Gaussian of mean `mean` and the initial covariance Sigma_0.
   void widenPolicy(const Eigen::VectorXd& mean);
   /// Keeps the escape direction tangent to the nearest level set at q_t.
@@ -120,8 +131,9 @@ class OneStepMppi : public Controller {
   std::vector<double> barrierDistances_;  // delta of each barrier_ entry
   std::vector<double> multipliers_;
   Eigen::VectorXd escapeDirection_;
-  int escapeLeft_ = 0, windowStep_ = 0;  // steps of the escape, of the progress window
-  double windowStart_ = 0.0;             // goal distance when the window opened
+  std::optional<Eigen::VectorXd> waypoint_;
+  ProgressWindow progress_;
+  int escapeLeft_ = 0;  // steps of the escape still to go
 };
 
 }  // namespace cdf_mppi

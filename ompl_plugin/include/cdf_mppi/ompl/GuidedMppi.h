@@ -1,0 +1,83 @@
+#pragma once
+
+#include <ompl/base/SpaceInformation.h>
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "cdf_mppi/cdf/DistanceField.h"
+#include "cdf_mppi/collision/CollisionChecker.h"
+#include "cdf_mppi/control/Controller.h"
+#include "cdf_mppi/control/OneStepMppi.h"
+#include "cdf_mppi/control/ProgressWindow.h"
+
+namespace cdf_mppi::ompl {
+
+/// Beyond the paper: CDF-MPPI with a guide for the local minima a reactive
+/// law cannot leave.
+///
+/// OneStepMppi drives toward the goal. When the distance to its target has
+/// fallen by less than `progress` over `window` steps, OMPL's RRTConnect
+/// plans from q_t to the goal, its states judged by the exact checker (as
+/// OMPL's planners are in ompl_bench; the distance field is some hundred
+/// times slower per state), the path is shortcut, and the controller steers
+/// at its vertices in turn (OneStepMppi::setWaypoint), passing one within
+/// `waypointRadius`. The executed motion is still the controller's, barrier
+/// included; the guide only moves its target. Another stall plans again from
+/// where the arm is.
+///
+/// The plan runs inside step() and is timed with it. Planning is seeded from
+/// the episode's seed, so an episode repeats itself unless a plan runs into
+/// `planSeconds`.
+class GuidedMppi : public Controller {
+ public:
+  struct Parameters {
+    int window = 50;              ///< steps of the progress window
+    double progress = 0.05;       ///< rad the target distance must fall per window
+    double resolution = 0.01;     ///< rad between the exact checks of a guide's segment
+    double waypointRadius = 0.1;  ///< rad
+    double planSeconds = 1.0;     ///< time limit of one plan
+  };
+
+  /// `mppi`: the controller's parameters (its own escape must be off: the
+  /// guide replaces it). `checker` judges the guide's states, its obstacles
+  /// set. Throws Error on invalid parameters.
+  GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::VectorXd upper,
+             const OneStepMppi::Parameters& mppi, const Parameters& guide,
+             std::unique_ptr<CollisionChecker> checker);
+  ~GuidedMppi() override;
+
+  std::string name() const override { return "cdf_mppi_guided"; }
+  void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+             std::uint64_t seed) override;
+  void step(const Eigen::VectorXd& q, Eigen::VectorXd& next) override;
+
+  const OneStepMppi& controller() const { return mppi_; }
+  /// Plans made and plans that found a path, this episode.
+  int plans() const { return plans_; }
+  int guides() const { return guides_; }
+  /// The guide being followed (its vertices after q_t at planning), or empty.
+  const std::vector<Eigen::VectorXd>& waypoints() const { return waypoints_; }
+
+  static void validate(const Parameters& parameters);
+
+ private:
+  /// Plans from q to the goal; on success the controller follows the path.
+  void plan(const Eigen::VectorXd& q);
+  /// Moves the controller's target on past the vertices within reach.
+  void advance(const Eigen::VectorXd& q);
+  std::vector<Eigen::VectorXd> shortcut(const std::vector<Eigen::VectorXd>& path) const;
+
+  OneStepMppi mppi_;
+  Parameters parameters_;
+  ::ompl::base::SpaceInformationPtr si_;
+  ProgressWindow progress_;
+  Eigen::VectorXd goal_;
+  std::vector<Eigen::VectorXd> waypoints_;
+  std::size_t next_ = 0;  // index of the vertex being steered at
+  std::uint64_t seed_ = 0;
+  int plans_ = 0, guides_ = 0;
+};
+
+}  // namespace cdf_mppi::ompl

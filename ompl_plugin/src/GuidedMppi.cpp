@@ -1,0 +1,149 @@
+#include "cdf_mppi/ompl/GuidedMppi.h"
+
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/datastructures/NearestNeighborsLinear.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <algorithm>
+#include <cmath>
+
+#include "StateConversion.h"
+#include "cdf_mppi/Error.h"
+#include "cdf_mppi/ompl/CdfStateValidityChecker.h"
+
+namespace cdf_mppi::ompl {
+
+namespace ob = ::ompl::base;
+namespace og = ::ompl::geometric;
+
+namespace {
+
+/// OMPL's uniform sampler with a seed of its own: OMPL seeds samplers from
+/// one process-wide sequence, so a plan would depend on what else ran first.
+class SeededSampler : public ob::RealVectorStateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint_fast32_t seed)
+      : ob::RealVectorStateSampler(space) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
+}  // namespace
+
+void GuidedMppi::validate(const Parameters& p) {
+  const auto require = [](bool ok, const char* rule) {
+    if (!ok) throw Error(std::string("GuidedMppi parameter ") + rule);
+  };
+  require(p.window >= 1, "'window' must be at least 1");
+  require(p.progress >= 0 && std::isfinite(p.progress), "'progress' must be finite, >= 0");
+  require(p.resolution > 0 && std::isfinite(p.resolution), "'resolution' must be positive");
+  require(p.waypointRadius > 0 && std::isfinite(p.waypointRadius),
+          "'waypointRadius' must be positive");
+  require(p.planSeconds > 0 && std::isfinite(p.planSeconds), "'planSeconds' must be positive");
+}
+
+GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::VectorXd upper,
+                       const OneStepMppi::Parameters& mppi, const Parameters& guide,
+                       std::unique_ptr<CollisionChecker> checker)
+    : mppi_(fields, lower, upper, mppi),
+      parameters_(guide),
+      progress_(guide.window, guide.progress) {
+  validate(guide);
+  if (mppi.escapeWindow != 0)
+    throw Error(
+        "GuidedMppi: the controller's own escape must be off (escapeWindow 0): "
+        "the guide replaces it");
+  if (!checker) throw Error("GuidedMppi: no collision checker for the guide");
+  const auto space = detail::jointSpace(lower, upper);
+  space->setStateSamplerAllocator([this](const ob::StateSpace* s) {
+    return std::make_shared<SeededSampler>(
+        s, static_cast<std::uint_fast32_t>(seed_ * 7919u + static_cast<std::uint64_t>(plans_)));
+  });
+  si_ = std::make_shared<ob::SpaceInformation>(space);
+  si_->setStateValidityChecker(
+      std::make_shared<CdfStateValidityChecker>(si_, std::move(checker), std::move(fields)));
+  si_->setStateValidityCheckingResolution(guide.resolution / space->getMaximumExtent());
+  si_->setup();
+}
+
+GuidedMppi::~GuidedMppi() = default;
+
+void GuidedMppi::reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+                       std::uint64_t seed) {
+  mppi_.reset(start, goal, seed);
+  goal_ = goal;
+  seed_ = seed;
+  waypoints_.clear();
+  progress_.restart();
+  plans_ = guides_ = 0;
+}
+
+void GuidedMppi::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
+  advance(q);
+  const Eigen::VectorXd& target = waypoints_.empty() ? goal_ : waypoints_[next_];
+  if (progress_.stalled((target - q).norm())) plan(q);
+  mppi_.step(q, next);
+}
+
+void GuidedMppi::advance(const Eigen::VectorXd& q) {
+  if (waypoints_.empty()) return;
+  const std::size_t before = next_;
+  while (next_ < waypoints_.size() && (waypoints_[next_] - q).norm() < parameters_.waypointRadius)
+    ++next_;
+  if (next_ == before) return;
+  progress_.restart();
+  if (next_ < waypoints_.size()) {
+    mppi_.setWaypoint(waypoints_[next_]);
+  } else {  // the last vertex is the goal: steer at it as the controller does
+    waypoints_.clear();
+    mppi_.clearWaypoint();
+  }
+}
+
+void GuidedMppi::plan(const Eigen::VectorXd& q) {
+  ++plans_;
+  const unsigned int n = si_->getStateDimension();
+  ob::ScopedState<> start(si_), goal(si_);
+  detail::copyToState(q, start.get());
+  detail::copyToState(goal_, goal.get());
+  auto problem = std::make_shared<ob::ProblemDefinition>(si_);
+  problem->setStartAndGoalStates(start, goal);
+  auto planner = std::make_shared<og::RRTConnect>(si_);
+  // OMPL's default neighbour structure draws its pivots from the process-wide
+  // seed; a linear scan is exact and, for a few thousand states, cheap.
+  planner->setNearestNeighbors<::ompl::NearestNeighborsLinear>();
+  planner->setProblemDefinition(problem);
+  if (planner->ob::Planner::solve(parameters_.planSeconds) != ob::PlannerStatus::EXACT_SOLUTION)
+    return;
+  const auto& path = static_cast<const og::PathGeometric&>(*problem->getSolutionPath());
+  std::vector<Eigen::VectorXd> vertices;
+  for (std::size_t i = 0; i < path.getStateCount(); ++i)
+    vertices.emplace_back(detail::configuration(path.getState(i), n));
+  vertices = shortcut(vertices);
+  waypoints_.assign(vertices.begin() + 1, vertices.end());
+  next_ = 0;
+  ++guides_;
+  progress_.restart();
+  mppi_.setWaypoint(waypoints_.front());
+}
+
+std::vector<Eigen::VectorXd> GuidedMppi::shortcut(const std::vector<Eigen::VectorXd>& path) const {
+  // Greedy: from each kept vertex, straight to the farthest later vertex it
+  // sees. Deterministic, unlike OMPL's randomised simplifier.
+  ob::ScopedState<> a(si_), b(si_);
+  std::vector<Eigen::VectorXd> kept = {path.front()};
+  for (std::size_t i = 0; i + 1 < path.size();) {
+    std::size_t j = path.size() - 1;
+    detail::copyToState(path[i], a.get());
+    for (; j > i + 1; --j) {
+      detail::copyToState(path[j], b.get());
+      if (si_->checkMotion(a.get(), b.get())) break;
+    }
+    kept.push_back(path[j]);
+    i = j;
+  }
+  return kept;
+}
+
+}  // namespace cdf_mppi::ompl
