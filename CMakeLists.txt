@@ -60,6 +60,7 @@ add_library(cdf_mppi
   src/control/GaussianPolicy.cpp
   src/control/AngleCost.cpp
   src/control/ProgressWindow.cpp
+  src/control/PolyhedronProjection.cpp
   src/control/OneStepMppi.cpp
   src/control/RandomSampling.cpp
   src/control/HorizonMppi.cpp

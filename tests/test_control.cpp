@@ -11,6 +11,7 @@
 #include "cdf_mppi/control/HorizonMppi.h"
 #include "cdf_mppi/control/NormalSampler.h"
 #include "cdf_mppi/control/OneStepMppi.h"
+#include "cdf_mppi/control/PolyhedronProjection.h"
 #include "cdf_mppi/control/ProgressWindow.h"
 #include "cdf_mppi/control/RandomSampling.h"
 #include "cdf_mppi/scene/Scenarios.h"
@@ -363,4 +364,32 @@ TEST(Control, ProgressWindowReportsAWindowWithoutProgressOnly) {
   ProgressWindow off;
   for (int i = 0; i < 10; ++i)
     EXPECT_FALSE(off.stalled(1.0));
+}
+
+// Two half-spaces with nearly opposite normals, a . u >= 0.1 for a = (1, e)
+// and (-1, e): a wedge whose nearest point to 0 is (0, 0.1 / e) = (0, 2).
+// Cyclic projection zig-zags down the wedge; a hundred sweeps, the old cap,
+// stop far short of it.
+TEST(Control, PolyhedronProjectionConvergesInAPinch) {
+  Polyhedron p;
+  p.normals = {Eigen::Vector2d(1, 0.05), Eigen::Vector2d(-1, 0.05)};
+  p.bounds = {0.1, 0.1};
+  p.lower = Eigen::Vector2d(-100, -100);
+  p.upper = Eigen::Vector2d(100, 100);
+  std::vector<double> multipliers;
+  Eigen::VectorXd u = Eigen::Vector2d::Zero();
+  EXPECT_FALSE(projectOntoPolyhedron(p, u, multipliers, 100));
+  EXPECT_GT((u - Eigen::Vector2d(0, 2)).norm(), 0.5);
+  u.setZero();
+  EXPECT_TRUE(projectOntoPolyhedron(p, u, multipliers));
+  EXPECT_LT((u - Eigen::Vector2d(0, 2)).norm(), 1e-5);
+  // Inside already: unchanged. Only the box: clipped onto it.
+  u = Eigen::Vector2d(0, 20);
+  EXPECT_TRUE(projectOntoPolyhedron(p, u, multipliers));
+  EXPECT_EQ(u, Eigen::VectorXd(Eigen::Vector2d(0, 20)));
+  p.normals.clear();
+  p.bounds.clear();
+  u = Eigen::Vector2d(150, -3);
+  EXPECT_TRUE(projectOntoPolyhedron(p, u, multipliers));
+  EXPECT_EQ(u, Eigen::VectorXd(Eigen::Vector2d(100, -3)));
 }

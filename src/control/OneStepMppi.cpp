@@ -207,49 +207,22 @@ void OneStepMppi::arrive(const Eigen::VectorXd& q) {
 }
 
 void OneStepMppi::applyBarrier(const Eigen::VectorXd& q) {
-  barrier_.clear();
-  barrierDistances_.clear();
+  // The nearest control to the MPPI mean with
+  //   grad f_i . u >= -kappa (f_i - delta),  lower <= q + dt u <= upper.
+  polyhedron_.normals.clear();
+  polyhedron_.bounds.clear();
   for (std::size_t k = 0; k < fields_.size(); ++k) {
     fields_[k]->within(q, parameters_.safetyMargin, within_);
     for (const FieldValue& v : within_)
       if (std::isfinite(v.distance) && hasDirection(v, control_.size())) {
-        barrier_.push_back(v);
-        barrierDistances_.push_back(safetyDistances_[k]);
+        polyhedron_.normals.push_back(v.gradient);
+        polyhedron_.bounds.push_back(-parameters_.safetyRate * (v.distance - safetyDistances_[k]));
       }
   }
-  // The nearest control to the MPPI mean in the polyhedron
-  //   grad f_i . u >= -kappa (f_i - delta),  lower <= q + dt u <= upper,
-  // by Hildreth's method: cyclic projection in the dual, which converges to
-  // the exact projection where alternating projections would only reach some
-  // point of the intersection. A box coordinate is a half-space too.
   const double dt = parameters_.timeStep;
-  const Eigen::Index n = control_.size();
-  const std::size_t m = barrier_.size();
-  multipliers_.assign(m + 2 * n, 0.0);
-  for (int sweep = 0; sweep < 100; ++sweep) {
-    double largest = 0.0;
-    for (std::size_t i = 0; i < m; ++i) {
-      const FieldValue& v = barrier_[i];
-      const double violation =
-          -parameters_.safetyRate * (v.distance - barrierDistances_[i]) - v.gradient.dot(control_);
-      const double next = std::max(0.0, multipliers_[i] + violation / v.gradient.squaredNorm());
-      control_ += (next - multipliers_[i]) * v.gradient;
-      largest = std::max(largest, std::abs(next - multipliers_[i]));
-      multipliers_[i] = next;
-    }
-    for (Eigen::Index j = 0; j < n; ++j) {
-      for (int side = 0; side < 2; ++side) {  // u_j >= (lower - q)/dt, -u_j >= -(upper - q)/dt
-        const double sign = side == 0 ? 1.0 : -1.0;
-        const double bound = side == 0 ? (lower_[j] - q[j]) / dt : -(upper_[j] - q[j]) / dt;
-        double& multiplier = multipliers_[m + 2 * j + side];
-        const double next = std::max(0.0, multiplier + (bound - sign * control_[j]));
-        control_[j] += sign * (next - multiplier);
-        largest = std::max(largest, std::abs(next - multiplier));
-        multiplier = next;
-      }
-    }
-    if (largest < 1e-9) break;
-  }
+  polyhedron_.lower = (lower_ - q) / dt;
+  polyhedron_.upper = (upper_ - q) / dt;
+  projectOntoPolyhedron(polyhedron_, control_, multipliers_);
 }
 
 }  // namespace cdf_mppi

@@ -9,6 +9,7 @@
 #include "cdf_mppi/control/Controller.h"
 #include "cdf_mppi/control/GaussianPolicy.h"
 #include "cdf_mppi/control/NormalSampler.h"
+#include "cdf_mppi/control/PolyhedronProjection.h"
 #include "cdf_mppi/control/ProgressWindow.h"
 
 namespace cdf_mppi {
@@ -126,9 +127,9 @@ class OneStepMppi : public Controller {
   const Eigen::VectorXd* executed_ = nullptr;
   std::vector<FieldValue> values_;
   std::vector<std::unique_ptr<FieldMemory>> memories_;  // one per field, per episode
-  std::vector<FieldValue> barrier_, within_;
-  std::vector<double> safetyDistances_;   // per field, this episode's delta
-  std::vector<double> barrierDistances_;  // delta of each barrier_ entry
+  std::vector<FieldValue> within_;
+  std::vector<double> safetyDistances_;  // per field, this episode's delta
+  Polyhedron polyhedron_;                // the barrier's allowed controls
   std::vector<double> multipliers_;
   Eigen::VectorXd escapeDirection_;
   std::optional<Eigen::VectorXd> waypoint_;
