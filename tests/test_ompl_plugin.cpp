@@ -419,9 +419,14 @@ TEST(OmplGuidedMppi, PlansAFreeGuideAtAStallAndSteersAtIt) {
         EXPECT_FALSE(checker->inCollision(from + (to - from) * i / 200.0));
       from = to;
     }
-    mppi.step(q, next);
-    EXPECT_LT((mppi.controller().goalDirection() - (w.front() - q)).norm(), 1e-12);
     guides.push_back(w);
+    // The next step passes the vertices within reach and steers at the next.
+    std::size_t k = 0;
+    while (k < w.size() && (w[k] - q).norm() < guide.waypointRadius)
+      ++k;
+    const Eigen::VectorXd target = k < w.size() ? w[k] : problem.goal;
+    mppi.step(q, next);
+    EXPECT_LT((mppi.controller().goalDirection() - (target - q)).norm(), 1e-12);
   }
   ASSERT_EQ(guides[0].size(), guides[1].size());
   for (std::size_t i = 0; i < guides[0].size(); ++i)

@@ -7,6 +7,7 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "StateConversion.h"
 #include "cdf_mppi/Error.h"
@@ -41,6 +42,7 @@ void GuidedMppi::validate(const Parameters& p) {
   require(p.waypointRadius > 0 && std::isfinite(p.waypointRadius),
           "'waypointRadius' must be positive");
   require(p.planSeconds > 0 && std::isfinite(p.planSeconds), "'planSeconds' must be positive");
+  require(p.shortcuts >= 0, "'shortcuts' must not be negative");
 }
 
 GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::VectorXd upper,
@@ -65,6 +67,8 @@ GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Vect
       std::make_shared<CdfStateValidityChecker>(si_, std::move(checker), std::move(fields)));
   si_->setStateValidityCheckingResolution(guide.resolution / space->getMaximumExtent());
   si_->setup();
+  from_ = std::make_unique<ob::ScopedState<>>(si_);
+  to_ = std::make_unique<ob::ScopedState<>>(si_);
 }
 
 GuidedMppi::~GuidedMppi() = default;
@@ -128,20 +132,51 @@ void GuidedMppi::plan(const Eigen::VectorXd& q) {
   mppi_.setWaypoint(waypoints_.front());
 }
 
+bool GuidedMppi::motionFree(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
+  detail::copyToState(a, from_->get());
+  detail::copyToState(b, to_->get());
+  return si_->checkMotion(from_->get(), to_->get());
+}
+
 std::vector<Eigen::VectorXd> GuidedMppi::shortcut(const std::vector<Eigen::VectorXd>& path) const {
   // Greedy: from each kept vertex, straight to the farthest later vertex it
-  // sees. Deterministic, unlike OMPL's randomised simplifier.
-  ob::ScopedState<> a(si_), b(si_);
+  // sees.
   std::vector<Eigen::VectorXd> kept = {path.front()};
   for (std::size_t i = 0; i + 1 < path.size();) {
     std::size_t j = path.size() - 1;
-    detail::copyToState(path[i], a.get());
-    for (; j > i + 1; --j) {
-      detail::copyToState(path[j], b.get());
-      if (si_->checkMotion(a.get(), b.get())) break;
-    }
+    while (j > i + 1 && !motionFree(path[i], path[j]))
+      --j;
     kept.push_back(path[j]);
     i = j;
+  }
+  // Then OMPL's shortcutting, with the episode's seed (OMPL's simplifier
+  // draws from the process-wide one): two points drawn along the path by arc
+  // length are joined straight where that motion is free.
+  std::mt19937_64 rng(seed_ * 104729u + static_cast<std::uint64_t>(plans_));
+  for (int attempt = 0; attempt < parameters_.shortcuts && kept.size() > 2; ++attempt) {
+    std::vector<double> along = {0.0};  // arc length at each vertex
+    for (std::size_t i = 1; i < kept.size(); ++i)
+      along.push_back(along.back() + (kept[i] - kept[i - 1]).norm());
+    std::uniform_real_distribution<double> draw(0.0, along.back());
+    double s1 = draw(rng), s2 = draw(rng);
+    if (s1 > s2) std::swap(s1, s2);
+    const auto segment = [&](double s) {
+      return static_cast<std::size_t>(std::upper_bound(along.begin(), along.end() - 1, s) -
+                                      along.begin() - 1);
+    };
+    const std::size_t i = segment(s1), j = segment(s2);
+    if (i == j) continue;  // one straight segment already
+    const auto point = [&](std::size_t k, double s) -> Eigen::VectorXd {
+      const double t = (s - along[k]) / std::max(along[k + 1] - along[k], 1e-12);
+      return kept[k] + t * (kept[k + 1] - kept[k]);
+    };
+    const Eigen::VectorXd a = point(i, s1), b = point(j, s2);
+    if (!motionFree(a, b)) continue;
+    std::vector<Eigen::VectorXd> shorter(kept.begin(), kept.begin() + static_cast<long>(i) + 1);
+    shorter.push_back(a);
+    shorter.push_back(b);
+    shorter.insert(shorter.end(), kept.begin() + static_cast<long>(j) + 1, kept.end());
+    kept = std::move(shorter);
   }
   return kept;
 }

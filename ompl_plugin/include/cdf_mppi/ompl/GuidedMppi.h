@@ -1,5 +1,6 @@
 #pragma once
 
+#include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
 #include <Eigen/Core>
 #include <cstdint>
@@ -21,7 +22,8 @@ namespace cdf_mppi::ompl {
 /// fallen by less than `progress` over `window` steps, OMPL's RRTConnect
 /// plans from q_t to the goal, its states judged by the exact checker (as
 /// OMPL's planners are in ompl_bench; the distance field is some hundred
-/// times slower per state), the path is shortcut, and the controller steers
+/// times slower per state), the path is shortcut (greedily between vertices,
+/// then `shortcuts` times between random points), and the controller steers
 /// at its vertices in turn (OneStepMppi::setWaypoint), passing one within
 /// `waypointRadius`. The executed motion is still the controller's, barrier
 /// included; the guide only moves its target. Another stall plans again from
@@ -38,6 +40,7 @@ class GuidedMppi : public Controller {
     double resolution = 0.01;     ///< rad between the exact checks of a guide's segment
     double waypointRadius = 0.1;  ///< rad
     double planSeconds = 1.0;     ///< time limit of one plan
+    int shortcuts = 100;          ///< shortcut attempts between random points of a guide
   };
 
   /// `mppi`: the controller's parameters (its own escape must be off: the
@@ -67,11 +70,14 @@ class GuidedMppi : public Controller {
   void plan(const Eigen::VectorXd& q);
   /// Moves the controller's target on past the vertices within reach.
   void advance(const Eigen::VectorXd& q);
+  /// The path shortened by greedy and random shortcuts, both ends kept.
   std::vector<Eigen::VectorXd> shortcut(const std::vector<Eigen::VectorXd>& path) const;
+  bool motionFree(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const;
 
   OneStepMppi mppi_;
   Parameters parameters_;
   ::ompl::base::SpaceInformationPtr si_;
+  std::unique_ptr<::ompl::base::ScopedState<>> from_, to_;  // motionFree's states
   ProgressWindow progress_;
   Eigen::VectorXd goal_;
   std::vector<Eigen::VectorXd> waypoints_;
