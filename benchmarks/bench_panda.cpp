@@ -106,10 +106,11 @@ std::unique_ptr<Controller> makeController(const std::string& method, const Setu
     if (v.escape) p.escapeWindow = s.extensions.escapeWindow;
     if (v.arrive) p.goalGain = s.extensions.goalGain;
     if (v.guided) {  // the guide's planner has a checker of its own, like OMPL's in ompl_bench
-      std::unique_ptr<CollisionChecker> checker = makeJudge(s);
+      std::shared_ptr<CollisionChecker> checker = makeJudge(s);
       checker->setObstacles(scene.collisionShapes());
       return std::make_unique<cdf_mppi::ompl::GuidedMppi>(
-          fields, lo, hi, p, cdf_mppi::ompl::GuidedMppi::Parameters(), std::move(checker));
+          fields, lo, hi, p, cdf_mppi::ompl::GuidedMppi::Parameters(),
+          [checker](const Eigen::VectorXd& q) { return !checker->inCollision(q); });
     }
     return std::make_unique<OneStepMppi>(fields, lo, hi, p);
   }

@@ -3,7 +3,8 @@
 // One problem (the two-link paper pair or a random trial, or a Panda
 // scenario trial), every planner on the same SimpleSetup: CDF-MPPI as the
 // paper has it, with restarts, and with restarts and the project's
-// extensions ("+safe", ProblemFactory's withExtensions); RRT, RRTConnect,
+// extensions ("+safe", ProblemFactory's withExtensions; "+guided", the same
+// with GuidedMppi's guide in place of the escape); RRT, RRTConnect,
 // PRM, RRT*, BIT* and KPIECE1 each with OMPL's DiscreteMotionValidator and
 // with the CDF motion validator (switched per run by the benchmark's pre-run
 // event; "+CDF-MV" in the planner's name). Writes the OMPL log into --out,
@@ -92,6 +93,14 @@ std::vector<Entry> makeEntries(const std::vector<std::string>& names, const co::
       safe.planner->setName("CDF-MPPI+safe");
       safe.planner->params().setParam("restarts", "1");
       entries.push_back(safe);
+      // The same with the guide in place of the escape, as bench_panda's
+      // cdf_mppi_safe_arrive_guided_spheres.
+      Entry guided{co::makePlanner(name, extended), false};
+      guided.planner->setName("CDF-MPPI+guided");
+      guided.planner->params().setParam("escape_window", "0");
+      guided.planner->params().setParam("guided", "1");
+      guided.planner->params().setParam("restarts", "1");
+      entries.push_back(guided);
       continue;
     }
     entries.push_back({makeBenchmarkPlanner(name, problem), false});

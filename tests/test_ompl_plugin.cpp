@@ -50,6 +50,12 @@ void setValues(ob::State* s, const Eigen::VectorXd& q) {
     s->as<ob::RealVectorStateSpace::StateType>()->values[i] = q[i];
 }
 
+/// The exact checker as the guide's test of states.
+co::GuidedMppi::FreeTest freeTest(const co::Problem& problem) {
+  std::shared_ptr<CollisionChecker> checker = problem.makeChecker();
+  return [checker](const Eigen::VectorXd& q) { return !checker->inCollision(q); };
+}
+
 /// A configuration the exact checker finds in collision.
 Eigen::VectorXd configurationInCollision(const co::Problem& problem, std::mt19937& rng) {
   const auto checker = problem.makeChecker();
@@ -140,7 +146,8 @@ TEST(OmplCdfMppiPlanner, EveryParameterRoundTripsThroughTheParamSet) {
                                                               {"goal_tolerance", 0.07},
                                                               {"max_steps", 777},
                                                               {"seed", 42},
-                                                              {"restarts", 1}};
+                                                              {"restarts", 1},
+                                                              {"guided", 1}};
   std::vector<std::string> declared;
   planner->params().getParamNames(declared);
   EXPECT_EQ(declared.size(), values.size());
@@ -156,6 +163,7 @@ TEST(OmplCdfMppiPlanner, EveryParameterRoundTripsThroughTheParamSet) {
   EXPECT_EQ(planner->getSamples(), 123);
   EXPECT_DOUBLE_EQ(planner->parameters().update.covarianceFilter, 0.3);
   EXPECT_TRUE(planner->getRestarts());
+  EXPECT_TRUE(planner->getGuided());
   // Values the controller rejects are refused and leave the parameter alone.
   EXPECT_FALSE(planner->params().setParam("samples", "0"));
   EXPECT_FALSE(planner->params().setParam("mean_filter", "1.5"));
@@ -400,7 +408,7 @@ TEST(OmplGuidedMppi, PlansAFreeGuideAtAStallAndSteersAtIt) {
   std::vector<std::vector<Eigen::VectorXd>> guides;
   for (int run = 0; run < 2; ++run) {
     co::GuidedMppi mppi(problem.fields, problem.robot->lowerLimits(), problem.robot->upperLimits(),
-                        slow, guide, problem.makeChecker());
+                        slow, guide, freeTest(problem));
     mppi.reset(problem.start, problem.goal, 7);
     Eigen::VectorXd q = problem.start, next;
     for (int t = 0; t <= guide.window; ++t) {
@@ -437,7 +445,7 @@ TEST(OmplGuidedMppi, RejectsBadParametersAndAnEscapeOfItsOwn) {
   const co::Problem problem = twoLinkPaperProblem();
   const auto make = [&](OneStepMppi::Parameters p, co::GuidedMppi::Parameters g) {
     co::GuidedMppi(problem.fields, problem.robot->lowerLimits(), problem.robot->upperLimits(), p, g,
-                   problem.makeChecker());
+                   freeTest(problem));
   };
   OneStepMppi::Parameters escaping = problem.parameters;
   escaping.escapeWindow = 50;
@@ -452,4 +460,28 @@ TEST(OmplGuidedMppi, RejectsBadParametersAndAnEscapeOfItsOwn) {
                               problem.robot->upperLimits(), problem.parameters, {}, nullptr),
                Error);
   EXPECT_NO_THROW(make(problem.parameters, {}));
+}
+
+// Two-link trial 185 of bench_two_link's draws is one of the paper method's
+// three step limits in 500, a symmetric trap at the start. With the barrier
+// and the arrival but no escape the planner stays in it for its 1000 steps;
+// guided, it plans its way out and arrives. With the escape on as well,
+// guided is a misconfiguration, reported.
+TEST(OmplCdfMppiPlanner, GuidedLeavesATrapTheReactiveLawStaysIn) {
+  ::ompl::msg::setLogLevel(::ompl::msg::LOG_NONE);
+  co::Problem problem = co::twoLinkProblem(185);
+  problem.parameters = co::withExtensions(problem.parameters);
+  problem.parameters.escapeWindow = 0;
+  auto planner = cdfMppi(problem);
+  problem.setup->setPlanner(planner);
+  EXPECT_NE(problem.setup->solve(10.0), ob::PlannerStatus::EXACT_SOLUTION);
+  EXPECT_EQ(planner->statistics().steps, 1000);
+  planner->setGuided(true);
+  problem.setup->getProblemDefinition()->clearSolutionPaths();
+  ASSERT_EQ(problem.setup->solve(10.0), ob::PlannerStatus::EXACT_SOLUTION);
+  EXPECT_LT(planner->statistics().steps, 1000);
+  EXPECT_TRUE(problem.setup->getSolutionPath().check());
+  planner->setEscapeWindow(50);
+  problem.setup->getProblemDefinition()->clearSolutionPaths();
+  EXPECT_EQ(problem.setup->solve(1.0), ob::PlannerStatus::ABORT);
 }

@@ -1,6 +1,7 @@
 #include "cdf_mppi/ompl/CdfMppiPlanner.h"
 
 #include <ompl/base/PlannerData.h>
+#include <ompl/base/ScopedState.h>
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/String.h>
@@ -12,6 +13,7 @@
 
 #include "StateConversion.h"
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/ompl/GuidedMppi.h"
 
 namespace {
 // OMPL's logging macros name `ompl::msg` unqualified, which inside
@@ -82,6 +84,7 @@ void CdfMppiPlanner::declareParameters() {
   declareParam<int>("max_steps", this, &P::setMaxSteps, &P::getMaxSteps, "1:100:100000");
   declareParam<std::uint64_t>("seed", this, &P::setSeed, &P::getSeed);
   declareParam<bool>("restarts", this, &P::setRestarts, &P::getRestarts, "0,1");
+  declareParam<bool>("guided", this, &P::setGuided, &P::getGuided, "0,1");
 }
 
 // ---------------------------------------------------------------- parameters
@@ -183,6 +186,11 @@ void CdfMppiPlanner::setRestarts(bool restarts) {
   restarts_ = restarts;
   clear();
 }
+void CdfMppiPlanner::setGuided(bool guided) {
+  guided_ = guided;
+  controller_.reset();
+  clear();
+}
 
 // --------------------------------------------------------------- life cycle
 
@@ -203,7 +211,18 @@ void CdfMppiPlanner::buildController() {
     for (const auto& field : fields_)
       if (!field) throw Error("a distance field is null");
     OneStepMppi::validate(parameters_, lower.size());
-    controller_ = std::make_unique<OneStepMppi>(fields_, lower, upper, parameters_);
+    if (guided_) {
+      // The guide's states are judged as this planner's motions are.
+      const auto state = std::make_shared<ob::ScopedState<>>(si_);
+      controller_ =
+          std::make_unique<GuidedMppi>(fields_, lower, upper, parameters_, GuidedMppi::Parameters(),
+                                       [si = si_, state](const Eigen::VectorXd& q) {
+                                         detail::copyToState(q, state->get());
+                                         return si->isValid(state->get());
+                                       });
+    } else {
+      controller_ = std::make_unique<OneStepMppi>(fields_, lower, upper, parameters_);
+    }
     configurationError_.clear();
   } catch (const std::exception& e) {
     configurationError_ = e.what();

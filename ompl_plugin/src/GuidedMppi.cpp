@@ -11,7 +11,6 @@
 
 #include "StateConversion.h"
 #include "cdf_mppi/Error.h"
-#include "cdf_mppi/ompl/CdfStateValidityChecker.h"
 
 namespace cdf_mppi::ompl {
 
@@ -47,8 +46,8 @@ void GuidedMppi::validate(const Parameters& p) {
 
 GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::VectorXd upper,
                        const OneStepMppi::Parameters& mppi, const Parameters& guide,
-                       std::unique_ptr<CollisionChecker> checker)
-    : mppi_(fields, lower, upper, mppi),
+                       FreeTest isFree)
+    : mppi_(std::move(fields), lower, upper, mppi),
       parameters_(guide),
       progress_(guide.window, guide.progress) {
   validate(guide);
@@ -56,15 +55,17 @@ GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Vect
     throw Error(
         "GuidedMppi: the controller's own escape must be off (escapeWindow 0): "
         "the guide replaces it");
-  if (!checker) throw Error("GuidedMppi: no collision checker for the guide");
+  if (!isFree) throw Error("GuidedMppi: no test of the guide's states");
   const auto space = detail::jointSpace(lower, upper);
   space->setStateSamplerAllocator([this](const ob::StateSpace* s) {
     return std::make_shared<SeededSampler>(
         s, static_cast<std::uint_fast32_t>(seed_ * 7919u + static_cast<std::uint64_t>(plans_)));
   });
   si_ = std::make_shared<ob::SpaceInformation>(space);
-  si_->setStateValidityChecker(
-      std::make_shared<CdfStateValidityChecker>(si_, std::move(checker), std::move(fields)));
+  const unsigned int n = static_cast<unsigned int>(lower.size());
+  si_->setStateValidityChecker([isFree = std::move(isFree), n](const ob::State* s) {
+    return isFree(detail::configuration(s, n));
+  });
   si_->setStateValidityCheckingResolution(guide.resolution / space->getMaximumExtent());
   si_->setup();
   from_ = std::make_unique<ob::ScopedState<>>(si_);

@@ -178,7 +178,7 @@ void OneStepMppi::followLevelSet() {
 }
 
 void OneStepMppi::scoreSamples() {
-  if (waypoint_) {  // a straight way to it is known: the goal angle alone
+  if (waypoint_ && parameters_.safetyRate > 0) {  // a straight way to it, the barrier on guard
     AngleCost track = parameters_.cost;
     track.obstacleAngleWeight = 0.0;
     track.score(samples_, toGoal_, values_, costs_);

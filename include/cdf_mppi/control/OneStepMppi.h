@@ -80,10 +80,11 @@ class OneStepMppi : public Controller {
   void step(const Eigen::VectorXd& q, Eigen::VectorXd& next) override;
 
   /// Steers at `waypoint` instead of the goal until clearWaypoint(): a
-  /// planned guide's vertex, reachable in a straight line, so the cost keeps
-  /// its goal angle alone (the obstacle angles would hold the arm off the
-  /// way the guide found); the barrier still keeps it off the contact sets,
-  /// and the arrival cap refers to the goal. Either call ends an escape.
+  /// planned guide's vertex, reachable in a straight line. With the barrier
+  /// on, the cost keeps its goal angle alone (the obstacle angles would hold
+  /// the arm off the way the guide found) and the barrier keeps the arm off
+  /// the contact sets; without it the cost is unchanged. The arrival cap
+  /// refers to the goal. Either call ends an escape.
   void setWaypoint(const Eigen::VectorXd& waypoint);
   void clearWaypoint();
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cdf_mppi/cdf/DistanceField.h"
+#include "cdf_mppi/control/Controller.h"
 #include "cdf_mppi/control/OneStepMppi.h"
 
 namespace cdf_mppi::ompl {
@@ -25,7 +26,10 @@ namespace cdf_mppi::ompl {
 /// limit (an approximate solution: the path to the visited state nearest the
 /// goal), or when the termination condition fires. Beyond the paper,
 /// `restarts` begins a new attempt from the last valid state with a fresh
-/// sample stream (seed + k) whenever an attempt ends early and time remains.
+/// sample stream (seed + k) whenever an attempt ends early and time remains,
+/// and `guided` runs GuidedMppi instead of OneStepMppi: at a stall, a guide
+/// planned by RRTConnect over this space's validity checker (the escape must
+/// then be off).
 ///
 /// The state space must be a RealVectorStateSpace of the fields' joints
 /// whose bounds are the joint limits. The goal is a GoalState or any
@@ -116,6 +120,8 @@ class CdfMppiPlanner : public ::ompl::base::Planner {
   std::uint64_t getSeed() const { return seed_; }
   void setRestarts(bool restarts);
   bool getRestarts() const { return restarts_; }
+  void setGuided(bool guided);
+  bool getGuided() const { return guided_; }
 
   /// What the last solve() calls since clear() did.
   struct Statistics {
@@ -160,9 +166,9 @@ class CdfMppiPlanner : public ::ompl::base::Planner {
   double goalTolerance_ = 0.1;
   int maxSteps_ = 1000;
   std::uint64_t seed_ = 1;
-  bool restarts_ = false;
+  bool restarts_ = false, guided_ = false;
 
-  std::unique_ptr<OneStepMppi> controller_;
+  std::unique_ptr<Controller> controller_;  // OneStepMppi, or GuidedMppi when guided_
   std::string configurationError_;
 
   // The episode: every state visited since the query began, q_0 first.

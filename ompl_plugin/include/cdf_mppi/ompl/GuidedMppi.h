@@ -4,11 +4,11 @@
 #include <ompl/base/SpaceInformation.h>
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
 #include "cdf_mppi/cdf/DistanceField.h"
-#include "cdf_mppi/collision/CollisionChecker.h"
 #include "cdf_mppi/control/Controller.h"
 #include "cdf_mppi/control/OneStepMppi.h"
 #include "cdf_mppi/control/ProgressWindow.h"
@@ -20,9 +20,10 @@ namespace cdf_mppi::ompl {
 ///
 /// OneStepMppi drives toward the goal. When the distance to its target has
 /// fallen by less than `progress` over `window` steps, OMPL's RRTConnect
-/// plans from q_t to the goal, its states judged by the exact checker (as
-/// OMPL's planners are in ompl_bench; the distance field is some hundred
-/// times slower per state), the path is shortcut (greedily between vertices,
+/// plans from q_t to the goal, its states judged by a given test (the exact
+/// checker in bench_panda, the space's validity checker in CdfMppiPlanner;
+/// the distance field is some hundred times slower per state), the path is
+/// shortcut (greedily between vertices,
 /// then `shortcuts` times between random points), and the controller steers
 /// at its vertices in turn (OneStepMppi::setWaypoint), passing one within
 /// `waypointRadius`. The executed motion is still the controller's, barrier
@@ -43,12 +44,13 @@ class GuidedMppi : public Controller {
     int shortcuts = 100;          ///< shortcut attempts between random points of a guide
   };
 
+  /// Whether a configuration is free: the judge of the guide's states.
+  using FreeTest = std::function<bool(const Eigen::VectorXd&)>;
+
   /// `mppi`: the controller's parameters (its own escape must be off: the
-  /// guide replaces it). `checker` judges the guide's states, its obstacles
-  /// set. Throws Error on invalid parameters.
+  /// guide replaces it). Throws Error on invalid parameters or no test.
   GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::VectorXd upper,
-             const OneStepMppi::Parameters& mppi, const Parameters& guide,
-             std::unique_ptr<CollisionChecker> checker);
+             const OneStepMppi::Parameters& mppi, const Parameters& guide, FreeTest isFree);
   ~GuidedMppi() override;
 
   std::string name() const override { return "cdf_mppi_guided"; }
