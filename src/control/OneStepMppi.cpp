@@ -66,7 +66,8 @@ OneStepMppi::OneStepMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Ve
       lower_(std::move(lower)),
       upper_(std::move(upper)),
       parameters_(parameters),
-      values_(fields_.size()) {
+      values_(fields_.size()),
+      progress_(parameters.escapeWindow, parameters.escapeProgress) {
   validate(parameters_, lower_.size());
   if (fields_.empty()) throw Error("OneStepMppi: at least one distance field is needed");
   for (const auto& field : fields_)
@@ -81,7 +82,7 @@ void OneStepMppi::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std
   goal_ = goal;
   waypoint_.reset();
   escapeLeft_ = 0;
-  progress_ = ProgressWindow(parameters_.escapeWindow, parameters_.escapeProgress);
+  progress_.restart();
   rng_.reseed(seed);
   memories_.clear();
   safetyDistances_.clear();

@@ -23,12 +23,11 @@ namespace cdf_mppi::ompl {
 /// plans from q_t to the goal, its states judged by a given test (the exact
 /// checker in bench_panda, the space's validity checker in CdfMppiPlanner;
 /// the distance field is some hundred times slower per state), the path is
-/// shortcut (greedily between vertices,
-/// then `shortcuts` times between random points), and the controller steers
-/// at its vertices in turn (OneStepMppi::setWaypoint), passing one within
-/// `waypointRadius`. The executed motion is still the controller's, barrier
-/// included; the guide only moves its target. Another stall plans again from
-/// where the arm is.
+/// shortcut (greedily between vertices, then `shortcuts` times between random
+/// points), and the controller steers at its vertices in turn
+/// (OneStepMppi::setWaypoint), passing one within `waypointRadius`. The
+/// executed motion is still the controller's, barrier included; the guide
+/// only moves its target. Another stall plans again from where the arm is.
 ///
 /// The plan runs inside step() and is timed with it. Planning is seeded from
 /// the episode's seed, so an episode repeats itself unless a plan runs into
