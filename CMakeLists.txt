@@ -39,6 +39,11 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 option(BUILD_SHARED_LIBS "Build the library as a shared object" ON)
 set(CMAKE_INSTALL_RPATH "${CMAKE_INSTALL_PREFIX}/lib;${CMAKE_INSTALL_PREFIX}/lib/x86_64-linux-gnu")
 
+# Three targets, split where the dependencies split (as OMPL builds its
+# optional parts): the library (robot, collision, scene, fields, the control
+# law), its OMPL plugin, and the paper's experiments (baselines, the IPOPT QP,
+# scenario generators, the problem factory), which only the benchmarks and
+# tests use and which is not installed.
 add_library(cdf_mppi
   src/DataPath.cpp
   src/robot/Shape.cpp
@@ -48,7 +53,6 @@ add_library(cdf_mppi
   src/robot/KinematicChain.cpp
   src/collision/CollisionChecker.cpp
   src/scene/Scene.cpp
-  src/scene/Scenarios.cpp
   src/cdf/DistanceField.cpp
   src/cdf/CapsuleModel.cpp
   src/cdf/ContactSet.cpp
@@ -62,36 +66,52 @@ add_library(cdf_mppi
   src/control/ProgressWindow.cpp
   src/control/PolyhedronProjection.cpp
   src/control/OneStepMppi.cpp
-  src/control/RandomSampling.cpp
-  src/control/HorizonMppi.cpp
-  src/control/CdfQp.cpp
   src/control/Episode.cpp
-  ompl_plugin/src/CdfStateValidityChecker.cpp
-  ompl_plugin/src/CdfMotionValidator.cpp
-  ompl_plugin/src/CdfMppiPlanner.cpp
-  ompl_plugin/src/ProblemFactory.cpp
-  ompl_plugin/src/ValidatorComparison.cpp
-  ompl_plugin/src/GuidedMppi.cpp
 )
 add_library(cdf_mppi::cdf_mppi ALIAS cdf_mppi)
 target_include_directories(cdf_mppi
   PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/ompl_plugin/include>
     $<INSTALL_INTERFACE:include>
-    ${OMPL_INCLUDE_DIRS}
   PRIVATE
     ${urdfdom_INCLUDE_DIRS}
 )
 target_link_libraries(cdf_mppi
-  PUBLIC Eigen3::Eigen ${OMPL_LIBRARIES} Threads::Threads
+  PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE fcl ${urdfdom_LIBRARIES} ${console_bridge_LIBRARIES} assimp::assimp
-          nlohmann_json::nlohmann_json PkgConfig::IPOPT
+          nlohmann_json::nlohmann_json
 )
 include(GNUInstallDirs)
 target_compile_definitions(cdf_mppi PRIVATE
   CDF_MPPI_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   CDF_MPPI_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/cdf_mppi")
+
+add_library(cdf_mppi_ompl
+  ompl_plugin/src/JointStateMap.cpp
+  ompl_plugin/src/CdfStateValidityChecker.cpp
+  ompl_plugin/src/CdfMotionValidator.cpp
+  ompl_plugin/src/CdfMppiPlanner.cpp
+  ompl_plugin/src/GuidedMppi.cpp
+  ompl_plugin/src/PlannerRegistry.cpp
+)
+add_library(cdf_mppi::cdf_mppi_ompl ALIAS cdf_mppi_ompl)
+target_include_directories(cdf_mppi_ompl
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/ompl_plugin/include>
+    $<INSTALL_INTERFACE:include>
+    ${OMPL_INCLUDE_DIRS}
+)
+target_link_libraries(cdf_mppi_ompl PUBLIC cdf_mppi ${OMPL_LIBRARIES})
+
+add_library(cdf_mppi_experiments
+  src/experiments/Scenarios.cpp
+  src/experiments/RandomSampling.cpp
+  src/experiments/HorizonMppi.cpp
+  src/experiments/CdfQp.cpp
+  src/experiments/ProblemFactory.cpp
+  src/experiments/ValidatorComparison.cpp
+)
+target_link_libraries(cdf_mppi_experiments PUBLIC cdf_mppi_ompl PRIVATE PkgConfig::IPOPT)
 
 if(CDF_MPPI_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
@@ -102,14 +122,15 @@ if(CDF_MPPI_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# Installation as a CMake package: find_package(cdf_mppi) gives cdf_mppi::cdf_mppi.
+# Installation as a CMake package: find_package(cdf_mppi) gives cdf_mppi::cdf_mppi
+# and cdf_mppi::cdf_mppi_ompl.
 include(CMakePackageConfigHelpers)
-install(TARGETS cdf_mppi EXPORT cdf_mppiTargets
+install(TARGETS cdf_mppi cdf_mppi_ompl EXPORT cdf_mppiTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/cdf_mppi ompl_plugin/include/cdf_mppi
-  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN experiments EXCLUDE)
 install(DIRECTORY robots DESTINATION ${CMAKE_INSTALL_DATADIR}/cdf_mppi)
 # meshes/ holds what the project generates; a fresh checkout has none (git
 # keeps no empty folder), which must not fail the installation.

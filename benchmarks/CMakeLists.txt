@@ -1,13 +1,13 @@
 function(cdf_mppi_program name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE cdf_mppi::cdf_mppi Boost::program_options nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE cdf_mppi_experiments Boost::program_options nlohmann_json::nlohmann_json)
 endfunction()
 
 
 # SvgCanvas writes the figures of docs/; its colour maps are PNGs deflated by zlib.
 find_package(ZLIB REQUIRED)
 add_library(cdf_mppi_bench STATIC TrialRunner.cpp ProgramSupport.cpp TwoLinkMethods.cpp SvgCanvas.cpp)
-target_link_libraries(cdf_mppi_bench PUBLIC cdf_mppi::cdf_mppi Boost::program_options nlohmann_json::nlohmann_json)
+target_link_libraries(cdf_mppi_bench PUBLIC cdf_mppi_experiments Boost::program_options nlohmann_json::nlohmann_json)
 target_link_libraries(cdf_mppi_bench PRIVATE ZLIB::ZLIB)
 
 function(cdf_mppi_benchmark name)

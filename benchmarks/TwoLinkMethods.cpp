@@ -3,16 +3,16 @@
 #include "cdf_mppi/DataPath.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/cdf/GridCdf.h"
-#include "cdf_mppi/control/CdfQp.h"
-#include "cdf_mppi/control/HorizonMppi.h"
-#include "cdf_mppi/control/RandomSampling.h"
-#include "cdf_mppi/ompl/ProblemFactory.h"
-#include "cdf_mppi/scene/Scenarios.h"
+#include "cdf_mppi/experiments/CdfQp.h"
+#include "cdf_mppi/experiments/HorizonMppi.h"
+#include "cdf_mppi/experiments/RandomSampling.h"
+#include "cdf_mppi/experiments/ProblemFactory.h"
+#include "cdf_mppi/experiments/Scenarios.h"
 
 namespace cdf_mppi::bench {
 
 OneStepMppi::Parameters paperOneStep(double temperature) {
-  OneStepMppi::Parameters p = cdf_mppi::ompl::twoLinkParameters();
+  OneStepMppi::Parameters p = cdf_mppi::planning::twoLinkParameters();
   p.update.temperature = temperature;
   return p;
 }

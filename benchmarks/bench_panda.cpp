@@ -16,12 +16,12 @@
 #include "cdf_mppi/DataPath.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/cdf/ContactLibraryCdf.h"
-#include "cdf_mppi/control/CdfQp.h"
-#include "cdf_mppi/control/HorizonMppi.h"
+#include "cdf_mppi/experiments/CdfQp.h"
+#include "cdf_mppi/experiments/HorizonMppi.h"
 #include "cdf_mppi/control/OneStepMppi.h"
 #include "cdf_mppi/ompl/GuidedMppi.h"
-#include "cdf_mppi/ompl/ProblemFactory.h"
-#include "cdf_mppi/scene/Scenarios.h"
+#include "cdf_mppi/experiments/ProblemFactory.h"
+#include "cdf_mppi/experiments/Scenarios.h"
 
 using namespace cdf_mppi;
 namespace po = boost::program_options;
@@ -37,13 +37,13 @@ struct Setup {
   std::uint64_t seed = 1;
   double temperature = 0.03;
   double covarianceFloor = 1e-3;
-  OneStepMppi::Parameters extensions = cdf_mppi::ompl::withExtensions({});  // their values
+  OneStepMppi::Parameters extensions = cdf_mppi::planning::withExtensions({});  // their values
   int refreshSteps = 10;
 };
 
 /// Table `tab:hyper7d`, "Ours", with the covariance floor of DESIGN.md.
 OneStepMppi::Parameters pandaOneStep(double temperature, double floor) {
-  OneStepMppi::Parameters p = cdf_mppi::ompl::pandaParameters();
+  OneStepMppi::Parameters p = cdf_mppi::planning::pandaParameters();
   p.update.temperature = temperature;
   p.update.covarianceFloor = floor;
   return p;
@@ -108,8 +108,8 @@ std::unique_ptr<Controller> makeController(const std::string& method, const Setu
     if (v.guided) {  // the guide's planner has a checker of its own, like OMPL's in ompl_bench
       std::shared_ptr<CollisionChecker> checker = makeJudge(s);
       checker->setObstacles(scene.collisionShapes());
-      return std::make_unique<cdf_mppi::ompl::GuidedMppi>(
-          fields, lo, hi, p, cdf_mppi::ompl::GuidedMppi::Parameters(),
+      return std::make_unique<cdf_mppi::planning::GuidedMppi>(
+          fields, lo, hi, p, cdf_mppi::planning::GuidedMppi::Parameters(),
           [checker](const Eigen::VectorXd& q) { return !checker->inCollision(q); });
     }
     return std::make_unique<OneStepMppi>(fields, lo, hi, p);

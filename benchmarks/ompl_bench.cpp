@@ -31,13 +31,14 @@
 #include "ProgramSupport.h"
 #include "TrialRunner.h"
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/experiments/ProblemFactory.h"
+#include "cdf_mppi/experiments/ValidatorComparison.h"
 #include "cdf_mppi/ompl/CdfMotionValidator.h"
 #include "cdf_mppi/ompl/CdfMppiPlanner.h"
-#include "cdf_mppi/ompl/ProblemFactory.h"
-#include "cdf_mppi/ompl/ValidatorComparison.h"
+#include "cdf_mppi/ompl/JointStateMap.h"
 
 using namespace cdf_mppi;
-namespace co = cdf_mppi::ompl;
+namespace co = cdf_mppi::planning;
 namespace ob = ::ompl::base;
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -118,19 +119,16 @@ std::string shellQuote(const std::string& s) {
   return out + "'";
 }
 
-Eigen::VectorXd vectorOf(const ob::State* s, unsigned int n) {
-  return Eigen::Map<const Eigen::VectorXd>(s->as<ob::RealVectorStateSpace::StateType>()->values, n);
-}
-
 /// Whether the exact checker finds the path inside the limits and free,
 /// checked at kJudgeResolution.
 bool judgedFree(const ::ompl::geometric::PathGeometric& path, const CollisionChecker& judge) {
-  const unsigned int n = static_cast<unsigned int>(judge.robot().dof());
+  const co::JointStateMap joints(path.getSpaceInformation()->getStateSpace(), "ompl_bench");
   for (std::size_t i = 0; i < path.getStateCount(); ++i) {
-    const Eigen::VectorXd b = vectorOf(path.getState(i), n);
+    const Eigen::VectorXd b = joints.configuration(path.getState(i));
     if (!judge.robot().withinLimits(b)) return false;
     if (i == 0 ? judge.inCollision(b)
-               : judge.segmentInCollision(vectorOf(path.getState(i - 1), n), b, kJudgeResolution))
+               : judge.segmentInCollision(joints.configuration(path.getState(i - 1)), b,
+                                          kJudgeResolution))
       return false;
   }
   return true;
@@ -298,7 +296,7 @@ int main(int argc, char** argv) {
       si->setup();  // setMotionValidator marks the space information not set up
       si->getMotionValidator()->resetMotionCounter();
       if (auto* mppi = dynamic_cast<co::CdfMppiPlanner*>(p.get()))
-        mppi->setSeed(seed + static_cast<std::uint64_t>(e.runsStarted));
+        mppi->params().setParam("seed", std::to_string(seed + e.runsStarted));
       if (e.runsStarted == 0) ++planner;
       ++e.runsStarted;
       std::fprintf(

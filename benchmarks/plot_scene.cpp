@@ -17,7 +17,7 @@
 #include "cdf_mppi/DataPath.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/cdf/CapsuleModel.h"
-#include "cdf_mppi/scene/Scenarios.h"
+#include "cdf_mppi/experiments/Scenarios.h"
 
 using namespace cdf_mppi;
 using bench::SvgCanvas;

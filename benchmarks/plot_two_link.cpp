@@ -20,7 +20,7 @@
 #include "SvgCanvas.h"
 #include "TwoLinkMethods.h"
 #include "cdf_mppi/Error.h"
-#include "cdf_mppi/scene/Scenarios.h"
+#include "cdf_mppi/experiments/Scenarios.h"
 
 using namespace cdf_mppi;
 using bench::SvgCanvas;

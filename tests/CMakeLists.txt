@@ -5,7 +5,7 @@ get_filename_component(CDF_MPPI_REFERENCE_DIR "${PROJECT_SOURCE_DIR}/../shared/r
 
 function(cdf_mppi_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE cdf_mppi::cdf_mppi GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE cdf_mppi_experiments GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE
     CDF_MPPI_REFERENCE_DIR="${CDF_MPPI_REFERENCE_DIR}"
     CDF_MPPI_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -19,10 +19,13 @@ cdf_mppi_test(test_grid_cdf)
 cdf_mppi_test(test_control)
 cdf_mppi_test(test_library_cdf)
 cdf_mppi_test(test_ompl_plugin)
+cdf_mppi_test(test_ompl_citizen)
 
 # The exported package as a user sees it: install into a temporary prefix,
-# then configure, build and run ompl_plugin/example against that prefix
-# alone (its data too: CDF_MPPI_DATA_DIR, so the source tree cannot stand in).
+# check that nothing installed names IPOPT (the experiments' dependency),
+# then configure, build and run ompl_plugin/example, which links
+# cdf_mppi::cdf_mppi_ompl alone, against that prefix (its data too:
+# CDF_MPPI_DATA_DIR, so the source tree cannot stand in).
 # A sanitized library needs its runtime in the example too, and the same
 # Eigen allocator (CMakeLists.txt).
 set(example_flags "")
@@ -34,8 +37,11 @@ add_test(NAME OmplExampleAgainstInstalledPackage
 rm -rf \"$0\"
 \"$1\" --install \"$2\" --prefix \"$0/prefix\"
 \"$1\" -S \"$3\" -B \"$0/build\" -DCMAKE_PREFIX_PATH=\"$0/prefix\" -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON \"-DCMAKE_CXX_FLAGS=$4\"
+if grep -rqi ipopt \"$0/prefix/include\" \"$0/prefix/lib\"; then echo 'the installed package names IPOPT'; exit 1; fi
 \"$1\" --build \"$0/build\"
-CDF_MPPI_DATA_DIR=\"$0/prefix/share/cdf_mppi\" \"$0/build/plan_two_link\""
+export CDF_MPPI_DATA_DIR=\"$0/prefix/share/cdf_mppi\"
+\"$0/build/plan_two_link\"
+cd \"$0\" && \"$0/build/benchmark_two_link\" 2 && test -s two_link.log"
     ${CMAKE_CURRENT_BINARY_DIR}/example_against_install ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
     ${PROJECT_SOURCE_DIR}/ompl_plugin/example "${example_flags}")
 set_tests_properties(OmplExampleAgainstInstalledPackage PROPERTIES TIMEOUT 600)

@@ -6,15 +6,15 @@
 #include "TestRobots.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/cdf/GridCdf.h"
-#include "cdf_mppi/control/CdfQp.h"
 #include "cdf_mppi/control/Episode.h"
-#include "cdf_mppi/control/HorizonMppi.h"
 #include "cdf_mppi/control/NormalSampler.h"
 #include "cdf_mppi/control/OneStepMppi.h"
 #include "cdf_mppi/control/PolyhedronProjection.h"
 #include "cdf_mppi/control/ProgressWindow.h"
-#include "cdf_mppi/control/RandomSampling.h"
-#include "cdf_mppi/scene/Scenarios.h"
+#include "cdf_mppi/experiments/CdfQp.h"
+#include "cdf_mppi/experiments/HorizonMppi.h"
+#include "cdf_mppi/experiments/RandomSampling.h"
+#include "cdf_mppi/experiments/Scenarios.h"
 
 using namespace cdf_mppi;
 

@@ -11,7 +11,7 @@
 #include "cdf_mppi/cdf/ContactLibraryCdf.h"
 #include "cdf_mppi/cdf/GridCdf.h"
 #include "cdf_mppi/collision/CollisionChecker.h"
-#include "cdf_mppi/scene/Scenarios.h"
+#include "cdf_mppi/experiments/Scenarios.h"
 
 using namespace cdf_mppi;
 

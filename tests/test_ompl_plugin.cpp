@@ -5,6 +5,7 @@
 
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/ScopedState.h>
+#include <ompl/base/goals/GoalState.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/util/Console.h>
 #include <cmath>
@@ -16,15 +17,16 @@
 #include "TestRobots.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/cdf/ContactLibraryCdf.h"
+#include "cdf_mppi/experiments/ProblemFactory.h"
+#include "cdf_mppi/experiments/Scenarios.h"
+#include "cdf_mppi/experiments/ValidatorComparison.h"
 #include "cdf_mppi/ompl/CdfMppiPlanner.h"
 #include "cdf_mppi/ompl/CdfStateValidityChecker.h"
 #include "cdf_mppi/ompl/GuidedMppi.h"
-#include "cdf_mppi/ompl/ProblemFactory.h"
-#include "cdf_mppi/ompl/ValidatorComparison.h"
-#include "cdf_mppi/scene/Scenarios.h"
+#include "cdf_mppi/ompl/JointStateMap.h"
 
 using namespace cdf_mppi;
-namespace co = cdf_mppi::ompl;
+namespace co = cdf_mppi::planning;
 namespace ob = ::ompl::base;
 
 namespace {
@@ -40,14 +42,9 @@ std::shared_ptr<co::CdfMppiPlanner> cdfMppi(const co::Problem& problem) {
   return std::dynamic_pointer_cast<co::CdfMppiPlanner>(co::makePlanner("CDF-MPPI", problem));
 }
 
-Eigen::VectorXd vectorOf(const ob::State* s, unsigned int n) {
-  const auto* values = s->as<ob::RealVectorStateSpace::StateType>()->values;
-  return Eigen::Map<const Eigen::VectorXd>(values, n);
-}
-
-void setValues(ob::State* s, const Eigen::VectorXd& q) {
-  for (Eigen::Index i = 0; i < q.size(); ++i)
-    s->as<ob::RealVectorStateSpace::StateType>()->values[i] = q[i];
+/// A parameter set by name, as a benchmark configuration would.
+void set(co::CdfMppiPlanner& planner, const std::string& name, const std::string& value) {
+  ASSERT_TRUE(planner.params().setParam(name, value)) << name << " = " << value;
 }
 
 /// The exact checker as the guide's test of states.
@@ -93,14 +90,16 @@ TEST(OmplCdfMppiPlanner, SolvesThePaperTwoLinkProblemInsideSimpleSetup) {
 
   const auto& path = problem.setup->getSolutionPath();
   ASSERT_GE(path.getStateCount(), 2u);
-  const Eigen::VectorXd first = vectorOf(path.getState(0), 2);
-  const Eigen::VectorXd last = vectorOf(path.getState(path.getStateCount() - 1), 2);
+  const co::JointStateMap joints(problem.setup->getStateSpace(), "test");
+  const Eigen::VectorXd first = joints.configuration(path.getState(0));
+  const Eigen::VectorXd last = joints.configuration(path.getState(path.getStateCount() - 1));
   EXPECT_NEAR((first - problem.start).norm(), 0.0, 1e-12);
   EXPECT_LT((last - problem.goal).norm(), problem.goalTolerance);
   // The exact checker, densely, on every segment of the returned path.
   const auto judge = problem.makeChecker();
   for (std::size_t i = 1; i < path.getStateCount(); ++i) {
-    const Eigen::VectorXd a = vectorOf(path.getState(i - 1), 2), b = vectorOf(path.getState(i), 2);
+    const Eigen::VectorXd a = joints.configuration(path.getState(i - 1));
+    const Eigen::VectorXd b = joints.configuration(path.getState(i));
     ASSERT_TRUE(problem.robot->withinLimits(b));
     ASSERT_FALSE(judge->segmentInCollision(a, b, 0.001)) << "segment " << i << " collides";
   }
@@ -147,7 +146,13 @@ TEST(OmplCdfMppiPlanner, EveryParameterRoundTripsThroughTheParamSet) {
                                                               {"max_steps", 777},
                                                               {"seed", 42},
                                                               {"restarts", 1},
-                                                              {"guided", 1}};
+                                                              {"guided", 1},
+                                                              {"guide_window", 40},
+                                                              {"guide_progress", 0.04},
+                                                              {"guide_resolution", 0.02},
+                                                              {"guide_waypoint_radius", 0.15},
+                                                              {"guide_plan_seconds", 0.5},
+                                                              {"guide_shortcuts", 30}};
   std::vector<std::string> declared;
   planner->params().getParamNames(declared);
   EXPECT_EQ(declared.size(), values.size());
@@ -160,18 +165,29 @@ TEST(OmplCdfMppiPlanner, EveryParameterRoundTripsThroughTheParamSet) {
     ASSERT_TRUE(planner->params().getParam(name, back)) << name;
     EXPECT_NEAR(std::stod(back), value, 1e-9) << name << " read back as " << back;
   }
-  EXPECT_EQ(planner->getSamples(), 123);
+  EXPECT_EQ(planner->parameters().samples, 123);
   EXPECT_DOUBLE_EQ(planner->parameters().update.covarianceFilter, 0.3);
-  EXPECT_TRUE(planner->getRestarts());
-  EXPECT_TRUE(planner->getGuided());
+  EXPECT_TRUE(planner->settings().restarts);
+  EXPECT_TRUE(planner->settings().guided);
+  EXPECT_EQ(planner->guideParameters().window, 40);
+  EXPECT_DOUBLE_EQ(planner->guideParameters().planSeconds, 0.5);
   // Values the controller rejects are refused and leave the parameter alone.
   EXPECT_FALSE(planner->params().setParam("samples", "0"));
   EXPECT_FALSE(planner->params().setParam("mean_filter", "1.5"));
   EXPECT_FALSE(planner->params().setParam("goal_tolerance", "-1"));
   EXPECT_FALSE(planner->params().setParam("max_steps", "0"));
   EXPECT_FALSE(planner->params().setParam("safety_rate", "-1"));
-  EXPECT_EQ(planner->getSamples(), 123);
-  EXPECT_DOUBLE_EQ(planner->getMeanFilter(), 0.4);
+  EXPECT_FALSE(planner->params().setParam("time_step", "0"));
+  EXPECT_FALSE(planner->params().setParam("guide_window", "0"));
+  EXPECT_FALSE(planner->params().setParam("guide_plan_seconds", "0"));
+  EXPECT_EQ(planner->parameters().samples, 123);
+  EXPECT_DOUBLE_EQ(planner->parameters().update.meanFilter, 0.4);
+  EXPECT_EQ(planner->guideParameters().window, 40);
+  EXPECT_DOUBLE_EQ(planner->guideParameters().planSeconds, 0.5);
+  // Every value is finite (OMPL's ParamSet cannot parse "inf"; the struct can hold it).
+  OneStepMppi::Parameters infinite = planner->parameters();
+  infinite.maxVelocity = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(planner->setParameters(infinite), std::invalid_argument);
 }
 
 TEST(OmplCdfMppiPlanner, SolvesAgainAfterClearAndOnRepeatedCalls) {
@@ -193,7 +209,7 @@ TEST(OmplCdfMppiPlanner, SolvesAgainAfterClearAndOnRepeatedCalls) {
   EXPECT_EQ(problem.setup->getSolutionPath().getStateCount(), states);
 
   // Another seed another path, still exact.
-  planner->setSeed(7);
+  set(*planner, "seed", "7");
   problem.setup->getProblemDefinition()->clearSolutionPaths();
   ASSERT_EQ(problem.setup->solve(10.0), ob::PlannerStatus::EXACT_SOLUTION);
   EXPECT_NE(problem.setup->getSolutionPath().length(), length);
@@ -203,14 +219,15 @@ TEST(OmplCdfMppiPlanner,
      StepLimitGivesTheApproximatePathToTheNearestStateAndGoesOnWhenCalledAgain) {
   co::Problem problem = twoLinkPaperProblem();
   auto planner = cdfMppi(problem);
-  planner->setMaxSteps(20);
+  set(*planner, "max_steps", "20");
   problem.setup->setPlanner(planner);
   ASSERT_EQ(problem.setup->solve(10.0), ob::PlannerStatus::APPROXIMATE_SOLUTION);
   EXPECT_TRUE(problem.setup->haveSolutionPath());
   EXPECT_FALSE(problem.setup->haveExactSolutionPath());
   const auto& path = problem.setup->getSolutionPath();
   const double difference = problem.setup->getProblemDefinition()->getSolutionDifference();
-  EXPECT_NEAR((vectorOf(path.getState(path.getStateCount() - 1), 2) - problem.goal).norm(),
+  const co::JointStateMap joints(problem.setup->getStateSpace(), "test");
+  EXPECT_NEAR((joints.configuration(path.getState(path.getStateCount() - 1)) - problem.goal).norm(),
               difference, 1e-9);
   EXPECT_LT(difference, (problem.start - problem.goal).norm());
   EXPECT_LE(path.getStateCount(), 21u);
@@ -219,8 +236,8 @@ TEST(OmplCdfMppiPlanner,
   // problem takes about 420 steps) each go on from the last state until the
   // goal. (Attempts of 20 steps never get there: every restart forgets the
   // policy's mean, the momentum that carries the arm around the obstacle.)
-  planner->setMaxSteps(150);
-  planner->setRestarts(true);
+  set(*planner, "max_steps", "150");
+  set(*planner, "restarts", "1");
   problem.setup->getProblemDefinition()->clearSolutionPaths();
   ASSERT_EQ(problem.setup->solve(10.0), ob::PlannerStatus::EXACT_SOLUTION);
   EXPECT_GT(planner->statistics().restarts, 0);
@@ -256,10 +273,21 @@ TEST(OmplCdfMppiPlanner, ReportsInvalidStartsAndGoalsWithoutCrashing) {
 
 TEST(OmplCdfMppiPlanner, ReportsAMisconfigurationInsteadOfThrowing) {
   co::Problem problem = twoLinkPaperProblem();
-  auto planner =
-      std::make_shared<co::CdfMppiPlanner>(problem.setup->getSpaceInformation(), DistanceFields{});
-  planner->setProblemDefinition(problem.setup->getProblemDefinition());
+  // A validity checker that is no CdfStateValidityChecker gives no field.
+  auto si = std::make_shared<ob::SpaceInformation>(problem.setup->getStateSpace());
+  si->setStateValidityChecker([](const ob::State*) { return true; });
+  si->setup();
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  pdef->setStartAndGoalStates(
+      problem.setup->getProblemDefinition()->getStartState(0),
+      problem.setup->getProblemDefinition()->getGoal()->as<ob::GoalState>()->getState());
+  auto planner = std::make_shared<co::CdfMppiPlanner>(si);
+  planner->setProblemDefinition(pdef);
   EXPECT_EQ(planner->solve(1.0), ob::PlannerStatus::ABORT);
+  // Fields given to the constructor serve any checker.
+  auto given = std::make_shared<co::CdfMppiPlanner>(si, problem.fields);
+  given->setProblemDefinition(pdef);
+  EXPECT_NE(given->solve(1.0), ob::PlannerStatus::ABORT);
 }
 
 // ---------------------------------------------------------- validity checker
@@ -268,6 +296,7 @@ TEST(OmplCdfStateValidityChecker, AgreesWithTheExactCheckerAndRejectsNanAndOutOf
   co::Problem problem = twoLinkPaperProblem();
   const ob::SpaceInformationPtr& si = problem.setup->getSpaceInformation();
   const auto& validity = *si->getStateValidityChecker();
+  const co::JointStateMap joints(si->getStateSpace(), "test");
   co::CdfStateValidityChecker shortcut(si, problem.makeChecker(), problem.fields, {true});
   const auto judge = problem.makeChecker();
   std::mt19937 rng(5);
@@ -275,7 +304,7 @@ TEST(OmplCdfStateValidityChecker, AgreesWithTheExactCheckerAndRejectsNanAndOutOf
   int colliding = 0, clearanceAgrees = 0, clear = 0;
   for (int i = 0; i < 2000; ++i) {
     const Eigen::VectorXd q = test::randomConfiguration(*problem.robot, rng);
-    setValues(s, q);
+    joints.toState(q, s);
     const bool free = !judge->inCollision(q);
     ASSERT_EQ(validity.isValid(s), free);
     ASSERT_EQ(shortcut.isValid(s), free);
@@ -286,11 +315,11 @@ TEST(OmplCdfStateValidityChecker, AgreesWithTheExactCheckerAndRejectsNanAndOutOf
   EXPECT_GT(colliding, 50);
   EXPECT_EQ(clearanceAgrees, clear);             // the field's sign is the checker's
   EXPECT_LT(shortcut.exactChecks(), 2000u / 2);  // most states are certified
-  setValues(s, Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 0.0));
+  joints.toState(Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 0.0), s);
   EXPECT_FALSE(validity.isValid(s));
   EXPECT_FALSE(shortcut.isValid(s));
   EXPECT_EQ(validity.clearance(s), 0.0);
-  setValues(s, Eigen::Vector2d(3.5, 0.0));
+  joints.toState(Eigen::Vector2d(3.5, 0.0), s);
   EXPECT_FALSE(validity.isValid(s));
   si->freeState(s);
 }
@@ -315,23 +344,24 @@ TEST(OmplCdfMotionValidator, LastValidStateIsFreeAndOnTheSegment) {
   const ob::SpaceInformationPtr& si = problem.setup->getSpaceInformation();
   const auto validator = co::makeCdfMotionValidator(problem, 0.001);
   const auto judge = problem.makeChecker();
+  const co::JointStateMap joints(si->getStateSpace(), "test");
   ob::State *a = si->allocState(), *b = si->allocState(), *last = si->allocState();
   int invalid = 0;
   for (const co::Motion& s : co::randomMotions(problem, 500, 2.0, 12)) {
-    setValues(a, s.from);
-    setValues(b, s.to);
+    joints.toState(s.from, a);
+    joints.toState(s.to, b);
     std::pair<ob::State*, double> lastValid(last, -1.0);
     if (validator->checkMotion(a, b, lastValid)) continue;
     ++invalid;
     ASSERT_GE(lastValid.second, 0.0);
     ASSERT_LT(lastValid.second, 1.0);
-    const Eigen::VectorXd q = vectorOf(last, 2);
+    const Eigen::VectorXd q = joints.configuration(last);
     EXPECT_NEAR((q - (s.from + lastValid.second * (s.to - s.from))).norm(), 0.0, 1e-9);
     EXPECT_FALSE(judge->segmentInCollision(s.from, q, 0.001));
   }
   EXPECT_GT(invalid, 20);
   // A non-finite end is an invalid motion, not a crash.
-  setValues(b, Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 0.0));
+  joints.toState(Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 0.0), b);
   EXPECT_FALSE(validator->checkMotion(a, b));
   si->freeState(a);
   si->freeState(b);
@@ -362,7 +392,7 @@ TEST(OmplCdfMotionValidator, PandaNeverAcceptsACollidingSegmentAndChecksFarLess)
 
 TEST(OmplProblemFactory, MakesEveryPlannerByNameAndRefusesUnknownOnes) {
   const co::Problem problem = twoLinkPaperProblem();
-  for (const std::string& name : co::plannerNames()) {
+  for (const std::string& name : co::benchmarkPlannerNames()) {
     const ob::PlannerPtr planner =
         co::plannerAllocator(name, problem)(problem.setup->getSpaceInformation());
     ASSERT_TRUE(planner) << name;
@@ -476,12 +506,12 @@ TEST(OmplCdfMppiPlanner, GuidedLeavesATrapTheReactiveLawStaysIn) {
   problem.setup->setPlanner(planner);
   EXPECT_NE(problem.setup->solve(10.0), ob::PlannerStatus::EXACT_SOLUTION);
   EXPECT_EQ(planner->statistics().steps, 1000);
-  planner->setGuided(true);
+  set(*planner, "guided", "1");
   problem.setup->getProblemDefinition()->clearSolutionPaths();
   ASSERT_EQ(problem.setup->solve(10.0), ob::PlannerStatus::EXACT_SOLUTION);
   EXPECT_LT(planner->statistics().steps, 1000);
   EXPECT_TRUE(problem.setup->getSolutionPath().check());
-  planner->setEscapeWindow(50);
+  set(*planner, "escape_window", "50");
   problem.setup->getProblemDefinition()->clearSolutionPaths();
   EXPECT_EQ(problem.setup->solve(1.0), ob::PlannerStatus::ABORT);
 }

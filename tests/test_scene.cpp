@@ -2,7 +2,9 @@
 
 #include <fstream>
 
+#include "cdf_mppi/DataPath.h"
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/experiments/Scenarios.h"
 #include "cdf_mppi/scene/Scene.h"
 
 using namespace cdf_mppi;
@@ -108,4 +110,10 @@ TEST(Scene, EmptySceneIsAllowed) {
   const Scene scene = Scene::parse(R"({"obstacles": []})", "empty");
   EXPECT_TRUE(scene.empty());
   EXPECT_TRUE(scene.spheres().empty());
+}
+
+// The installed examples read the paper's two circles from this file.
+TEST(Scene, ShippedTwoLinkSceneIsThePapers) {
+  const Scene shipped = Scene::load(dataPath("robots/two_link/paper_scene.json"));
+  EXPECT_EQ(shipped.toJson(), twoLinkScene().toJson());
 }

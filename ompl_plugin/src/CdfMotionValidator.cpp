@@ -5,10 +5,9 @@
 #include <cmath>
 #include <limits>
 
-#include "StateConversion.h"
 #include "cdf_mppi/Error.h"
 
-namespace cdf_mppi::ompl {
+namespace cdf_mppi::planning {
 
 namespace {
 constexpr const char* kWho = "CdfMotionValidator";
@@ -21,21 +20,21 @@ CdfMotionValidator::CdfMotionValidator(const ::ompl::base::SpaceInformationPtr& 
     : ::ompl::base::MotionValidator(si),
       checker_(std::move(checker)),
       fields_(std::move(fields)),
-      resolution_(resolution) {
+      resolution_(resolution),
+      joints_(si->getStateSpace(), kWho) {
   if (!checker_) throw Error(std::string(kWho) + ": no collision checker given");
   if (!(resolution_ > 0) || !std::isfinite(resolution_))
     throw Error(std::string(kWho) + ": the resolution must be positive, not " +
                 std::to_string(resolution_));
-  detail::realVectorBounds(*si->getStateSpace(), kWho, lower_, upper_);
-  dimension_ = si->getStateDimension();
-  if (dimension_ != checker_->robot().dof())
-    throw Error(std::string(kWho) + ": the state space has " + std::to_string(dimension_) +
+  const unsigned int dimension = joints_.dimension();
+  if (dimension != checker_->robot().dof())
+    throw Error(std::string(kWho) + ": the state space has " + std::to_string(dimension) +
                 " dimensions, the robot " + std::to_string(checker_->robot().dof()) + " joints");
   if (fields_.empty()) throw Error(std::string(kWho) + ": no distance field given");
   for (const auto& field : fields_)
-    if (!field || field->dof() != dimension_)
+    if (!field || field->dof() != dimension)
       throw Error(std::string(kWho) + ": every field must exist and have " +
-                  std::to_string(dimension_) + " joints");
+                  std::to_string(dimension) + " joints");
 }
 
 CdfMotionValidator::~CdfMotionValidator() = default;
@@ -43,7 +42,8 @@ CdfMotionValidator::~CdfMotionValidator() = default;
 double CdfMotionValidator::certifiedRadius(const Eigen::VectorXd& q) const {
   // The same tolerance as RealVectorStateSpace::satisfiesBounds; NaN fails it.
   const double eps = std::numeric_limits<double>::epsilon();
-  if (!((q.array() >= lower_.array() - eps).all() && (q.array() <= upper_.array() + eps).all()))
+  if (!((q.array() >= joints_.lower().array() - eps).all() &&
+        (q.array() <= joints_.upper().array() + eps).all()))
     return -kInf;
   double radius = kInf;
   for (const auto& field : fields_) {
@@ -93,8 +93,8 @@ bool CdfMotionValidator::walk(const Eigen::VectorXd& a, const Eigen::VectorXd& b
 bool CdfMotionValidator::check(const ::ompl::base::State* s1, const ::ompl::base::State* s2,
                                double& lastValid) const {
   std::lock_guard<std::mutex> lock(mutex_);
-  a_ = detail::configuration(s1, dimension_);
-  b_ = detail::configuration(s2, dimension_);
+  joints_.toConfiguration(s1, a_);
+  joints_.toConfiguration(s2, b_);
   const bool valid = walk(a_, b_, lastValid);
   if (valid)
     ++valid_;
@@ -119,4 +119,4 @@ bool CdfMotionValidator::checkMotion(const ::ompl::base::State* s1, const ::ompl
   return false;
 }
 
-}  // namespace cdf_mppi::ompl
+}  // namespace cdf_mppi::planning

@@ -1,193 +1,114 @@
 #include "cdf_mppi/ompl/CdfMppiPlanner.h"
 
 #include <ompl/base/PlannerData.h>
-#include <ompl/base/ScopedState.h>
 #include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/base/goals/GoalState.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/String.h>
 #include <algorithm>
-#include <chrono>
-#include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 
-#include "StateConversion.h"
 #include "cdf_mppi/Error.h"
-#include "cdf_mppi/ompl/GuidedMppi.h"
+#include "cdf_mppi/ompl/CdfStateValidityChecker.h"
 
-namespace {
-// OMPL's logging macros name `ompl::msg` unqualified, which inside
-// cdf_mppi::ompl would mean that namespace: log from outside it.
-void logError(const std::string& message) {
-  OMPL_ERROR("%s", message.c_str());
-}
-}  // namespace
-
-namespace cdf_mppi::ompl {
+namespace cdf_mppi::planning {
 
 namespace ob = ::ompl::base;
 
-namespace {
+const ParameterTable<CdfMppiPlanner::Settings>& CdfMppiPlanner::settingsTable() {
+  using S = Settings;
+  constexpr double kAny = std::numeric_limits<double>::max();
+  static const ParameterTable<S> table = {
+      {"goal_tolerance", [](S& s) -> double& { return s.goalTolerance; }, 0, true, kAny,
+       "0.001:0.01:1"},
+      {"max_steps", [](S& s) -> int& { return s.maxSteps; }, 1, false, kAny, "1:100:100000"},
+      {"seed", [](S& s) -> std::uint64_t& { return s.seed; }, 0, false, kAny, ""},
+      {"restarts", [](S& s) -> bool& { return s.restarts; }, 0, false, 1, "0,1"},
+      {"guided", [](S& s) -> bool& { return s.guided; }, 0, false, 1, "0,1"},
+  };
+  return table;
+}
 
-/// Goal samples tried before a sampleable region is declared unreachable.
-constexpr unsigned int kGoalSamples = 100;
+CdfMppiPlanner::CdfMppiPlanner(const ob::SpaceInformationPtr& si)
+    : CdfMppiPlanner(si, DistanceFields{}) {}
 
-}  // namespace
-
-CdfMppiPlanner::CdfMppiPlanner(const ob::SpaceInformationPtr& si, DistanceFields fields,
-                               const OneStepMppi::Parameters& parameters)
-    : ob::Planner(si, "CDF-MPPI"), fields_(std::move(fields)), parameters_(parameters) {
+CdfMppiPlanner::CdfMppiPlanner(const ob::SpaceInformationPtr& si, DistanceFields fields)
+    : ob::Planner(si, "CDF-MPPI"), givenFields_(std::move(fields)) {
   specs_.approximateSolutions = true;
   specs_.directed = true;
-  declareParameters();
+  specs_.recognizedGoal = ob::GOAL_SAMPLEABLE_REGION;
+  declareTable(OneStepMppi::parameterTable(), &CdfMppiPlanner::parameters_,
+               &CdfMppiPlanner::setParameters);
+  declareTable(GuidedMppi::parameterTable(), &CdfMppiPlanner::guide_,
+               &CdfMppiPlanner::setGuideParameters);
+  declareTable(settingsTable(), &CdfMppiPlanner::settings_, &CdfMppiPlanner::setSettings);
+  addPlannerProgressProperty("distance to goal REAL",
+                             [this] { return ::ompl::toString(progressDistance_.load()); });
+  addPlannerProgressProperty("control steps INTEGER",
+                             [this] { return std::to_string(progressSteps_.load()); });
+  addPlannerProgressProperty("restarts INTEGER",
+                             [this] { return std::to_string(progressRestarts_.load()); });
 }
 
 CdfMppiPlanner::~CdfMppiPlanner() {
   freeStates();
-  if (candidate_ != nullptr) si_->freeState(candidate_);
 }
 
-void CdfMppiPlanner::declareParameters() {
-  using P = CdfMppiPlanner;
-  declareParam<int>("samples", this, &P::setSamples, &P::getSamples, "1:1:10000");
-  declareParam<double>("time_step", this, &P::setTimeStep, &P::getTimeStep, "0.001:0.001:0.1");
-  declareParam<double>("max_velocity", this, &P::setMaxVelocity, &P::getMaxVelocity, "0.1:0.1:10");
-  declareParam<double>("initial_std", this, &P::setInitialStd, &P::getInitialStd, "0.1:0.1:5");
-  declareParam<double>("obstacle_angle_weight", this, &P::setObstacleAngleWeight,
-                       &P::getObstacleAngleWeight, "0:1:100");
-  declareParam<double>("goal_angle_weight", this, &P::setGoalAngleWeight, &P::getGoalAngleWeight,
-                       "0:1:100");
-  declareParam<double>("activation_distance", this, &P::setActivationDistance,
-                       &P::getActivationDistance, "0:0.1:3");
-  declareParam<double>("temperature", this, &P::setTemperature, &P::getTemperature,
-                       "0.001:0.01:10");
-  declareParam<double>("mean_filter", this, &P::setMeanFilter, &P::getMeanFilter, "0.05:0.05:1");
-  declareParam<double>("covariance_filter", this, &P::setCovarianceFilter, &P::getCovarianceFilter,
-                       "0:0.05:1");
-  declareParam<double>("covariance_floor", this, &P::setCovarianceFloor, &P::getCovarianceFloor,
-                       "0:0.001:0.1");
-  declareParam<double>("safety_rate", this, &P::setSafetyRate, &P::getSafetyRate, "0:1:50");
-  declareParam<double>("safety_margin", this, &P::setSafetyMargin, &P::getSafetyMargin, "0:0.05:1");
-  declareParam<double>("safety_distance", this, &P::setSafetyDistance, &P::getSafetyDistance,
-                       "0:0.01:0.2");
-  declareParam<int>("escape_window", this, &P::setEscapeWindow, &P::getEscapeWindow, "0:10:500");
-  declareParam<double>("escape_progress", this, &P::setEscapeProgress, &P::getEscapeProgress,
-                       "0:0.01:0.5");
-  declareParam<double>("goal_gain", this, &P::setGoalGain, &P::getGoalGain, "0:1:50");
-  declareParam<bool>("apply_weighted_mean", this, &P::setApplyWeightedMean,
-                     &P::getApplyWeightedMean, "0,1");
-  declareParam<bool>("hinge_obstacle_angle", this, &P::setHingeObstacleAngle,
-                     &P::getHingeObstacleAngle, "0,1");
-  declareParam<bool>("degrees", this, &P::setDegrees, &P::getDegrees, "0,1");
-  declareParam<double>("goal_tolerance", this, &P::setGoalTolerance, &P::getGoalTolerance,
-                       "0.001:0.01:1");
-  declareParam<int>("max_steps", this, &P::setMaxSteps, &P::getMaxSteps, "1:100:100000");
-  declareParam<std::uint64_t>("seed", this, &P::setSeed, &P::getSeed);
-  declareParam<bool>("restarts", this, &P::setRestarts, &P::getRestarts, "0,1");
-  declareParam<bool>("guided", this, &P::setGuided, &P::getGuided, "0,1");
+template <class P>
+void CdfMppiPlanner::declareTable(const ParameterTable<P>& table, const P CdfMppiPlanner::*values,
+                                  void (CdfMppiPlanner::*set)(const P&)) {
+  for (const ParameterSpec<P>& spec : table)
+    std::visit(
+        [&](auto get) {
+          using T = std::remove_reference_t<decltype(get(std::declval<P&>()))>;
+          params_.declareParam<T>(
+              spec.name,
+              [this, get, values, set](T value) {
+                P changed = this->*values;
+                get(changed) = value;
+                (this->*set)(changed);
+              },
+              [this, get, values] { return get(const_cast<P&>(this->*values)); });
+          if (*spec.suggestion != '\0') params_[spec.name].setRangeSuggestion(spec.suggestion);
+        },
+        spec.field);
 }
 
 // ---------------------------------------------------------------- parameters
 
-template <class Change>
-void CdfMppiPlanner::changeParameters(Change change) {
-  OneStepMppi::Parameters candidate = parameters_;
-  change(candidate);
+namespace {
+/// Validates with `check` and rethrows as OMPL's ParamSet expects.
+template <class P, class Check>
+void validateForParamSet(const P& p, Check check, const std::string& who) {
   try {
-    OneStepMppi::validate(candidate, std::max(1u, si_->getStateDimension()));
+    check(p);
   } catch (const Error& e) {
-    throw std::invalid_argument(getName() + ": " + e.what());
+    throw std::invalid_argument(who + ": " + e.what());
   }
-  parameters_ = candidate;
-  controller_.reset();  // rebuilt with the new parameters by the next solve()
-  clear();
 }
+}  // namespace
 
-void CdfMppiPlanner::setSamples(int n) {
-  changeParameters([&](auto& p) { p.samples = n; });
-}
-void CdfMppiPlanner::setTimeStep(double dt) {
-  changeParameters([&](auto& p) { p.timeStep = dt; });
-}
-void CdfMppiPlanner::setMaxVelocity(double v) {
-  changeParameters([&](auto& p) { p.maxVelocity = v; });
-}
-void CdfMppiPlanner::setInitialStd(double s) {
-  changeParameters([&](auto& p) { p.initialStd = s; });
-}
-void CdfMppiPlanner::setObstacleAngleWeight(double w) {
-  changeParameters([&](auto& p) { p.cost.obstacleAngleWeight = w; });
-}
-void CdfMppiPlanner::setGoalAngleWeight(double w) {
-  changeParameters([&](auto& p) { p.cost.goalAngleWeight = w; });
-}
-void CdfMppiPlanner::setActivationDistance(double d) {
-  changeParameters([&](auto& p) { p.cost.activationDistance = d; });
-}
-void CdfMppiPlanner::setTemperature(double beta) {
-  changeParameters([&](auto& p) { p.update.temperature = beta; });
-}
-void CdfMppiPlanner::setMeanFilter(double a) {
-  changeParameters([&](auto& p) { p.update.meanFilter = a; });
-}
-void CdfMppiPlanner::setCovarianceFilter(double a) {
-  changeParameters([&](auto& p) { p.update.covarianceFilter = a; });
-}
-void CdfMppiPlanner::setCovarianceFloor(double f) {
-  changeParameters([&](auto& p) { p.update.covarianceFloor = f; });
-}
-void CdfMppiPlanner::setSafetyRate(double kappa) {
-  changeParameters([&](auto& p) { p.safetyRate = kappa; });
-}
-void CdfMppiPlanner::setSafetyMargin(double radians) {
-  changeParameters([&](auto& p) { p.safetyMargin = radians; });
-}
-void CdfMppiPlanner::setSafetyDistance(double radians) {
-  changeParameters([&](auto& p) { p.safetyDistance = radians; });
-}
-void CdfMppiPlanner::setEscapeWindow(int steps) {
-  changeParameters([&](auto& p) { p.escapeWindow = steps; });
-}
-void CdfMppiPlanner::setEscapeProgress(double radians) {
-  changeParameters([&](auto& p) { p.escapeProgress = radians; });
-}
-void CdfMppiPlanner::setGoalGain(double perSecond) {
-  changeParameters([&](auto& p) { p.goalGain = perSecond; });
-}
-void CdfMppiPlanner::setApplyWeightedMean(bool apply) {
-  changeParameters([&](auto& p) { p.applyWeightedMean = apply; });
-}
-void CdfMppiPlanner::setHingeObstacleAngle(bool hinge) {
-  changeParameters([&](auto& p) { p.cost.hingeObstacleAngle = hinge; });
-}
-void CdfMppiPlanner::setDegrees(bool degrees) {
-  changeParameters([&](auto& p) { p.cost.degrees = degrees; });
-}
 void CdfMppiPlanner::setParameters(const OneStepMppi::Parameters& parameters) {
-  changeParameters([&](auto& p) { p = parameters; });
+  validateForParamSet(parameters, OneStepMppi::validate, getName());
+  parameters_ = parameters;
+  controller_.reset();  // rebuilt with the new values by the next solve()
+  clear();
 }
 
-void CdfMppiPlanner::setGoalTolerance(double radians) {
-  if (!(radians > 0) || !std::isfinite(radians))
-    throw std::invalid_argument(getName() + ": goal_tolerance must be positive");
-  goalTolerance_ = radians;
+void CdfMppiPlanner::setGuideParameters(const GuidedMppi::Parameters& guide) {
+  validateForParamSet(guide, GuidedMppi::validate, getName());
+  guide_ = guide;
+  controller_.reset();
   clear();
 }
-void CdfMppiPlanner::setMaxSteps(int steps) {
-  if (steps < 1) throw std::invalid_argument(getName() + ": max_steps must be at least 1");
-  maxSteps_ = steps;
-  clear();
-}
-void CdfMppiPlanner::setSeed(std::uint64_t seed) {
-  seed_ = seed;
-  clear();
-}
-void CdfMppiPlanner::setRestarts(bool restarts) {
-  restarts_ = restarts;
-  clear();
-}
-void CdfMppiPlanner::setGuided(bool guided) {
-  guided_ = guided;
+
+void CdfMppiPlanner::setSettings(const Settings& settings) {
+  validateForParamSet(
+      settings, [](const Settings& s) { validateParameters(settingsTable(), s, "CDF-MPPI"); },
+      getName());
+  settings_ = settings;
   controller_.reset();
   clear();
 }
@@ -197,208 +118,301 @@ void CdfMppiPlanner::setGuided(bool guided) {
 void CdfMppiPlanner::setup() {
   ob::Planner::setup();
   buildController();
-  if (!controller_) logError(getName() + ": " + configurationError_);
+  if (!controller_) OMPL_ERROR("%s: %s", getName().c_str(), configurationError_.c_str());
+}
+
+DistanceFields CdfMppiPlanner::fields() const {
+  if (!givenFields_.empty()) return givenFields_;
+  const auto* checker =
+      dynamic_cast<const CdfStateValidityChecker*>(si_->getStateValidityChecker().get());
+  if (checker == nullptr)
+    throw Error(
+        "no distance field: the space information's validity checker is not a "
+        "CdfStateValidityChecker, and no fields were given to the constructor (give one of "
+        "the two)");
+  return checker->fields();
 }
 
 void CdfMppiPlanner::buildController() {
+  clear();  // the episode's driver drives the old controller
   controller_.reset();
+  guided_ = nullptr;
   try {
-    Eigen::VectorXd lower, upper;
-    detail::realVectorBounds(*si_->getStateSpace(), getName(), lower, upper);
+    joints_ = std::make_unique<JointStateMap>(si_->getStateSpace(), getName());
+    const Eigen::VectorXd& lower = joints_->lower();
+    const Eigen::VectorXd& upper = joints_->upper();
     if (!lower.allFinite() || !upper.allFinite() || !(lower.array() < upper.array()).all())
       throw Error("the state space's bounds must be finite with low < high (the joint limits)");
-    if (fields_.empty()) throw Error("no distance field given");
-    for (const auto& field : fields_)
+    const DistanceFields fields = this->fields();
+    if (fields.empty()) throw Error("no distance field given");
+    for (const auto& field : fields)
       if (!field) throw Error("a distance field is null");
-    OneStepMppi::validate(parameters_, lower.size());
-    if (guided_) {
+    if (settings_.guided) {
       // The guide's states are judged as this planner's motions are.
-      const auto state = std::make_shared<ob::ScopedState<>>(si_);
-      controller_ =
-          std::make_unique<GuidedMppi>(fields_, lower, upper, parameters_, GuidedMppi::Parameters(),
-                                       [si = si_, state](const Eigen::VectorXd& q) {
-                                         detail::copyToState(q, state->get());
-                                         return si->isValid(state->get());
-                                       });
+      auto state = std::make_shared<ob::ScopedState<>>(si_);
+      auto guided = std::make_unique<GuidedMppi>(
+          fields, lower, upper, parameters_, guide_,
+          [si = si_, joints = joints_.get(), state](const Eigen::VectorXd& q) {
+            joints->toState(q, state->get());
+            return si->isValid(state->get());
+          });
+      guided_ = guided.get();
+      controller_ = std::move(guided);
     } else {
-      controller_ = std::make_unique<OneStepMppi>(fields_, lower, upper, parameters_);
+      controller_ = std::make_unique<OneStepMppi>(fields, lower, upper, parameters_);
     }
+    fieldCount_ = fields.size();
     configurationError_.clear();
   } catch (const std::exception& e) {
+    controller_.reset();
+    guided_ = nullptr;
     configurationError_ = e.what();
   }
+}
+
+void CdfMppiPlanner::makeDriver() {
+  EpisodeOptions options;
+  options.goalTolerance = tolerance_;
+  options.maxSteps = settings_.maxSteps;
+  auto from = std::make_shared<ob::ScopedState<>>(si_);
+  auto to = std::make_shared<ob::ScopedState<>>(si_);
+  driver_ = std::make_unique<EpisodeDriver>(
+      *controller_, joints_->lower(), joints_->upper(),
+      [this, from, to](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+        joints_->toState(a, from->get());
+        joints_->toState(b, to->get());
+        si_->enforceBounds(to->get());  // the projection keeps it inside, up to rounding
+        return si_->checkMotion(from->get(), to->get());
+      },
+      options);
 }
 
 void CdfMppiPlanner::freeStates() {
   for (ob::State* s : states_)
     si_->freeState(s);
   states_.clear();
+  if (goalState_ != nullptr) si_->freeState(goalState_);
+  goalState_ = nullptr;
 }
 
 void CdfMppiPlanner::clear() {
   ob::Planner::clear();
   freeStates();
-  episodeGoal_ = nullptr;
-  reached_ = false;
-  attemptEnd_ = AttemptEnd::Running;
-  attempt_ = attemptSteps_ = 0;
+  driver_.reset();
+  query_ = QueryKey();
+  queryBegun_ = reached_ = approximateGiven_ = false;
+  starts_.clear();
+  nextStart_ = 0;
+  attempt_ = 0;
   nearest_ = 0;
   statistics_ = Statistics();
+  progressSteps_ = 0;
+  progressRestarts_ = 0;
+  progressDistance_ = 0.0;
 }
 
 // -------------------------------------------------------------------- query
 
-double CdfMppiPlanner::goalToleranceFor(const ob::Goal& goal) const {
+bool CdfMppiPlanner::QueryKey::operator==(const QueryKey& other) const {
+  return starts == other.starts && goal == other.goal &&
+         goalState.size() == other.goalState.size() && goalState == other.goalState &&
+         threshold == other.threshold;
+}
+
+CdfMppiPlanner::QueryKey CdfMppiPlanner::queryKey() const {
+  QueryKey key;
+  for (unsigned int i = 0; i < pdef_->getStartStateCount(); ++i)
+    key.starts.push_back(joints_->configuration(pdef_->getStartState(i)));
+  const ob::Goal* goal = pdef_->getGoal().get();
+  if (const auto* state = dynamic_cast<const ob::GoalState*>(goal)) {
+    key.goalState = joints_->configuration(state->getState());
+    key.threshold = state->getThreshold();
+  } else {
+    key.goal = goal;
+  }
+  return key;
+}
+
+double CdfMppiPlanner::goalThreshold() const {
   // A GoalRegion's threshold defaults to machine epsilon: only a larger one
   // was set on purpose (SimpleSetup::setStartAndGoalStates(..., threshold)).
-  const auto* region = dynamic_cast<const ob::GoalRegion*>(&goal);
-  if (region != nullptr && region->getThreshold() > std::numeric_limits<double>::epsilon())
+  const auto* region = static_cast<const ob::GoalRegion*>(pdef_->getGoal().get());
+  if (region->getThreshold() > std::numeric_limits<double>::epsilon())
     return region->getThreshold();
-  return goalTolerance_;
+  return settings_.goalTolerance;
 }
 
-const char* CdfMppiPlanner::stateFault(const ob::State* state) const {
-  if (!detail::configuration(state, si_->getStateDimension()).allFinite()) return "is not finite";
-  if (!si_->satisfiesBounds(state)) return "is outside the joint limits";
-  if (!si_->isValid(state)) return "is invalid (in collision)";
-  return nullptr;
+void CdfMppiPlanner::logInvalidStarts() const {
+  for (unsigned int i = 0; i < pdef_->getStartStateCount(); ++i) {
+    const ob::State* s = pdef_->getStartState(i);
+    const char* fault = !joints_->configuration(s).allFinite() ? "is not finite"
+                        : !si_->satisfiesBounds(s)             ? "is outside the joint limits"
+                        : !si_->isValid(s)                     ? "is invalid (in collision)"
+                                                               : nullptr;
+    if (fault != nullptr) OMPL_ERROR("%s: start state %u %s", getName().c_str(), i, fault);
+  }
 }
 
-ob::PlannerStatus CdfMppiPlanner::readQuery() {
-  const unsigned int n = si_->getStateDimension();
+ob::PlannerStatus CdfMppiPlanner::readQuery(const ob::PlannerTerminationCondition& ptc) {
   if (!pdef_) {
-    logError(getName() + ": no problem definition");
+    OMPL_ERROR("%s: no problem definition", getName().c_str());
     return ob::PlannerStatus::ABORT;
   }
-  if (pdef_->getStartStateCount() == 0) {
-    logError(getName() + ": no start state");
-    return ob::PlannerStatus::INVALID_START;
-  }
-  const ob::State* start = pdef_->getStartState(0);
-  const Eigen::VectorXd q0 = detail::configuration(start, n);
-  const char* startFault = stateFault(start);
-  if (startFault != nullptr) {
-    logError(getName() + ": the start state " + startFault);
-    return ob::PlannerStatus::INVALID_START;
-  }
-  const ob::Goal* goal = pdef_->getGoal().get();
-  if (goal == nullptr) {
-    logError(getName() + ": no goal");
+  if (!pdef_->getGoal()) {
+    OMPL_ERROR("%s: no goal", getName().c_str());
     return ob::PlannerStatus::INVALID_GOAL;
   }
-  const auto* sampleable = dynamic_cast<const ob::GoalSampleableRegion*>(goal);
-  if (sampleable == nullptr) {
-    logError(getName() + ": the goal must be a GoalState or a GoalSampleableRegion");
+  if (!pdef_->getGoal()->hasType(ob::GOAL_SAMPLEABLE_REGION)) {
+    OMPL_ERROR(
+        "%s: the goal must be a GoalSampleableRegion (a GoalState, GoalStates, "
+        "GoalLazySamples, ...)",
+        getName().c_str());
     return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
   }
-  // The same query as the episode in progress: go on with it (OMPL's
-  // contract for repeated solve() calls).
-  if (!states_.empty() && goal == episodeGoal_ && q0 == start_) return ob::PlannerStatus::UNKNOWN;
-
-  if (candidate_ == nullptr) candidate_ = si_->allocState();
-  // A GoalState yields its one state; a region gets a few draws at a valid one.
-  const char* goalFault = "cannot be sampled";
-  const unsigned int tries =
-      sampleable->couldSample() ? std::min(kGoalSamples, sampleable->maxSampleCount()) : 0u;
-  for (unsigned int i = 0; i < tries && goalFault != nullptr; ++i) {
-    sampleable->sampleGoal(candidate_);
-    goalFault = stateFault(candidate_);
+  const QueryKey key = queryKey();
+  if (queryBegun_ && key == query_) return ob::PlannerStatus::UNKNOWN;  // go on with it
+  clear();
+  query_ = key;
+  while (const ob::State* start = pis_.nextStart())
+    if (joints_->configuration(start).allFinite()) starts_.push_back(start);
+  if (starts_.empty()) {
+    logInvalidStarts();
+    OMPL_ERROR("%s: no valid start state", getName().c_str());
+    return ob::PlannerStatus::INVALID_START;
   }
-  if (goalFault != nullptr) {
-    logError(getName() + ": the goal state " + goalFault);
+  const ob::State* goal = pis_.nextGoal(ptc);
+  if (goal == nullptr || !joints_->configuration(goal).allFinite()) {
+    OMPL_ERROR("%s: no valid goal state could be sampled%s", getName().c_str(),
+               ptc ? " before the termination condition" : "");
     return ob::PlannerStatus::INVALID_GOAL;
   }
-
-  clear();
-  goal_ = detail::configuration(candidate_, n);
-  start_ = q0;
-  episodeGoal_ = goal;
-  tolerance_ = goalToleranceFor(*goal);
-  states_.push_back(si_->cloneState(start));
-  nearestDistance_ = (q0 - goal_).norm();
-  reached_ = nearestDistance_ < tolerance_;
-  beginAttempt();
+  goalState_ = si_->cloneState(goal);
+  goal_ = joints_->configuration(goalState_);
+  tolerance_ = goalThreshold();
+  makeDriver();
+  queryBegun_ = true;
+  beginNextStart();
   return ob::PlannerStatus::UNKNOWN;
 }
 
 // -------------------------------------------------------------- Algorithm 1
 
-void CdfMppiPlanner::beginAttempt() {
-  q_ = detail::configuration(states_.back(), si_->getStateDimension());
-  controller_->reset(q_, goal_, seed_ + static_cast<std::uint64_t>(attempt_));
-  attemptSteps_ = 0;
-  attemptEnd_ = AttemptEnd::Running;
+bool CdfMppiPlanner::beginNextStart() {
+  if (nextStart_ >= starts_.size()) return false;
+  for (ob::State* s : states_)
+    si_->freeState(s);
+  states_.clear();
+  const Eigen::VectorXd start = joints_->configuration(starts_[nextStart_++]);
+  nearest_ = 0;
+  nearestDistance_ = std::numeric_limits<double>::infinity();
+  appendState(start);
+  attempt_ = 0;
+  beginAttempt(start);
+  return true;
 }
 
-void CdfMppiPlanner::stepController() {
-  // OneStepMppi::step is lines 3-8 of Algorithm 1: sample the velocities,
-  // query the field at q_t, score, update the Gaussian, project and step.
-  using Clock = std::chrono::steady_clock;
-  const Clock::time_point begin = Clock::now();
-  controller_->step(q_, next_);
-  statistics_.controlSeconds += std::chrono::duration<double>(Clock::now() - begin).count();
-  ++statistics_.steps;
-  statistics_.fieldQueries += fields_.size();  // OneStepMppi queries each field once a step
-  ++attemptSteps_;
-  detail::copyToState(next_, candidate_);
-  si_->enforceBounds(candidate_);  // the projection keeps it inside, up to rounding
+void CdfMppiPlanner::beginAttempt(const Eigen::VectorXd& from) {
+  driver_->begin(from, goal_, settings_.seed + static_cast<std::uint64_t>(attempt_));
+  if ((from - goal_).norm() < tolerance_) arrive();
 }
 
-bool CdfMppiPlanner::candidateMotionValid() const {
-  return si_->checkMotion(states_.back(), candidate_);
+bool CdfMppiPlanner::nextAttempt() {
+  if (settings_.restarts) {
+    ++attempt_;  // from the last valid state, with sample stream seed + attempt
+    ++statistics_.restarts;
+    progressRestarts_ = statistics_.restarts;
+    beginAttempt(driver_->state());
+    return true;
+  }
+  if (nextStart_ >= starts_.size()) return false;
+  reportApproximate();
+  return beginNextStart();
 }
 
-void CdfMppiPlanner::acceptCandidate() {
-  states_.push_back(si_->cloneState(candidate_));
-  q_ = detail::configuration(candidate_, si_->getStateDimension());
-  const double distance = (q_ - goal_).norm();
+void CdfMppiPlanner::appendState(const Eigen::VectorXd& q) {
+  ob::State* state = si_->allocState();
+  joints_->toState(q, state);
+  si_->enforceBounds(state);
+  states_.push_back(state);
+  const double distance = (q - goal_).norm();
   if (distance < nearestDistance_) {
     nearestDistance_ = distance;
     nearest_ = states_.size() - 1;
   }
-  reached_ = distance < tolerance_;
+  progressDistance_ = nearestDistance_;
+}
+
+void CdfMppiPlanner::stepController() {
+  // EpisodeDriver::step runs OneStepMppi::step, lines 3-8 of Algorithm 1
+  // (sample the velocities, query the field at q_t, score, update the
+  // Gaussian, project and step), and checks the motion to q_{t+1}.
+  const int plansBefore = guided_ != nullptr ? guided_->plans() : 0;
+  const Outcome outcome = driver_->step();
+  if (guided_ != nullptr) statistics_.guidePlans += guided_->plans() - plansBefore;
+  ++statistics_.steps;
+  progressSteps_ = statistics_.steps;
+  statistics_.controlSeconds += driver_->lastStepSeconds();
+  statistics_.fieldQueries += fieldCount_;  // OneStepMppi queries each field once a step
+  if (outcome == Outcome::Collision || outcome == Outcome::JointLimit) return;  // the prefix stays
+  appendState(driver_->state());
+  if (outcome == Outcome::Reached) arrive();
+}
+
+void CdfMppiPlanner::arrive() {
+  const ob::Goal& goal = *pdef_->getGoal();
+  if (goal.isSatisfied(states_.back())) {
+    reached_ = true;
+    return;
+  }
+  if (si_->checkMotion(states_.back(), goalState_)) {
+    states_.push_back(si_->cloneState(goalState_));
+    nearest_ = states_.size() - 1;
+    reached_ = goal.isSatisfied(states_.back());
+  }
 }
 
 ob::PlannerStatus CdfMppiPlanner::solve(const ob::PlannerTerminationCondition& ptc) {
   if (!isSetup()) setup();
   if (!controller_) buildController();
   if (!controller_) {
-    logError(getName() + ": " + configurationError_);
+    OMPL_ERROR("%s: %s", getName().c_str(), configurationError_.c_str());
     return ob::PlannerStatus::ABORT;
   }
-  const ob::PlannerStatus query = readQuery();
+  const ob::PlannerStatus query = readQuery(ptc);
   if (query != ob::PlannerStatus::UNKNOWN) return query;
 
+  if (guided_ != nullptr) guided_->setInterruption([&ptc] { return ptc(); });
   while (!reached_ && !ptc) {
-    if (attemptEnd_ != AttemptEnd::Running) {
-      if (!restarts_) break;
-      ++attempt_;  // from the last valid state, with sample stream seed + attempt
-      ++statistics_.restarts;
-      beginAttempt();
-    }
+    if (driver_->outcome() != Outcome::Running && !nextAttempt()) break;
     stepController();
-    if (!candidateMotionValid()) {
-      attemptEnd_ = AttemptEnd::InvalidMotion;  // the valid prefix stays
-      continue;
-    }
-    acceptCandidate();
-    if (!reached_ && attemptSteps_ >= maxSteps_) attemptEnd_ = AttemptEnd::StepLimit;
   }
+  if (guided_ != nullptr) guided_->setInterruption(nullptr);
   return reportSolution();
 }
 
-ob::PlannerStatus CdfMppiPlanner::reportSolution() {
-  // Nothing nearer the goal than the start: no solution worth the name.
-  if (!reached_ && nearest_ == 0) return ob::PlannerStatus::TIMEOUT;
-  const std::size_t last = reached_ ? states_.size() - 1 : nearest_;
+std::shared_ptr<ob::Path> CdfMppiPlanner::pathTo(std::size_t last) const {
   auto path = std::make_shared<::ompl::geometric::PathGeometric>(si_);
   for (std::size_t i = 0; i <= last; ++i)
     path->append(states_[i]);
+  return path;
+}
+
+void CdfMppiPlanner::reportApproximate() {
+  // Nothing nearer the goal than the start: no solution worth the name.
+  if (nearest_ == 0) return;
   const double difference =
-      reached_ ? 0.0
-               : static_cast<const ob::GoalRegion*>(episodeGoal_)->distanceGoal(states_[last]);
-  pdef_->addSolutionPath(path, !reached_, difference, getName());
-  return reached_ ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::APPROXIMATE_SOLUTION;
+      static_cast<const ob::GoalRegion&>(*pdef_->getGoal()).distanceGoal(states_[nearest_]);
+  pdef_->addSolutionPath(pathTo(nearest_), true, difference, getName());
+  approximateGiven_ = true;
+}
+
+ob::PlannerStatus CdfMppiPlanner::reportSolution() {
+  if (reached_) {
+    pdef_->addSolutionPath(pathTo(states_.size() - 1), false, 0.0, getName());
+    return ob::PlannerStatus::EXACT_SOLUTION;
+  }
+  reportApproximate();
+  return approximateGiven_ ? ob::PlannerStatus::APPROXIMATE_SOLUTION : ob::PlannerStatus::TIMEOUT;
 }
 
 void CdfMppiPlanner::getPlannerData(ob::PlannerData& data) const {
@@ -414,7 +428,8 @@ void CdfMppiPlanner::getPlannerData(ob::PlannerData& data) const {
   data.properties["control rate hz REAL"] = ::ompl::toString(s.controlRate());
   data.properties["field queries INTEGER"] = std::to_string(s.fieldQueries);
   data.properties["restarts INTEGER"] = std::to_string(s.restarts);
-  data.properties["seed INTEGER"] = std::to_string(seed_);
+  if (settings_.guided) data.properties["guide plans INTEGER"] = std::to_string(s.guidePlans);
+  data.properties["seed INTEGER"] = std::to_string(settings_.seed);
 }
 
-}  // namespace cdf_mppi::ompl
+}  // namespace cdf_mppi::planning

@@ -4,10 +4,9 @@
 #include <algorithm>
 #include <limits>
 
-#include "StateConversion.h"
 #include "cdf_mppi/Error.h"
 
-namespace cdf_mppi::ompl {
+namespace cdf_mppi::planning {
 
 namespace {
 constexpr const char* kWho = "CdfStateValidityChecker";
@@ -19,38 +18,37 @@ CdfStateValidityChecker::CdfStateValidityChecker(const ::ompl::base::SpaceInform
     : ::ompl::base::StateValidityChecker(si),
       checker_(std::move(checker)),
       fields_(std::move(fields)),
-      options_(options) {
+      options_(options),
+      joints_(si->getStateSpace(), kWho) {
   if (!checker_) throw Error(std::string(kWho) + ": no collision checker given");
-  Eigen::VectorXd lower, upper;
-  detail::realVectorBounds(*si->getStateSpace(), kWho, lower, upper);
-  dimension_ = si->getStateDimension();
+  const unsigned int dimension = joints_.dimension();
   const RobotModel& robot = checker_->robot();
-  if (dimension_ != robot.dof())
-    throw Error(std::string(kWho) + ": the state space has " + std::to_string(dimension_) +
+  if (dimension != robot.dof())
+    throw Error(std::string(kWho) + ": the state space has " + std::to_string(dimension) +
                 " dimensions, robot '" + robot.name() + "' " + std::to_string(robot.dof()) +
                 " joints");
   if (fields_.empty()) throw Error(std::string(kWho) + ": no distance field given");
   for (const auto& field : fields_) {
     if (!field) throw Error(std::string(kWho) + ": a distance field is null");
-    if (field->dof() != dimension_)
+    if (field->dof() != dimension)
       throw Error(std::string(kWho) + ": a distance field has " + std::to_string(field->dof()) +
-                  " joints, the state space " + std::to_string(dimension_));
+                  " joints, the state space " + std::to_string(dimension));
   }
-  q_.resize(dimension_);
   specs_.clearanceComputationType = ::ompl::base::StateValidityCheckerSpecs::APPROXIMATE;
 }
 
 CdfStateValidityChecker::~CdfStateValidityChecker() = default;
 
-bool CdfStateValidityChecker::finiteAndInBounds(const ::ompl::base::State* state) const {
+bool CdfStateValidityChecker::finiteAndInBounds(const ::ompl::base::State* state,
+                                                Eigen::VectorXd& q) const {
+  joints_.toConfiguration(state, q);
   // satisfiesBounds alone lets NaN through: every comparison with NaN is false.
-  return detail::configuration(state, dimension_).allFinite() && si_->satisfiesBounds(state);
+  return q.allFinite() && si_->satisfiesBounds(state);
 }
 
 bool CdfStateValidityChecker::isValid(const ::ompl::base::State* state) const {
-  if (!finiteAndInBounds(state)) return false;
   std::lock_guard<std::mutex> lock(mutex_);
-  q_ = detail::configuration(state, dimension_);
+  if (!finiteAndInBounds(state, q_)) return false;
   if (options_.certifiedShortcut &&
       std::all_of(fields_.begin(), fields_.end(),
                   [&](const auto& field) { return field->certifiedDistance(q_) > 0; }))
@@ -66,8 +64,8 @@ bool CdfStateValidityChecker::isValid(const ::ompl::base::State* state) const {
 }
 
 double CdfStateValidityChecker::clearance(const ::ompl::base::State* state) const {
-  if (!finiteAndInBounds(state)) return 0.0;
-  const Eigen::VectorXd q = detail::configuration(state, dimension_);
+  Eigen::VectorXd q;
+  if (!finiteAndInBounds(state, q)) return 0.0;
   double least = std::numeric_limits<double>::infinity();
   FieldValue value;
   for (const auto& field : fields_) {
@@ -77,4 +75,4 @@ double CdfStateValidityChecker::clearance(const ::ompl::base::State* state) cons
   return least;
 }
 
-}  // namespace cdf_mppi::ompl
+}  // namespace cdf_mppi::planning

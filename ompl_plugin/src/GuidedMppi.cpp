@@ -7,12 +7,12 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
-#include "StateConversion.h"
 #include "cdf_mppi/Error.h"
 
-namespace cdf_mppi::ompl {
+namespace cdf_mppi::planning {
 
 namespace ob = ::ompl::base;
 namespace og = ::ompl::geometric;
@@ -31,17 +31,25 @@ class SeededSampler : public ob::RealVectorStateSampler {
 
 }  // namespace
 
-void GuidedMppi::validate(const Parameters& p) {
-  const auto require = [](bool ok, const char* rule) {
-    if (!ok) throw Error(std::string("GuidedMppi parameter ") + rule);
+const ParameterTable<GuidedMppi::Parameters>& GuidedMppi::parameterTable() {
+  using P = Parameters;
+  constexpr double kAny = std::numeric_limits<double>::max();
+  static const ParameterTable<P> table = {
+      {"guide_window", [](P& p) -> int& { return p.window; }, 1, false, kAny, "10:10:500"},
+      {"guide_progress", [](P& p) -> double& { return p.progress; }, 0, false, kAny, "0:0.01:0.5"},
+      {"guide_resolution", [](P& p) -> double& { return p.resolution; }, 0, true, kAny,
+       "0.001:0.001:0.1"},
+      {"guide_waypoint_radius", [](P& p) -> double& { return p.waypointRadius; }, 0, true, kAny,
+       "0.01:0.01:1"},
+      {"guide_plan_seconds", [](P& p) -> double& { return p.planSeconds; }, 0, true, kAny,
+       "0.1:0.1:10"},
+      {"guide_shortcuts", [](P& p) -> int& { return p.shortcuts; }, 0, false, kAny, "0:10:1000"},
   };
-  require(p.window >= 1, "'window' must be at least 1");
-  require(p.progress >= 0 && std::isfinite(p.progress), "'progress' must be finite, >= 0");
-  require(p.resolution > 0 && std::isfinite(p.resolution), "'resolution' must be positive");
-  require(p.waypointRadius > 0 && std::isfinite(p.waypointRadius),
-          "'waypointRadius' must be positive");
-  require(p.planSeconds > 0 && std::isfinite(p.planSeconds), "'planSeconds' must be positive");
-  require(p.shortcuts >= 0, "'shortcuts' must not be negative");
+  return table;
+}
+
+void GuidedMppi::validate(const Parameters& p) {
+  validateParameters(parameterTable(), p, "GuidedMppi");
 }
 
 GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::VectorXd upper,
@@ -56,16 +64,17 @@ GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Vect
         "GuidedMppi: the controller's own escape must be off (escapeWindow 0): "
         "the guide replaces it");
   if (!isFree) throw Error("GuidedMppi: no test of the guide's states");
-  const auto space = detail::jointSpace(lower, upper);
+  const auto space = jointSpace(lower, upper);
+  joints_ = std::make_unique<JointStateMap>(space, "GuidedMppi");
   space->setStateSamplerAllocator([this](const ob::StateSpace* s) {
     return std::make_shared<SeededSampler>(
         s, static_cast<std::uint_fast32_t>(seed_ * 7919u + static_cast<std::uint64_t>(plans_)));
   });
   si_ = std::make_shared<ob::SpaceInformation>(space);
-  const unsigned int n = static_cast<unsigned int>(lower.size());
-  si_->setStateValidityChecker([isFree = std::move(isFree), n](const ob::State* s) {
-    return isFree(detail::configuration(s, n));
-  });
+  si_->setStateValidityChecker(
+      [isFree = std::move(isFree), joints = joints_.get()](const ob::State* s) {
+        return isFree(joints->configuration(s));
+      });
   si_->setStateValidityCheckingResolution(guide.resolution / space->getMaximumExtent());
   si_->setup();
   from_ = std::make_unique<ob::ScopedState<>>(si_);
@@ -108,10 +117,9 @@ void GuidedMppi::advance(const Eigen::VectorXd& q) {
 
 void GuidedMppi::plan(const Eigen::VectorXd& q) {
   ++plans_;
-  const unsigned int n = si_->getStateDimension();
   ob::ScopedState<> start(si_), goal(si_);
-  detail::copyToState(q, start.get());
-  detail::copyToState(goal_, goal.get());
+  joints_->toState(q, start.get());
+  joints_->toState(goal_, goal.get());
   auto problem = std::make_shared<ob::ProblemDefinition>(si_);
   problem->setStartAndGoalStates(start, goal);
   auto planner = std::make_shared<og::RRTConnect>(si_);
@@ -119,12 +127,15 @@ void GuidedMppi::plan(const Eigen::VectorXd& q) {
   // seed; a linear scan is exact and, for a few thousand states, cheap.
   planner->setNearestNeighbors<::ompl::NearestNeighborsLinear>();
   planner->setProblemDefinition(problem);
-  if (planner->ob::Planner::solve(parameters_.planSeconds) != ob::PlannerStatus::EXACT_SOLUTION)
-    return;
+  ob::PlannerTerminationCondition ptc =
+      ob::timedPlannerTerminationCondition(parameters_.planSeconds);
+  if (interrupted_)
+    ptc = ob::plannerOrTerminationCondition(ptc, ob::PlannerTerminationCondition(interrupted_));
+  if (planner->solve(ptc) != ob::PlannerStatus::EXACT_SOLUTION) return;
   const auto& path = static_cast<const og::PathGeometric&>(*problem->getSolutionPath());
   std::vector<Eigen::VectorXd> vertices;
   for (std::size_t i = 0; i < path.getStateCount(); ++i)
-    vertices.emplace_back(detail::configuration(path.getState(i), n));
+    vertices.push_back(joints_->configuration(path.getState(i)));
   vertices = shortcut(vertices);
   waypoints_.assign(vertices.begin() + 1, vertices.end());
   next_ = 0;
@@ -134,8 +145,8 @@ void GuidedMppi::plan(const Eigen::VectorXd& q) {
 }
 
 bool GuidedMppi::motionFree(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
-  detail::copyToState(a, from_->get());
-  detail::copyToState(b, to_->get());
+  joints_->toState(a, from_->get());
+  joints_->toState(b, to_->get());
   return si_->checkMotion(from_->get(), to_->get());
 }
 
@@ -182,4 +193,4 @@ std::vector<Eigen::VectorXd> GuidedMppi::shortcut(const std::vector<Eigen::Vecto
   return kept;
 }
 
-}  // namespace cdf_mppi::ompl
+}  // namespace cdf_mppi::planning

@@ -2,23 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
+#include <limits>
 
 #include "cdf_mppi/Error.h"
 
 namespace cdf_mppi {
 
 namespace {
-void require(bool ok, const char* name, double value, const char* rule) {
-  if (ok) return;
-  std::ostringstream msg;
-  msg << "MPPI parameter '" << name << "' = " << value << " is invalid: " << rule;
-  throw Error(msg.str());
-}
-
-void requireNonNegative(double value, const char* name) {
-  require(value >= 0 && std::isfinite(value), name, value, "must be finite and not negative");
-}
 
 /// Whether a field value has a direction the controller can use in R^n.
 bool hasDirection(const FieldValue& v, Eigen::Index n) {
@@ -26,33 +16,49 @@ bool hasDirection(const FieldValue& v, Eigen::Index n) {
 }
 }  // namespace
 
-void OneStepMppi::validate(const Parameters& p, std::size_t dof) {
-  require(dof > 0, "dof", static_cast<double>(dof), "the robot needs a joint");
-  require(p.samples >= 1, "samples", p.samples, "must be at least 1");
-  require(p.timeStep > 0 && std::isfinite(p.timeStep), "timeStep", p.timeStep, "must be positive");
-  require(p.maxVelocity > 0, "maxVelocity", p.maxVelocity, "must be positive");
-  require(p.initialStd > 0, "initialStd", p.initialStd, "must be positive");
-  require(p.update.temperature > 0 && std::isfinite(p.update.temperature), "temperature",
-          p.update.temperature, "must be positive");
-  require(p.update.meanFilter > 0 && p.update.meanFilter <= 1, "meanFilter", p.update.meanFilter,
-          "must be in (0, 1]");
-  require(p.update.covarianceFilter >= 0 && p.update.covarianceFilter <= 1, "covarianceFilter",
-          p.update.covarianceFilter, "must be in [0, 1]");
-  require(p.update.covarianceFloor >= 0, "covarianceFloor", p.update.covarianceFloor,
-          "must not be negative");
-  require(p.cost.obstacleAngleWeight >= 0, "obstacleAngleWeight", p.cost.obstacleAngleWeight,
-          "must not be negative");
-  require(p.cost.goalAngleWeight >= 0, "goalAngleWeight", p.cost.goalAngleWeight,
-          "must not be negative");
-  require(p.cost.activationDistance >= 0, "activationDistance", p.cost.activationDistance,
-          "must not be negative");
-  // A negative rate, margin or distance would turn the barrier inside out.
-  requireNonNegative(p.safetyRate, "safetyRate");
-  requireNonNegative(p.safetyMargin, "safetyMargin");
-  requireNonNegative(p.safetyDistance, "safetyDistance");
-  require(p.escapeWindow >= 0, "escapeWindow", p.escapeWindow, "must not be negative");
-  requireNonNegative(p.escapeProgress, "escapeProgress");
-  requireNonNegative(p.goalGain, "goalGain");
+const ParameterTable<OneStepMppi::Parameters>& OneStepMppi::parameterTable() {
+  using P = Parameters;
+  constexpr bool kOpen = true;
+  constexpr double kAny = std::numeric_limits<double>::max();
+  static const ParameterTable<P> table = {
+      {"samples", [](P& p) -> int& { return p.samples; }, 1, false, kAny, "1:1:10000"},
+      {"time_step", [](P& p) -> double& { return p.timeStep; }, 0, kOpen, kAny, "0.001:0.001:0.1"},
+      {"max_velocity", [](P& p) -> double& { return p.maxVelocity; }, 0, kOpen, kAny, "0.1:0.1:10"},
+      {"initial_std", [](P& p) -> double& { return p.initialStd; }, 0, kOpen, kAny, "0.1:0.1:5"},
+      {"obstacle_angle_weight", [](P& p) -> double& { return p.cost.obstacleAngleWeight; }, 0,
+       false, kAny, "0:1:100"},
+      {"goal_angle_weight", [](P& p) -> double& { return p.cost.goalAngleWeight; }, 0, false, kAny,
+       "0:1:100"},
+      {"activation_distance", [](P& p) -> double& { return p.cost.activationDistance; }, 0, false,
+       kAny, "0:0.1:3"},
+      {"temperature", [](P& p) -> double& { return p.update.temperature; }, 0, kOpen, kAny,
+       "0.001:0.01:10"},
+      {"mean_filter", [](P& p) -> double& { return p.update.meanFilter; }, 0, kOpen, 1,
+       "0.05:0.05:1"},
+      {"covariance_filter", [](P& p) -> double& { return p.update.covarianceFilter; }, 0, false, 1,
+       "0:0.05:1"},
+      {"covariance_floor", [](P& p) -> double& { return p.update.covarianceFloor; }, 0, false, kAny,
+       "0:0.001:0.1"},
+      // A negative rate, margin or distance would turn the barrier inside out.
+      {"safety_rate", [](P& p) -> double& { return p.safetyRate; }, 0, false, kAny, "0:1:50"},
+      {"safety_margin", [](P& p) -> double& { return p.safetyMargin; }, 0, false, kAny, "0:0.05:1"},
+      {"safety_distance", [](P& p) -> double& { return p.safetyDistance; }, 0, false, kAny,
+       "0:0.01:0.2"},
+      {"escape_window", [](P& p) -> int& { return p.escapeWindow; }, 0, false, kAny, "0:10:500"},
+      {"escape_progress", [](P& p) -> double& { return p.escapeProgress; }, 0, false, kAny,
+       "0:0.01:0.5"},
+      {"goal_gain", [](P& p) -> double& { return p.goalGain; }, 0, false, kAny, "0:1:50"},
+      {"apply_weighted_mean", [](P& p) -> bool& { return p.applyWeightedMean; }, 0, false, 1,
+       "0,1"},
+      {"hinge_obstacle_angle", [](P& p) -> bool& { return p.cost.hingeObstacleAngle; }, 0, false, 1,
+       "0,1"},
+      {"degrees", [](P& p) -> bool& { return p.cost.degrees; }, 0, false, 1, "0,1"},
+  };
+  return table;
+}
+
+void OneStepMppi::validate(const Parameters& p) {
+  validateParameters(parameterTable(), p, "MPPI");
 }
 
 OneStepMppi::OneStepMppi(std::shared_ptr<const DistanceField> field, Eigen::VectorXd lower,
@@ -68,7 +74,8 @@ OneStepMppi::OneStepMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Ve
       parameters_(parameters),
       values_(fields_.size()),
       progress_(parameters.escapeWindow, parameters.escapeProgress) {
-  validate(parameters_, lower_.size());
+  validate(parameters_);
+  if (lower_.size() == 0) throw Error("OneStepMppi: the robot needs a joint");
   if (fields_.empty()) throw Error("OneStepMppi: at least one distance field is needed");
   for (const auto& field : fields_)
     if (field->dof() != static_cast<std::size_t>(lower_.size()))

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "cdf_mppi/collision/CollisionChecker.h"
@@ -26,7 +27,8 @@ struct EpisodeOptions {
   bool recordTrajectory = false;
 };
 
-enum class Outcome { Reached, Collision, JointLimit, StepLimit, Stalled };
+/// How an episode ended; Running while it goes on.
+enum class Outcome { Running, Reached, Collision, JointLimit, StepLimit, Stalled };
 const char* toString(Outcome outcome);
 
 struct EpisodeResult {
@@ -40,6 +42,48 @@ struct EpisodeResult {
   bool success() const { return outcome == Outcome::Reached; }
   /// Control steps per second of the planning loop.
   double hz() const { return controlSeconds > 0 ? steps / controlSeconds : 0.0; }
+};
+
+/// The one loop that drives a controller from a start toward a goal, a
+/// control step at a time, for runEpisode and CdfMppiPlanner alike: one rule
+/// for timing (Controller::step alone), judging (joint limits, then the
+/// step's motion) and stopping (goal tolerance, step limit, stall).
+class EpisodeDriver {
+ public:
+  /// Whether the motion of one control step is free: the exact checker's
+  /// segment test in runEpisode, SpaceInformation::checkMotion in the planner.
+  using MotionTest = std::function<bool(const Eigen::VectorXd& from, const Eigen::VectorXd& to)>;
+
+  /// `lower`/`upper`: the joint limits a step must stay inside (1e-9 rad of
+  /// rounding allowed). Only goalTolerance, maxSteps and the stall rule of
+  /// `options` apply here.
+  EpisodeDriver(Controller& controller, Eigen::VectorXd lower, Eigen::VectorXd upper,
+                MotionTest motionFree, const EpisodeOptions& options);
+
+  /// Starts an attempt from `start`: the controller is reset with `seed`,
+  /// the step count, path length and time restart. A restart from the
+  /// current state is begin(state(), goal, another seed).
+  void begin(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, std::uint64_t seed);
+  /// One control step. The state moves on unless the step left the limits
+  /// or its motion was not free (JointLimit, Collision). Running while the
+  /// attempt goes on; a step after the end changes nothing.
+  Outcome step();
+
+  const Eigen::VectorXd& state() const { return q_; }  ///< q_t
+  Outcome outcome() const { return outcome_; }
+  int steps() const { return steps_; }
+  double pathLength() const { return pathLength_; }  ///< Eq. `path-len` (rad)
+  double controlSeconds() const { return controlSeconds_; }
+  double lastStepSeconds() const { return lastStepSeconds_; }
+
+ private:
+  Controller& controller_;
+  Eigen::VectorXd lower_, upper_, goal_, q_, next_;
+  MotionTest motionFree_;
+  EpisodeOptions options_;
+  Outcome outcome_ = Outcome::Running;
+  int steps_ = 0, resting_ = 0;
+  double pathLength_ = 0.0, controlSeconds_ = 0.0, lastStepSeconds_ = 0.0;
 };
 
 /// Runs the controller from `start` until it is within the goal tolerance, the

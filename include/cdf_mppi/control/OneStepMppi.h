@@ -9,6 +9,7 @@
 #include "cdf_mppi/control/Controller.h"
 #include "cdf_mppi/control/GaussianPolicy.h"
 #include "cdf_mppi/control/NormalSampler.h"
+#include "cdf_mppi/control/ParameterTable.h"
 #include "cdf_mppi/control/PolyhedronProjection.h"
 #include "cdf_mppi/control/ProgressWindow.h"
 
@@ -96,8 +97,10 @@ class OneStepMppi : public Controller {
   /// Value of the first field at the last step's q_t.
   const FieldValue& lastField() const { return values_.front(); }
 
+  /// Every knob of Parameters with its name and valid range.
+  static const ParameterTable<Parameters>& parameterTable();
   /// Throws Error naming the first invalid parameter.
-  static void validate(const Parameters& parameters, std::size_t dof);
+  static void validate(const Parameters& parameters);
 
  private:
   void sampleControls();

@@ -9,8 +9,9 @@
 
 #include "cdf_mppi/cdf/DistanceField.h"
 #include "cdf_mppi/collision/CollisionChecker.h"
+#include "cdf_mppi/ompl/JointStateMap.h"
 
-namespace cdf_mppi::ompl {
+namespace cdf_mppi::planning {
 
 /// OMPL motion validation that steps along a joint-space segment by the
 /// distance field's certified free radius instead of at a fixed resolution.
@@ -36,8 +37,8 @@ namespace cdf_mppi::ompl {
 class CdfMotionValidator : public ::ompl::base::MotionValidator {
  public:
   /// `resolution`: joint-space step (rad) where the fields certify less.
-  /// Throws Error on a space that is not a RealVectorStateSpace of the
-  /// checker's robot's joints, a missing or mismatched field, or a
+  /// Throws Error on a space that does not map to the checker's robot's
+  /// joints (JointStateMap), a missing or mismatched field, or a
   /// resolution that is not positive.
   CdfMotionValidator(const ::ompl::base::SpaceInformationPtr& si,
                      std::unique_ptr<CollisionChecker> checker, DistanceFields fields,
@@ -71,11 +72,10 @@ class CdfMotionValidator : public ::ompl::base::MotionValidator {
   std::unique_ptr<CollisionChecker> checker_;
   DistanceFields fields_;
   double resolution_;
-  unsigned int dimension_ = 0;
-  Eigen::VectorXd lower_, upper_;
+  JointStateMap joints_;
   mutable std::mutex mutex_;  // guards checker_ and the buffers
   mutable Eigen::VectorXd a_, b_, q_;
   mutable std::atomic<std::size_t> exactChecks_{0}, certificates_{0};
 };
 
-}  // namespace cdf_mppi::ompl
+}  // namespace cdf_mppi::planning

@@ -2,187 +2,181 @@
 
 #include <ompl/base/Planner.h>
 #include <Eigen/Core>
+#include <atomic>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "cdf_mppi/cdf/DistanceField.h"
 #include "cdf_mppi/control/Controller.h"
+#include "cdf_mppi/control/Episode.h"
 #include "cdf_mppi/control/OneStepMppi.h"
+#include "cdf_mppi/control/ParameterTable.h"
+#include "cdf_mppi/ompl/GuidedMppi.h"
+#include "cdf_mppi/ompl/JointStateMap.h"
 
-namespace cdf_mppi::ompl {
+namespace cdf_mppi::planning {
 
 /// CDF-MPPI as an OMPL planner: one-step MPPI driven by a configuration space
 /// distance field, Algorithm 1 of Li, Miyazaki and Kawashima, "One-Step Model
 /// Predictive Path Integral for Manipulator Motion Planning Using
 /// Configuration Space Distance Fields".
 ///
-/// A feedback law rather than a search: from the start, each iteration runs
-/// one control step of OneStepMppi (sample N joint velocities, query the
-/// field once at q_t, score the samples by the angle cost, update the
-/// Gaussian, apply its mean projected into the joint limits) and validates
-/// the motion to q_{t+1} with SpaceInformation::checkMotion. It ends at the
-/// goal (an exact solution), or at the first invalid motion or the step
-/// limit (an approximate solution: the path to the visited state nearest the
-/// goal), or when the termination condition fires. Beyond the paper,
-/// `restarts` begins a new attempt from the last valid state with a fresh
-/// sample stream (seed + k) whenever an attempt ends early and time remains,
-/// and `guided` runs GuidedMppi instead of OneStepMppi: at a stall, a guide
-/// planned by RRTConnect over this space's validity checker (the escape must
-/// then be off).
+/// A feedback law rather than a search: from a start, each iteration runs one
+/// control step of OneStepMppi (sample N joint velocities, query the field
+/// once at q_t, score the samples by the angle cost, update the Gaussian,
+/// apply its mean projected into the joint limits) and validates the motion
+/// to q_{t+1} with SpaceInformation::checkMotion (EpisodeDriver, the loop
+/// the benchmarks run too). Near the goal configuration (within the goal's
+/// threshold, else `goal_tolerance`) the goal state itself is appended when
+/// the motion to it is valid: a path reported EXACT_SOLUTION ends in a state
+/// that satisfies the goal. An attempt that ends early (an invalid motion,
+/// the step limit) is followed, while `ptc` allows, by a restart from its
+/// last valid state with a fresh sample stream (seed + k) when `restarts` is
+/// on, else by an attempt from the next start state; when none is left the
+/// path to the visited state nearest the goal is an APPROXIMATE_SOLUTION.
+/// With `guided`, GuidedMppi replaces OneStepMppi: at a stall, a guide
+/// planned by RRTConnect over this space's validity checker, under `ptc`.
 ///
-/// The state space must be a RealVectorStateSpace of the fields' joints
-/// whose bounds are the joint limits. The goal is a GoalState or any
-/// GoalSampleableRegion (a goal configuration is sampled from it); it is
-/// reached within the goal's threshold when one is set, else within
-/// `goal_tolerance` (rad). Every knob is an OMPL parameter (declareParam).
+/// Made from a SpaceInformation alone, it takes its fields from the space's
+/// validity checker, which must then be a CdfStateValidityChecker; other
+/// checkers give no field, and the planner refuses them in setup() unless
+/// fields were given to the constructor. States are any space that
+/// JointStateMap maps (RealVectorStateSpace, or a compound of them), its
+/// bounds the joint limits. Starts and goals come through OMPL's
+/// PlannerInputStates (every start; a lazy goal is waited for under `ptc`);
+/// the goal is any GoalSampleableRegion. Every knob is an OMPL parameter,
+/// declared from the tables of OneStepMppi, GuidedMppi and Settings.
 class CdfMppiPlanner : public ::ompl::base::Planner {
  public:
-  /// `fields`: what the controller consults (obstacles, the robot itself).
-  /// Misconfiguration is reported by setup() and solve(), never thrown.
-  CdfMppiPlanner(const ::ompl::base::SpaceInformationPtr& si, DistanceFields fields,
-                 const OneStepMppi::Parameters& parameters = OneStepMppi::Parameters());
+  /// The planner's own knobs, beside the controller's and the guide's.
+  struct Settings {
+    double goalTolerance = 0.1;  ///< rad, where the goal sets no threshold
+    int maxSteps = 1000;         ///< control steps per attempt
+    std::uint64_t seed = 1;      ///< attempt k draws from seed + k
+    bool restarts = false;       ///< restart from the last valid state
+    bool guided = false;         ///< GuidedMppi instead of OneStepMppi
+  };
+  static const ParameterTable<Settings>& settingsTable();
+
+  /// Fields from the space's validity checker (a CdfStateValidityChecker).
+  explicit CdfMppiPlanner(const ::ompl::base::SpaceInformationPtr& si);
+  /// `fields`: what the controller consults (obstacles, the robot itself),
+  /// whatever judges the states.
+  CdfMppiPlanner(const ::ompl::base::SpaceInformationPtr& si, DistanceFields fields);
   ~CdfMppiPlanner() override;
 
-  /// Algorithm 1's control loop until the goal, the end of the attempt or
-  /// `ptc`. EXACT_SOLUTION at the goal; APPROXIMATE_SOLUTION with the path
-  /// to the state nearest the goal otherwise, TIMEOUT when no state came
-  /// nearer than the start; INVALID_START / INVALID_GOAL for a start or goal
-  /// that is not finite, leaves the bounds or is invalid; ABORT when the
-  /// planner is misconfigured (the message says why). Called again on the
-  /// same query, it goes on where it stopped.
+  /// Control steps until the goal, the end of the last attempt or `ptc`.
+  /// INVALID_START / INVALID_GOAL when no start or goal is valid (the log
+  /// says why); ABORT when the planner is misconfigured (the message says
+  /// why). Called again on the same query (the same start values and goal),
+  /// it goes on where it stopped; on another, it starts afresh.
   ::ompl::base::PlannerStatus solve(const ::ompl::base::PlannerTerminationCondition& ptc) override;
   using ::ompl::base::Planner::solve;
-  /// Forgets the episode: the next solve() starts afresh from the start.
+  /// Forgets the episode: the next solve() starts afresh.
   void clear() override;
   void setup() override;
   void getPlannerData(::ompl::base::PlannerData& data) const override;
 
-  // The controller's parameters (OneStepMppi::Parameters, the paper's
-  // symbols in brackets). A setter throws std::invalid_argument on a value
-  // OneStepMppi rejects, so ParamSet::setParam returns false for it.
-  void setSamples(int samples);  ///< N
-  int getSamples() const { return parameters_.samples; }
-  void setTimeStep(double seconds);  ///< dt (s)
-  double getTimeStep() const { return parameters_.timeStep; }
-  void setMaxVelocity(double radiansPerSecond);
-  double getMaxVelocity() const { return parameters_.maxVelocity; }
-  void setInitialStd(double radiansPerSecond);  ///< Sigma_0 = initialStd^2 I
-  double getInitialStd() const { return parameters_.initialStd; }
-  void setObstacleAngleWeight(double weight);  ///< alpha_1
-  double getObstacleAngleWeight() const { return parameters_.cost.obstacleAngleWeight; }
-  void setGoalAngleWeight(double weight);  ///< alpha_2
-  double getGoalAngleWeight() const { return parameters_.cost.goalAngleWeight; }
-  void setActivationDistance(double radians);  ///< d_act
-  double getActivationDistance() const { return parameters_.cost.activationDistance; }
-  void setTemperature(double beta);  ///< beta
-  double getTemperature() const { return parameters_.update.temperature; }
-  void setMeanFilter(double alpha);  ///< alpha_mu
-  double getMeanFilter() const { return parameters_.update.meanFilter; }
-  void setCovarianceFilter(double alpha);  ///< alpha_Sigma
-  double getCovarianceFilter() const { return parameters_.update.covarianceFilter; }
-  void setCovarianceFloor(double floor);
-  double getCovarianceFloor() const { return parameters_.update.covarianceFloor; }
-  // Beyond the paper: the control barrier (OneStepMppi::Parameters::safetyRate).
-  void setSafetyRate(double kappa);  ///< 1/s; 0: off, the paper
-  double getSafetyRate() const { return parameters_.safetyRate; }
-  void setSafetyMargin(double radians);
-  double getSafetyMargin() const { return parameters_.safetyMargin; }
-  void setSafetyDistance(double radians);
-  double getSafetyDistance() const { return parameters_.safetyDistance; }
-  // Beyond the paper: deadlock escape (OneStepMppi::Parameters::escapeWindow).
-  void setEscapeWindow(int steps);  ///< 0: off, the paper
-  int getEscapeWindow() const { return parameters_.escapeWindow; }
-  void setEscapeProgress(double radians);
-  double getEscapeProgress() const { return parameters_.escapeProgress; }
-  // Beyond the paper: slowing on arrival (OneStepMppi::Parameters::goalGain).
-  void setGoalGain(double perSecond);  ///< 0: off, the paper
-  double getGoalGain() const { return parameters_.goalGain; }
-  // The authors' code where it differs from the paper (DESIGN.md).
-  void setApplyWeightedMean(bool apply);
-  bool getApplyWeightedMean() const { return parameters_.applyWeightedMean; }
-  void setHingeObstacleAngle(bool hinge);
-  bool getHingeObstacleAngle() const { return parameters_.cost.hingeObstacleAngle; }
-  void setDegrees(bool degrees);
-  bool getDegrees() const { return parameters_.cost.degrees; }
+  /// Each setter validates the whole struct and throws std::invalid_argument
+  /// naming the knob at fault (so ParamSet::setParam returns false for it).
   void setParameters(const OneStepMppi::Parameters& parameters);
   const OneStepMppi::Parameters& parameters() const { return parameters_; }
+  void setGuideParameters(const GuidedMppi::Parameters& guide);
+  const GuidedMppi::Parameters& guideParameters() const { return guide_; }
+  void setSettings(const Settings& settings);
+  const Settings& settings() const { return settings_; }
 
-  // The planner's own knobs.
-  /// Goal tolerance (rad) used when the goal sets no threshold of its own.
-  void setGoalTolerance(double radians);
-  double getGoalTolerance() const { return goalTolerance_; }
-  /// Control steps per attempt.
-  void setMaxSteps(int steps);
-  int getMaxSteps() const { return maxSteps_; }
-  /// Seed of the first attempt's sample stream; attempt k uses seed + k.
-  void setSeed(std::uint64_t seed);
-  std::uint64_t getSeed() const { return seed_; }
-  void setRestarts(bool restarts);
-  bool getRestarts() const { return restarts_; }
-  void setGuided(bool guided);
-  bool getGuided() const { return guided_; }
-
-  /// What the last solve() calls since clear() did.
+  /// What the solve() calls since clear() did.
   struct Statistics {
     long steps = 0;               ///< control steps
-    double controlSeconds = 0.0;  ///< in OneStepMppi::step alone
+    double controlSeconds = 0.0;  ///< in Controller::step alone
     /// Queries of the fields' nearest(): one per field and control step
     /// (OneStepMppi::queryField); the optional barrier's own are not counted.
     std::size_t fieldQueries = 0;
     int restarts = 0;
+    int guidePlans = 0;  ///< plans GuidedMppi made (when guided)
     /// Control steps per second of the loop alone (DESIGN.md's hz).
     double controlRate() const { return controlSeconds > 0 ? steps / controlSeconds : 0.0; }
   };
   const Statistics& statistics() const { return statistics_; }
 
  private:
-  enum class AttemptEnd { Running, InvalidMotion, StepLimit };
+  /// What makes two solve() calls one query: the start states' values and
+  /// the goal (for a GoalState its state and threshold, else the object).
+  struct QueryKey {
+    std::vector<Eigen::VectorXd> starts;
+    const ::ompl::base::Goal* goal = nullptr;
+    Eigen::VectorXd goalState;
+    double threshold = 0.0;
+    bool operator==(const QueryKey& other) const;
+  };
 
-  void declareParameters();
-  /// Applies `change` to a copy of the parameters, validates it, keeps it.
-  template <class Change>
-  void changeParameters(Change change);
-  /// Builds the controller from the fields, the parameters and the space's
-  /// bounds; on failure leaves it null and the reason in configurationError_.
+  template <class P>
+  void declareTable(const ParameterTable<P>& table, const P CdfMppiPlanner::*values,
+                    void (CdfMppiPlanner::*set)(const P&));
+  /// The fields given, or those of the space's validity checker.
+  DistanceFields fields() const;
+  /// Builds the controller; on failure leaves it null and the reason in
+  /// configurationError_.
   void buildController();
-  /// Why a start or goal state cannot be planned from or to, or null.
-  const char* stateFault(const ::ompl::base::State* state) const;
-  /// Reads the first start state and a goal configuration and begins a new
-  /// episode unless they are those of the episode in progress. UNKNOWN when
-  /// the query can be planned, else the status solve() reports.
-  ::ompl::base::PlannerStatus readQuery();
-  double goalToleranceFor(const ::ompl::base::Goal& goal) const;
-  void beginAttempt();
-  /// One control step, timed: writes q_{t+1} into candidate_.
+  /// The episode driver for this query's goal tolerance.
+  void makeDriver();
+  QueryKey queryKey() const;
+  /// Begins a new query unless this is the one in progress. UNKNOWN when it
+  /// can be planned, else the status solve() reports.
+  ::ompl::base::PlannerStatus readQuery(const ::ompl::base::PlannerTerminationCondition& ptc);
+  void logInvalidStarts() const;
+  double goalThreshold() const;
+  /// Episode from the next start; false when none is left.
+  bool beginNextStart();
+  void beginAttempt(const Eigen::VectorXd& from);
+  /// After an attempt ended early: a restart or the next start; false: done.
+  bool nextAttempt();
+  /// One control step; appends the state reached unless the step failed.
   void stepController();
-  bool candidateMotionValid() const;
-  void acceptCandidate();
+  void appendState(const Eigen::VectorXd& q);
+  /// Near the goal configuration: the goal satisfied, with the goal state
+  /// appended where the motion to it is valid.
+  void arrive();
+  /// The episode's path to `last` (index into states_).
+  std::shared_ptr<::ompl::base::Path> pathTo(std::size_t last) const;
+  /// Gives the finished episode's approximate path to the problem definition.
+  void reportApproximate();
   ::ompl::base::PlannerStatus reportSolution();
   void freeStates();
 
-  DistanceFields fields_;
+  DistanceFields givenFields_;
   OneStepMppi::Parameters parameters_;
-  double goalTolerance_ = 0.1;
-  int maxSteps_ = 1000;
-  std::uint64_t seed_ = 1;
-  bool restarts_ = false, guided_ = false;
+  GuidedMppi::Parameters guide_;
+  Settings settings_;
 
-  std::unique_ptr<Controller> controller_;  // OneStepMppi, or GuidedMppi when guided_
+  std::unique_ptr<JointStateMap> joints_;
+  std::unique_ptr<Controller> controller_;  // OneStepMppi, or GuidedMppi when guided
+  GuidedMppi* guided_ = nullptr;            // controller_ when it is a GuidedMppi
+  std::unique_ptr<EpisodeDriver> driver_;
+  std::size_t fieldCount_ = 0;
   std::string configurationError_;
 
-  // The episode: every state visited since the query began, q_0 first.
+  // The query, and its current episode: every state visited from the
+  // episode's start, that start first.
+  QueryKey query_;
+  std::vector<const ::ompl::base::State*> starts_;  // valid starts, in order (pdef_'s)
+  std::size_t nextStart_ = 0;
+  ::ompl::base::State* goalState_ = nullptr;  // the goal configuration steered to
+  Eigen::VectorXd goal_;
   std::vector<::ompl::base::State*> states_;
-  ::ompl::base::State* candidate_ = nullptr;
-  Eigen::VectorXd start_, goal_, q_, next_;
-  const ::ompl::base::Goal* episodeGoal_ = nullptr;
   double tolerance_ = 0.0;
   std::size_t nearest_ = 0;  // index into states_ of the state nearest the goal
   double nearestDistance_ = 0.0;
-  bool reached_ = false;
-  AttemptEnd attemptEnd_ = AttemptEnd::Running;
-  int attempt_ = 0, attemptSteps_ = 0;
+  bool reached_ = false, approximateGiven_ = false, queryBegun_ = false;
+  int attempt_ = 0;
   Statistics statistics_;
+  // Read by the benchmark's progress thread while solve() runs.
+  std::atomic<double> progressDistance_{0.0};
+  std::atomic<long> progressSteps_{0};
+  std::atomic<int> progressRestarts_{0};
 };
 
-}  // namespace cdf_mppi::ompl
+}  // namespace cdf_mppi::planning

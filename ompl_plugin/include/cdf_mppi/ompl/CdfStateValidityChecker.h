@@ -8,8 +8,9 @@
 
 #include "cdf_mppi/cdf/DistanceField.h"
 #include "cdf_mppi/collision/CollisionChecker.h"
+#include "cdf_mppi/ompl/JointStateMap.h"
 
-namespace cdf_mppi::ompl {
+namespace cdf_mppi::planning {
 
 /// OMPL state validity judged by the exact collision checker, with the
 /// configuration space distance field (CDF) as clearance.
@@ -45,8 +46,8 @@ class CdfStateValidityChecker : public ::ompl::base::StateValidityChecker {
   };
 
   /// `checker` judges the states (its obstacles already set); `fields` give
-  /// the clearance. Throws Error when the space is not a RealVectorStateSpace
-  /// of the checker's robot's joints, when a field is missing, or when a
+  /// the clearance. Throws Error when the space does not map to the checker's
+  /// robot's joints (JointStateMap), when a field is missing, or when a
   /// field is for another number of joints.
   CdfStateValidityChecker(const ::ompl::base::SpaceInformationPtr& si,
                           std::unique_ptr<CollisionChecker> checker, DistanceFields fields,
@@ -68,15 +69,16 @@ class CdfStateValidityChecker : public ::ompl::base::StateValidityChecker {
   void resetExactChecks() { exactChecks_ = 0; }
 
  private:
-  bool finiteAndInBounds(const ::ompl::base::State* state) const;
+  /// Reads the state's joint values into q; whether they are finite and in bounds.
+  bool finiteAndInBounds(const ::ompl::base::State* state, Eigen::VectorXd& q) const;
 
   std::unique_ptr<CollisionChecker> checker_;
   DistanceFields fields_;
   Options options_;
-  unsigned int dimension_ = 0;
+  JointStateMap joints_;
   mutable std::mutex mutex_;  // guards checker_ and q_
   mutable Eigen::VectorXd q_;
   mutable std::atomic<std::size_t> exactChecks_{0};
 };
 
-}  // namespace cdf_mppi::ompl
+}  // namespace cdf_mppi::planning

@@ -12,8 +12,9 @@
 #include "cdf_mppi/control/Controller.h"
 #include "cdf_mppi/control/OneStepMppi.h"
 #include "cdf_mppi/control/ProgressWindow.h"
+#include "cdf_mppi/ompl/JointStateMap.h"
 
-namespace cdf_mppi::ompl {
+namespace cdf_mppi::planning {
 
 /// Beyond the paper: CDF-MPPI with a guide for the local minima a reactive
 /// law cannot leave.
@@ -31,7 +32,7 @@ namespace cdf_mppi::ompl {
 ///
 /// The plan runs inside step() and is timed with it. Planning is seeded from
 /// the episode's seed, so an episode repeats itself unless a plan runs into
-/// `planSeconds`.
+/// `planSeconds` or is interrupted.
 class GuidedMppi : public Controller {
  public:
   struct Parameters {
@@ -56,6 +57,9 @@ class GuidedMppi : public Controller {
   void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
              std::uint64_t seed) override;
   void step(const Eigen::VectorXd& q, Eigen::VectorXd& next) override;
+  /// A plan also ends, without a guide, as soon as `interrupted` returns true
+  /// (CdfMppiPlanner passes its solve()'s termination condition); empty: never.
+  void setInterruption(std::function<bool()> interrupted) { interrupted_ = std::move(interrupted); }
 
   const OneStepMppi& controller() const { return mppi_; }
   /// Plans made and plans that found a path, this episode.
@@ -64,6 +68,9 @@ class GuidedMppi : public Controller {
   /// The guide being followed (its vertices after q_t at planning), or empty.
   const std::vector<Eigen::VectorXd>& waypoints() const { return waypoints_; }
 
+  /// Every knob of Parameters with its name and valid range.
+  static const ParameterTable<Parameters>& parameterTable();
+  /// Throws Error naming the first invalid parameter.
   static void validate(const Parameters& parameters);
 
  private:
@@ -78,6 +85,7 @@ class GuidedMppi : public Controller {
   OneStepMppi mppi_;
   Parameters parameters_;
   ::ompl::base::SpaceInformationPtr si_;
+  std::unique_ptr<JointStateMap> joints_;                   // of si_'s space
   std::unique_ptr<::ompl::base::ScopedState<>> from_, to_;  // motionFree's states
   ProgressWindow progress_;
   Eigen::VectorXd goal_;
@@ -85,6 +93,7 @@ class GuidedMppi : public Controller {
   std::size_t next_ = 0;  // index of the vertex being steered at
   std::uint64_t seed_ = 0;
   int plans_ = 0, guides_ = 0;
+  std::function<bool()> interrupted_;
 };
 
-}  // namespace cdf_mppi::ompl
+}  // namespace cdf_mppi::planning

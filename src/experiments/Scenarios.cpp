@@ -1,4 +1,4 @@
-#include "cdf_mppi/scene/Scenarios.h"
+#include "cdf_mppi/experiments/Scenarios.h"
 
 #include <cmath>
 #include <random>

@@ -1,4 +1,4 @@
-#include "cdf_mppi/ompl/ValidatorComparison.h"
+#include "cdf_mppi/experiments/ValidatorComparison.h"
 
 #include <ompl/base/DiscreteMotionValidator.h>
 #include <ompl/base/SpaceInformation.h>
@@ -6,13 +6,13 @@
 #include <chrono>
 #include <random>
 
-#include "StateConversion.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/collision/CollisionChecker.h"
 #include "cdf_mppi/ompl/CdfMotionValidator.h"
 #include "cdf_mppi/ompl/CdfStateValidityChecker.h"
+#include "cdf_mppi/ompl/JointStateMap.h"
 
-namespace cdf_mppi::ompl {
+namespace cdf_mppi::planning {
 
 std::vector<Motion> randomMotions(const Problem& problem, int count, double maxLength,
                                   std::uint64_t seed) {
@@ -57,11 +57,12 @@ ValidatorComparison compareMotionValidators(const Problem& problem,
   const ::ompl::base::DiscreteMotionValidator discrete(si);
   const auto judge = verify ? problem.makeChecker() : nullptr;
 
+  const JointStateMap joints(si->getStateSpace(), "compareMotionValidators");
   ::ompl::base::State *a = si->allocState(), *b = si->allocState();
   ValidatorComparison c;
   for (const Motion& m : motions) {
-    detail::copyToState(m.from, a);
-    detail::copyToState(m.to, b);
+    joints.toState(m.from, a);
+    joints.toState(m.to, b);
     Clock::time_point begin = Clock::now();
     const bool byCdf = cdf->checkMotion(a, b);
     c.cdfSeconds += seconds(begin);
@@ -86,4 +87,4 @@ ValidatorComparison compareMotionValidators(const Problem& problem,
   return c;
 }
 
-}  // namespace cdf_mppi::ompl
+}  // namespace cdf_mppi::planning

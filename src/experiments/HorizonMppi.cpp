@@ -1,4 +1,4 @@
-#include "cdf_mppi/control/HorizonMppi.h"
+#include "cdf_mppi/experiments/HorizonMppi.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,28 +1,24 @@
-#include "cdf_mppi/ompl/ProblemFactory.h"
+#include "cdf_mppi/experiments/ProblemFactory.h"
 
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/spaces/RealVectorStateProjections.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
-#include <ompl/geometric/planners/informedtrees/BITstar.h>
-#include <ompl/geometric/planners/kpiece/KPIECE1.h>
-#include <ompl/geometric/planners/prm/PRM.h>
-#include <ompl/geometric/planners/rrt/RRT.h>
-#include <ompl/geometric/planners/rrt/RRTConnect.h>
-#include <ompl/geometric/planners/rrt/RRTstar.h>
 #include <ompl/tools/config/MagicConstants.h>
+#include <algorithm>
 #include <random>
 
-#include "StateConversion.h"
 #include "cdf_mppi/DataPath.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/cdf/ContactLibraryCdf.h"
 #include "cdf_mppi/cdf/GridCdf.h"
+#include "cdf_mppi/experiments/Scenarios.h"
 #include "cdf_mppi/ompl/CdfMotionValidator.h"
 #include "cdf_mppi/ompl/CdfMppiPlanner.h"
 #include "cdf_mppi/ompl/CdfStateValidityChecker.h"
-#include "cdf_mppi/scene/Scenarios.h"
+#include "cdf_mppi/ompl/JointStateMap.h"
+#include "cdf_mppi/ompl/PlannerRegistry.h"
 
-namespace cdf_mppi::ompl {
+namespace cdf_mppi::planning {
 
 namespace ob = ::ompl::base;
 namespace og = ::ompl::geometric;
@@ -112,7 +108,7 @@ void makeSetup(Problem& p) {
   robot.validateConfiguration(p.start, "problem '" + p.name + "' start");
   robot.validateConfiguration(p.goal, "problem '" + p.name + "' goal");
   const unsigned int n = static_cast<unsigned int>(robot.dof());
-  const auto space = detail::jointSpace(robot.lowerLimits(), robot.upperLimits());
+  const auto space = jointSpace(robot.lowerLimits(), robot.upperLimits());
   const std::vector<std::string> names = robot.activeJointNames();
   for (unsigned int i = 0; i < n; ++i)
     space->setDimensionName(i, names[i]);
@@ -215,7 +211,7 @@ std::shared_ptr<ob::MotionValidator> makeCdfMotionValidator(const Problem& probl
 
 // ------------------------------------------------------------------ planners
 
-const std::vector<std::string>& plannerNames() {
+const std::vector<std::string>& benchmarkPlannerNames() {
   static const std::vector<std::string> names = {"CDF-MPPI", "RRT",     "RRTConnect", "PRM",
                                                  "RRTstar",  "BITstar", "KPIECE1"};
   return names;
@@ -225,49 +221,48 @@ namespace {
 
 /// What CDF-MPPI takes from a problem, copied so that an allocator outlives it.
 struct CdfMppiSettings {
-  DistanceFields fields;
   OneStepMppi::Parameters parameters;
-  double goalTolerance;
-  int maxSteps;
+  CdfMppiPlanner::Settings settings;
 };
 
-ob::PlannerPtr allocatePlanner(const std::string& name, const ob::SpaceInformationPtr& si,
-                               const CdfMppiSettings& cdf) {
-  if (name == "CDF-MPPI") {
-    auto planner = std::make_shared<CdfMppiPlanner>(si, cdf.fields, cdf.parameters);
-    planner->setGoalTolerance(cdf.goalTolerance);
-    planner->setMaxSteps(cdf.maxSteps);
-    return planner;
+ob::PlannerPtr allocateFor(const std::string& name, const ob::SpaceInformationPtr& si,
+                           const CdfMppiSettings& cdf) {
+  const auto& names = benchmarkPlannerNames();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string known;
+    for (const std::string& n : names)
+      known += (known.empty() ? "" : ", ") + n;
+    throw Error("unknown planner '" + name + "' (" + known + ")");
   }
-  if (name == "RRT") return std::make_shared<og::RRT>(si);
-  if (name == "RRTConnect") return std::make_shared<og::RRTConnect>(si);
-  if (name == "PRM") return std::make_shared<og::PRM>(si);
-  if (name == "RRTstar") return std::make_shared<og::RRTstar>(si);
-  // BIT* renames itself kBITstar on setup() in its default k-nearest mode.
-  if (name == "BITstar") return std::make_shared<og::BITstar>(si, "kBITstar");
-  if (name == "KPIECE1") return std::make_shared<og::KPIECE1>(si);
-  std::string known;
-  for (const std::string& n : plannerNames())
-    known += (known.empty() ? "" : ", ") + n;
-  throw Error("unknown planner '" + name + "' (" + known + ")");
+  if (name != "CDF-MPPI") return allocatePlanner("geometric::" + name, si);
+  // By name, as any OMPL application would: the fields come from the
+  // problem's CdfStateValidityChecker.
+  auto planner =
+      std::dynamic_pointer_cast<CdfMppiPlanner>(allocatePlanner(kCdfMppiPlannerName, si));
+  planner->setParameters(cdf.parameters);
+  planner->setSettings(cdf.settings);
+  return planner;
 }
 
 CdfMppiSettings settingsOf(const Problem& problem) {
-  return {problem.fields, problem.parameters, problem.goalTolerance, problem.maxSteps};
+  CdfMppiSettings cdf{problem.parameters, {}};
+  cdf.settings.goalTolerance = problem.goalTolerance;
+  cdf.settings.maxSteps = problem.maxSteps;
+  return cdf;
 }
 
 }  // namespace
 
 ob::PlannerPtr makePlanner(const std::string& name, const Problem& problem) {
-  return allocatePlanner(name, problem.setup->getSpaceInformation(), settingsOf(problem));
+  return allocateFor(name, problem.setup->getSpaceInformation(), settingsOf(problem));
 }
 
 ob::PlannerAllocator plannerAllocator(const std::string& name, const Problem& problem) {
   const CdfMppiSettings settings = settingsOf(problem);
-  allocatePlanner(name, problem.setup->getSpaceInformation(), settings);  // unknown names fail now
+  allocateFor(name, problem.setup->getSpaceInformation(), settings);  // unknown names fail now
   return [name, settings](const ob::SpaceInformationPtr& si) {
-    return allocatePlanner(name, si, settings);
+    return allocateFor(name, si, settings);
   };
 }
 
-}  // namespace cdf_mppi::ompl
+}  // namespace cdf_mppi::planning

@@ -1,4 +1,4 @@
-#include "cdf_mppi/control/RandomSampling.h"
+#include "cdf_mppi/experiments/RandomSampling.h"
 
 #include "cdf_mppi/Error.h"
 

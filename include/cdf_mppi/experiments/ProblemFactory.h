@@ -15,7 +15,7 @@
 #include "cdf_mppi/robot/RobotModel.h"
 #include "cdf_mppi/scene/Scene.h"
 
-namespace cdf_mppi::ompl {
+namespace cdf_mppi::planning {
 
 /// One planning problem, set up the same way for every planner: OMPL's
 /// SimpleSetup (a RealVectorStateSpace bounded by the joint limits, a
@@ -93,17 +93,19 @@ Problem namedProblem(const std::string& name, int trial, const ProblemOptions& o
 std::shared_ptr<::ompl::base::MotionValidator> makeCdfMotionValidator(const Problem& problem,
                                                                       double resolution);
 
-/// Names makePlanner knows: "CDF-MPPI", "RRT", "RRTConnect", "PRM",
-/// "RRTstar", "BITstar", "KPIECE1".
-const std::vector<std::string>& plannerNames();
+/// Names makePlanner knows, the benchmark's rows: "CDF-MPPI", "RRT",
+/// "RRTConnect", "PRM", "RRTstar", "BITstar", "KPIECE1".
+const std::vector<std::string>& benchmarkPlannerNames();
 
-/// A planner by name on the problem's space information. CDF-MPPI gets the
-/// problem's fields, parameters, goal tolerance and step limit; OMPL's
-/// planners their defaults. Throws Error listing plannerNames() otherwise.
+/// A planner by name on the problem's space information, allocated through
+/// allocatePlanner ("geometric::" + name) as any OMPL application would.
+/// CDF-MPPI then gets the problem's parameters, goal tolerance and step
+/// limit (its fields from the problem's validity checker); OMPL's planners
+/// keep their defaults. Throws Error listing benchmarkPlannerNames() otherwise.
 ::ompl::base::PlannerPtr makePlanner(const std::string& name, const Problem& problem);
 
 /// The same as an allocator for SimpleSetup::setPlannerAllocator or
 /// Benchmark::addPlannerAllocator; the name is checked now.
 ::ompl::base::PlannerAllocator plannerAllocator(const std::string& name, const Problem& problem);
 
-}  // namespace cdf_mppi::ompl
+}  // namespace cdf_mppi::planning

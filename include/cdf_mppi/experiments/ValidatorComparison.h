@@ -6,9 +6,9 @@
 #include <functional>
 #include <vector>
 
-#include "cdf_mppi/ompl/ProblemFactory.h"
+#include "cdf_mppi/experiments/ProblemFactory.h"
 
-namespace cdf_mppi::ompl {
+namespace cdf_mppi::planning {
 
 /// A motion a planner asks a motion validator about.
 struct Motion {
@@ -48,4 +48,4 @@ ValidatorComparison compareMotionValidators(const Problem& problem,
                                             bool verify,
                                             const std::function<void(double)>& progress = {});
 
-}  // namespace cdf_mppi::ompl
+}  // namespace cdf_mppi::planning

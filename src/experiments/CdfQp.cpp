@@ -1,4 +1,4 @@
-#include "cdf_mppi/control/CdfQp.h"
+#include "cdf_mppi/experiments/CdfQp.h"
 
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
