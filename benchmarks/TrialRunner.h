@@ -1,6 +1,6 @@
 #pragma once
 // What the paper-table benchmark programs share: running a method over a list
-// of trials on worker threads, the statistics of DESIGN.md, the table and the
+// of trials on worker threads, the statistics of docs/design.md, the table and the
 // JSON report.
 
 #include <Eigen/Core>

@@ -16,7 +16,7 @@
 
 namespace cdf_mppi::bench {
 
-/// Table `tab:hyper2d`, "Ours", with the covariance floor of DESIGN.md.
+/// Table `tab:hyper2d`, "Ours", with the covariance floor of docs/design.md.
 OneStepMppi::Parameters paperOneStep(double temperature);
 
 /// The paper's equations and table taken literally: beta = 1, no floor.

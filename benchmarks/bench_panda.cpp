@@ -41,7 +41,7 @@ struct Setup {
   int refreshSteps = 10;
 };
 
-/// Table `tab:hyper7d`, "Ours", with the covariance floor of DESIGN.md.
+/// Table `tab:hyper7d`, "Ours", with the covariance floor of docs/design.md.
 OneStepMppi::Parameters pandaOneStep(double temperature, double floor) {
   OneStepMppi::Parameters p = cdf_mppi::planning::pandaParameters();
   p.update.temperature = temperature;

@@ -97,7 +97,7 @@ class CdfMppiPlanner : public ::ompl::base::Planner {
     std::size_t fieldQueries = 0;
     int restarts = 0;
     int guidePlans = 0;  ///< plans GuidedMppi made (when guided)
-    /// Control steps per second of the loop alone (DESIGN.md's hz).
+    /// Control steps per second of the loop alone (docs/design.md's hz).
     double controlRate() const { return controlSeconds > 0 ? steps / controlSeconds : 0.0; }
   };
   const Statistics& statistics() const { return statistics_; }
