@@ -52,6 +52,7 @@ add_library(cdf_mppi
   src/robot/RobotModel.cpp
   src/robot/KinematicChain.cpp
   src/collision/CollisionChecker.cpp
+  src/collision/CheckerPerThread.cpp
   src/scene/Scene.cpp
   src/cdf/DistanceField.cpp
   src/cdf/CapsuleModel.cpp

@@ -20,6 +20,7 @@ cdf_mppi_test(test_control)
 cdf_mppi_test(test_library_cdf)
 cdf_mppi_test(test_ompl_plugin)
 cdf_mppi_test(test_ompl_citizen)
+cdf_mppi_test(test_threads)
 
 # The exported package as a user sees it: install into a temporary prefix,
 # check that nothing installed names IPOPT (the experiments' dependency),

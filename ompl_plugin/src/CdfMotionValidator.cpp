@@ -18,18 +18,17 @@ CdfMotionValidator::CdfMotionValidator(const ::ompl::base::SpaceInformationPtr& 
                                        std::unique_ptr<CollisionChecker> checker,
                                        DistanceFields fields, double resolution)
     : ::ompl::base::MotionValidator(si),
-      checker_(std::move(checker)),
+      checkers_(std::move(checker)),
       fields_(std::move(fields)),
       resolution_(resolution),
       joints_(si->getStateSpace(), kWho) {
-  if (!checker_) throw Error(std::string(kWho) + ": no collision checker given");
   if (!(resolution_ > 0) || !std::isfinite(resolution_))
     throw Error(std::string(kWho) + ": the resolution must be positive, not " +
                 std::to_string(resolution_));
   const unsigned int dimension = joints_.dimension();
-  if (dimension != checker_->robot().dof())
+  if (dimension != checkers_.robot().dof())
     throw Error(std::string(kWho) + ": the state space has " + std::to_string(dimension) +
-                " dimensions, the robot " + std::to_string(checker_->robot().dof()) + " joints");
+                " dimensions, the robot " + std::to_string(checkers_.robot().dof()) + " joints");
   if (fields_.empty()) throw Error(std::string(kWho) + ": no distance field given");
   for (const auto& field : fields_)
     if (!field || field->dof() != dimension)
@@ -54,28 +53,29 @@ double CdfMotionValidator::certifiedRadius(const Eigen::VectorXd& q) const {
   return radius;
 }
 
-bool CdfMotionValidator::exactlyFree(const Eigen::VectorXd& q) const {
+bool CdfMotionValidator::exactlyFree(const CollisionChecker& checker,
+                                     const Eigen::VectorXd& q) const {
   ++exactChecks_;
   try {
-    return !checker_->inCollision(q);
+    return !checker.inCollision(q);
   } catch (const Error&) {
     return false;  // beyond the robot's limits
   }
 }
 
-bool CdfMotionValidator::walk(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
-                              double& lastValid) const {
+bool CdfMotionValidator::walk(const CollisionChecker& checker, const Eigen::VectorXd& a,
+                              const Eigen::VectorXd& b, double& lastValid) const {
   const double length = (b - a).norm();
   lastValid = 0.0;
   if (!std::isfinite(length)) return false;
   double t = 0.0;
-  q_ = a;
+  Eigen::VectorXd q = a;
   while (true) {
-    const double radius = certifiedRadius(q_);
+    const double radius = certifiedRadius(q);
     if (radius == -kInf) return false;  // out of bounds
     // s1 (t = 0) is assumed valid, as OMPL's validators do. A point with a
     // positive certificate is free itself; only the others need FCL.
-    if (t > 0 && !(radius > 0) && !exactlyFree(q_)) return false;
+    if (t > 0 && !(radius > 0) && !exactlyFree(checker, q)) return false;
     lastValid = t;
     if (t >= 1.0) return true;
     // Everything closer than `radius` is free, so the next point to look at
@@ -84,18 +84,17 @@ bool CdfMotionValidator::walk(const Eigen::VectorXd& a, const Eigen::VectorXd& b
     const double step = std::max(radius, resolution_);
     t = length > step ? std::min(1.0, t + step / length) : 1.0;
     if (t < 1.0)
-      q_ = a + t * (b - a);
+      q = a + t * (b - a);
     else
-      q_ = b;
+      q = b;
   }
 }
 
 bool CdfMotionValidator::check(const ::ompl::base::State* s1, const ::ompl::base::State* s2,
                                double& lastValid) const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  joints_.toConfiguration(s1, a_);
-  joints_.toConfiguration(s2, b_);
-  const bool valid = walk(a_, b_, lastValid);
+  const bool valid =
+      walk(checkers_.local(), joints_.configuration(s1), joints_.configuration(s2), lastValid);
+  std::lock_guard<std::mutex> lock(countsMutex_);
   if (valid)
     ++valid_;
   else

@@ -16,13 +16,12 @@ CdfStateValidityChecker::CdfStateValidityChecker(const ::ompl::base::SpaceInform
                                                  std::unique_ptr<CollisionChecker> checker,
                                                  DistanceFields fields, const Options& options)
     : ::ompl::base::StateValidityChecker(si),
-      checker_(std::move(checker)),
+      checkers_(std::move(checker)),
       fields_(std::move(fields)),
       options_(options),
       joints_(si->getStateSpace(), kWho) {
-  if (!checker_) throw Error(std::string(kWho) + ": no collision checker given");
   const unsigned int dimension = joints_.dimension();
-  const RobotModel& robot = checker_->robot();
+  const RobotModel& robot = checkers_.robot();
   if (dimension != robot.dof())
     throw Error(std::string(kWho) + ": the state space has " + std::to_string(dimension) +
                 " dimensions, robot '" + robot.name() + "' " + std::to_string(robot.dof()) +
@@ -47,15 +46,15 @@ bool CdfStateValidityChecker::finiteAndInBounds(const ::ompl::base::State* state
 }
 
 bool CdfStateValidityChecker::isValid(const ::ompl::base::State* state) const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (!finiteAndInBounds(state, q_)) return false;
+  Eigen::VectorXd q;
+  if (!finiteAndInBounds(state, q)) return false;
   if (options_.certifiedShortcut &&
       std::all_of(fields_.begin(), fields_.end(),
-                  [&](const auto& field) { return field->certifiedDistance(q_) > 0; }))
+                  [&](const auto& field) { return field->certifiedDistance(q) > 0; }))
     return true;
   ++exactChecks_;
   try {
-    return !checker_->inCollision(q_);
+    return !checkers_.local().inCollision(q);
   } catch (const Error&) {
     // Within OMPL's bounds but beyond the robot's limits (a space wider than
     // the robot): such a state is not a configuration the robot can take.

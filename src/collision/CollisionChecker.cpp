@@ -148,6 +148,12 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const RobotModel> robot, cons
 
 CollisionChecker::~CollisionChecker() = default;
 
+std::unique_ptr<CollisionChecker> CollisionChecker::clone() const {
+  auto copy = std::make_unique<CollisionChecker>(robot_, options_);
+  copy->setObstacles(obstacles_);
+  return copy;
+}
+
 bool CollisionChecker::allowed(int linkA, int linkB) const {
   return allowed_[linkA][linkB];
 }

@@ -43,6 +43,9 @@ class CollisionChecker {
   CollisionChecker& operator=(const CollisionChecker&) = delete;
 
   const RobotModel& robot() const { return *robot_; }
+  /// A checker of the same robot, options and obstacles, with FCL objects of
+  /// its own: for another thread.
+  std::unique_ptr<CollisionChecker> clone() const;
   void setObstacles(std::vector<PlacedShape> obstacles);
   const std::vector<PlacedShape>& obstacles() const { return obstacles_; }
 

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "cdf_mppi/cdf/DistanceField.h"
+#include "cdf_mppi/collision/CheckerPerThread.h"
 #include "cdf_mppi/collision/CollisionChecker.h"
 #include "cdf_mppi/ompl/JointStateMap.h"
 
@@ -32,8 +33,9 @@ namespace cdf_mppi::planning {
 /// self-collision, the robot's own link pairs (a ContactLibraryCdf with
 /// Options::selfPairs = CollisionChecker::selfCollisionPairs()).
 ///
-/// Threads: as CdfStateValidityChecker, it owns its own CollisionChecker and
-/// serialises calls to it.
+/// Threads: as CdfStateValidityChecker, safe from several threads at once,
+/// each checking with its own clone of the given checker; only the counts
+/// OMPL's MotionValidator keeps are updated under a lock.
 class CdfMotionValidator : public ::ompl::base::MotionValidator {
  public:
   /// `resolution`: joint-space step (rad) where the fields certify less.
@@ -62,19 +64,19 @@ class CdfMotionValidator : public ::ompl::base::MotionValidator {
  private:
   /// Walks from a to b; on a configuration in collision returns false with
   /// the fraction of the segment known free in `lastValid`.
-  bool walk(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double& lastValid) const;
+  bool walk(const CollisionChecker& checker, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+            double& lastValid) const;
   /// The radius the fields certify free around q: their least certified
   /// distance, or -infinity outside the bounds.
   double certifiedRadius(const Eigen::VectorXd& q) const;
-  bool exactlyFree(const Eigen::VectorXd& q) const;
+  bool exactlyFree(const CollisionChecker& checker, const Eigen::VectorXd& q) const;
   bool check(const ::ompl::base::State* s1, const ::ompl::base::State* s2, double& lastValid) const;
 
-  std::unique_ptr<CollisionChecker> checker_;
+  CheckerPerThread checkers_;
   DistanceFields fields_;
   double resolution_;
   JointStateMap joints_;
-  mutable std::mutex mutex_;  // guards checker_ and the buffers
-  mutable Eigen::VectorXd a_, b_, q_;
+  mutable std::mutex countsMutex_;  // guards MotionValidator's valid_ and invalid_
   mutable std::atomic<std::size_t> exactChecks_{0}, certificates_{0};
 };
 

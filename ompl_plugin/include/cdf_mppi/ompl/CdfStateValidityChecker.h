@@ -4,9 +4,9 @@
 #include <Eigen/Core>
 #include <atomic>
 #include <memory>
-#include <mutex>
 
 #include "cdf_mppi/cdf/DistanceField.h"
+#include "cdf_mppi/collision/CheckerPerThread.h"
 #include "cdf_mppi/collision/CollisionChecker.h"
 #include "cdf_mppi/ompl/JointStateMap.h"
 
@@ -33,11 +33,9 @@ namespace cdf_mppi::planning {
 /// self-collision, the robot's own link pairs (a ContactLibraryCdf with
 /// Options::selfPairs = CollisionChecker::selfCollisionPairs()).
 ///
-/// Threads: FCL objects are moved for every query, so a CollisionChecker
-/// must never serve two threads at once. Each validity checker therefore
-/// owns its own checker (handed over at construction) and serialises calls
-/// to it; planners that check states from several threads at once should
-/// each get their own SpaceInformation and checker to run in parallel.
+/// Threads: safe to call from several threads at once, and without a common
+/// lock: each thread checks with its own clone of the checker handed over at
+/// construction (CheckerPerThread), and the fields are immutable.
 class CdfStateValidityChecker : public ::ompl::base::StateValidityChecker {
  public:
   struct Options {
@@ -63,7 +61,7 @@ class CdfStateValidityChecker : public ::ompl::base::StateValidityChecker {
   double clearance(const ::ompl::base::State* state) const override;
 
   const DistanceFields& fields() const { return fields_; }
-  const RobotModel& robot() const { return checker_->robot(); }
+  const RobotModel& robot() const { return checkers_.robot(); }
   /// Exact (FCL) checks made by isValid since construction or the last reset.
   std::size_t exactChecks() const { return exactChecks_; }
   void resetExactChecks() { exactChecks_ = 0; }
@@ -72,12 +70,10 @@ class CdfStateValidityChecker : public ::ompl::base::StateValidityChecker {
   /// Reads the state's joint values into q; whether they are finite and in bounds.
   bool finiteAndInBounds(const ::ompl::base::State* state, Eigen::VectorXd& q) const;
 
-  std::unique_ptr<CollisionChecker> checker_;
+  CheckerPerThread checkers_;
   DistanceFields fields_;
   Options options_;
   JointStateMap joints_;
-  mutable std::mutex mutex_;  // guards checker_ and q_
-  mutable Eigen::VectorXd q_;
   mutable std::atomic<std::size_t> exactChecks_{0};
 };
 
