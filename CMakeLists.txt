@@ -12,13 +12,21 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(CDF_MPPI_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CDF_MPPI_BUILD_BENCHMARKS "Build the benchmark programs" ON)
-option(CDF_MPPI_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-
+set(CDF_MPPI_SANITIZE OFF CACHE STRING
+  "Sanitizers: OFF, address (AddressSanitizer and UBSan; ON means the same) or thread (ThreadSanitizer)")
+set_property(CACHE CDF_MPPI_SANITIZE PROPERTY STRINGS OFF address thread)
 add_compile_options(-Wall -Wextra)
-if(CDF_MPPI_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
-  # Under ASan, Eigen would switch to its own aligned allocator while the
+if(CDF_MPPI_SANITIZE STREQUAL "address" OR CDF_MPPI_SANITIZE STREQUAL "ON")
+  set(CDF_MPPI_SANITIZER_FLAGS -fsanitize=address,undefined)
+elseif(CDF_MPPI_SANITIZE STREQUAL "thread")
+  set(CDF_MPPI_SANITIZER_FLAGS -fsanitize=thread)
+elseif(NOT CDF_MPPI_SANITIZE STREQUAL "OFF")
+  message(FATAL_ERROR "CDF_MPPI_SANITIZE='${CDF_MPPI_SANITIZE}': use OFF, address or thread")
+endif()
+if(CDF_MPPI_SANITIZER_FLAGS)
+  add_compile_options(${CDF_MPPI_SANITIZER_FLAGS} -fno-omit-frame-pointer)
+  add_link_options(${CDF_MPPI_SANITIZER_FLAGS})
+  # Under a sanitizer, Eigen would switch to its own aligned allocator while the
   # uninstrumented libompl frees Eigen matrices we allocate with plain free();
   # glibc's malloc is aligned enough on 64-bit targets either way.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
@@ -113,6 +121,12 @@ add_library(cdf_mppi_experiments
   src/experiments/ValidatorComparison.cpp
 )
 target_link_libraries(cdf_mppi_experiments PUBLIC cdf_mppi_ompl PRIVATE PkgConfig::IPOPT)
+
+# libFuzzer targets for the readers of outside data (clang; cmake/Fuzz.cmake).
+option(CDF_MPPI_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+if(CDF_MPPI_FUZZ)
+  include(cmake/Fuzz.cmake)
+endif()
 
 if(CDF_MPPI_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

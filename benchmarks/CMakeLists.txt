@@ -23,3 +23,9 @@ cdf_mppi_benchmark(bench_panda)
 cdf_mppi_benchmark(plot_two_link)
 cdf_mppi_benchmark(plot_scene)
 cdf_mppi_benchmark(ompl_bench)
+cdf_mppi_benchmark(soak)
+
+# Google Benchmark programs: timings, never asserted in tests.
+find_package(benchmark REQUIRED)
+cdf_mppi_benchmark(validator_bench)
+target_link_libraries(validator_bench PRIVATE benchmark::benchmark)

@@ -49,6 +49,12 @@ double MethodReport::hzStd() const {
                             [&](const EpisodeResult& r) { return std::pow(r.hz() - mean, 2); }));
 }
 
+int MethodReport::denseRecheckFailures() const {
+  return static_cast<int>(
+      std::count_if(outcomes.begin(), outcomes.end(),
+                    [](const TrialOutcome& o) { return o.denseRecheckFailed; }));
+}
+
 nlohmann::json MethodReport::toJson(const std::vector<std::uint64_t>& seeds) const {
   nlohmann::json causes = nlohmann::json::object();
   nlohmann::json failures = nlohmann::json::array();
@@ -59,6 +65,7 @@ nlohmann::json MethodReport::toJson(const std::vector<std::uint64_t>& seeds) con
     nlohmann::json f = {
         {"trial", i}, {"seed", seeds[i]}, {"cause", toString(r.outcome)}, {"steps", r.steps}};
     if (!outcomes[i].contact.empty()) f["contact"] = outcomes[i].contact;
+    if (outcomes[i].denseRecheckFailed) f["dense_recheck"] = true;
     failures.push_back(f);
   }
   const auto number = [](double v) {
@@ -71,6 +78,7 @@ nlohmann::json MethodReport::toJson(const std::vector<std::uint64_t>& seeds) con
                       {"hz_mean", number(hzMean())},
                       {"hz_std", number(hzStd())},
                       {"outcomes", causes},
+                      {"dense_recheck_failures", denseRecheckFailures()},
                       {"failures", failures}};
   for (const auto& item : extra.items())
     j[item.key()] = item.value();
@@ -138,9 +146,10 @@ void runInProcesses(const std::function<TrialFunction()>& makeWorker, std::size_
       for (std::size_t i = p; i < count; i += processes) {
         const TrialOutcome o = run(i);
         const EpisodeResult& r = o.result;
-        std::fprintf(out, "%zu %d %d %.17g %.17g %d %d %d %s\n", i, static_cast<int>(r.outcome),
-                     r.steps, r.pathLength, r.controlSeconds, r.contact.link, r.contact.otherLink,
-                     r.contact.obstacle, o.contact.c_str());
+        std::fprintf(out, "%zu %d %d %d %.17g %.17g %d %d %d %s\n", i, static_cast<int>(r.outcome),
+                     static_cast<int>(o.denseRecheckFailed), r.steps, r.pathLength,
+                     r.controlSeconds, r.contact.link, r.contact.otherLink, r.contact.obstacle,
+                     o.contact.c_str());
         std::fflush(out);
       }
       std::fclose(out);
@@ -155,15 +164,16 @@ void runInProcesses(const std::function<TrialFunction()>& makeWorker, std::size_
     char line[4096];
     while (std::fgets(line, sizeof line, in)) {
       std::size_t i;
-      int outcome, consumed = 0;
+      int outcome, recheckFailed, consumed = 0;
       TrialOutcome o;
       EpisodeResult& r = o.result;
-      if (std::sscanf(line, "%zu %d %d %lg %lg %d %d %d %n", &i, &outcome, &r.steps, &r.pathLength,
-                      &r.controlSeconds, &r.contact.link, &r.contact.otherLink, &r.contact.obstacle,
-                      &consumed) < 8 ||
+      if (std::sscanf(line, "%zu %d %d %d %lg %lg %d %d %d %n", &i, &outcome, &recheckFailed,
+                      &r.steps, &r.pathLength, &r.controlSeconds, &r.contact.link,
+                      &r.contact.otherLink, &r.contact.obstacle, &consumed) < 9 ||
           i >= count)
         throw Error("a worker process sent a malformed result");
       r.outcome = static_cast<Outcome>(outcome);
+      o.denseRecheckFailed = recheckFailed != 0;
       o.contact = std::string(line + consumed);
       if (!o.contact.empty() && o.contact.back() == '\n') o.contact.pop_back();
       report.outcomes[i] = o;
@@ -185,8 +195,18 @@ void runInProcesses(const std::function<TrialFunction()>& makeWorker, std::size_
 TrialOutcome runTrial(Controller& controller, CollisionChecker& judge, const Trial& trial,
                       const EpisodeOptions& options) {
   TrialOutcome out;
-  out.result = runEpisode(controller, judge, trial.start, trial.goal, trial.seed, options);
+  EpisodeOptions recorded = options;
+  recorded.recordTrajectory = true;  // for the dense re-check
+  out.result = runEpisode(controller, judge, trial.start, trial.goal, trial.seed, recorded);
+  const std::vector<Eigen::VectorXd>& path = out.result.trajectory;
+  for (std::size_t i = 1; out.result.success() && i < path.size(); ++i)
+    if (judge.segmentInCollision(path[i - 1], path[i], kDenseResolution, nullptr,
+                                 &out.result.contact)) {
+      out.result.outcome = Outcome::Collision;
+      out.denseRecheckFailed = true;
+    }
   if (out.result.outcome == Outcome::Collision) out.contact = judge.describe(out.result.contact);
+  if (!options.recordTrajectory) out.result.trajectory.clear();
   return out;
 }
 
@@ -213,6 +233,13 @@ void printTable(const std::vector<MethodReport>& reports) {
   for (const MethodReport& r : reports)
     std::printf("%-*s %9.1f %9.2f %9.0f %12.0f %10.0f\n", width, r.name.c_str(), r.successPct(),
                 r.meanPathLength(), r.meanSteps(), r.hzMean(), r.hzStd());
+  int failed = 0;
+  for (const MethodReport& r : reports)
+    failed += r.denseRecheckFailures();
+  std::printf(
+      "every success re-checked by the exact checker at %g rad: %d failed (counted as "
+      "collisions)\n",
+      kDenseResolution, failed);
 }
 
 void writeJson(const std::string& path, nlohmann::json report) {

@@ -21,16 +21,24 @@ struct Trial {
   std::uint64_t seed = 0;  ///< the controller's sample stream for this trial
 };
 
+/// Joint-space resolution (rad) at which every successful trajectory is
+/// checked again, ten times finer than the episode's judge.
+constexpr double kDenseResolution = 0.001;
+
 struct TrialOutcome {
   EpisodeResult result;
   std::string contact;  ///< what collided, in words
+  /// The episode reached the goal, but the exact checker at kDenseResolution
+  /// found a collision its 0.01 rad check missed: counted as a collision.
+  bool denseRecheckFailed = false;
 };
 
 /// Runs trial `index` and reports it. Each worker thread or process makes
 /// its own (FCL objects and IPOPT are not shared).
 using TrialFunction = std::function<TrialOutcome(std::size_t index)>;
 
-/// One episode of `controller` on `trial`, judged by `judge`.
+/// One episode of `controller` on `trial`, judged by `judge`; a success is
+/// checked again at kDenseResolution.
 TrialOutcome runTrial(Controller& controller, CollisionChecker& judge, const Trial& trial,
                       const EpisodeOptions& options);
 
@@ -44,6 +52,7 @@ struct MethodReport {
   double meanSteps() const;       ///< over successful trials
   double hzMean() const;          ///< over all trials
   double hzStd() const;
+  int denseRecheckFailures() const;
   /// `seeds[i]` regenerates trial i; listed with each failure.
   nlohmann::json toJson(const std::vector<std::uint64_t>& seeds) const;
 };

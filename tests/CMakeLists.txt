@@ -30,8 +30,8 @@ cdf_mppi_test(test_threads)
 # A sanitized library needs its runtime in the example too, and the same
 # Eigen allocator (CMakeLists.txt).
 set(example_flags "")
-if(CDF_MPPI_SANITIZE)
-  set(example_flags "-fsanitize=address,undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1")
+if(CDF_MPPI_SANITIZER_FLAGS)
+  set(example_flags "${CDF_MPPI_SANITIZER_FLAGS} -DEIGEN_MALLOC_ALREADY_ALIGNED=1")
 endif()
 add_test(NAME OmplExampleAgainstInstalledPackage
   COMMAND sh -c "set -e
@@ -46,3 +46,15 @@ cd \"$0\" && \"$0/build/benchmark_two_link\" 2 && test -s two_link.log"
     ${CMAKE_CURRENT_BINARY_DIR}/example_against_install ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
     ${PROJECT_SOURCE_DIR}/ompl_plugin/example "${example_flags}")
 set_tests_properties(OmplExampleAgainstInstalledPackage PROPERTIES TIMEOUT 600)
+
+# Reproducibility: the same command and seed gives the same JSON report but
+# for its timings, across runs and worker thread counts.
+if(CDF_MPPI_BUILD_BENCHMARKS)
+  foreach(program bench_two_link bench_panda ompl_bench)
+    add_test(NAME Reproducible.${program}
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_reproducible.sh
+              ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/reproducible_${program}
+              ${program})
+    set_tests_properties(Reproducible.${program} PROPERTIES TIMEOUT 600)
+  endforeach()
+endif()
