@@ -5,26 +5,26 @@
 #include "cdf_mppi/cdf/GridCdf.h"
 #include "cdf_mppi/experiments/CdfQp.h"
 #include "cdf_mppi/experiments/HorizonMppi.h"
-#include "cdf_mppi/experiments/RandomSampling.h"
 #include "cdf_mppi/experiments/ProblemFactory.h"
+#include "cdf_mppi/experiments/RandomSampling.h"
 #include "cdf_mppi/experiments/Scenarios.h"
 
 namespace cdf_mppi::bench {
 
-OneStepMppi::Parameters paperOneStep(double temperature) {
+OneStepMppi::Parameters tunedOneStep(double temperature) {
   OneStepMppi::Parameters p = cdf_mppi::planning::twoLinkParameters();
   p.update.temperature = temperature;
   return p;
 }
 
-OneStepMppi::Parameters literalOneStep() {
-  OneStepMppi::Parameters p = paperOneStep(1.0);
+OneStepMppi::Parameters paperOneStep() {
+  OneStepMppi::Parameters p = tunedOneStep(1.0);
   p.update.covarianceFloor = 0.0;
   return p;
 }
 
 OneStepMppi::Parameters authorsCodeOneStep() {
-  OneStepMppi::Parameters p = paperOneStep(1.0);
+  OneStepMppi::Parameters p = tunedOneStep(1.0);
   p.cost.hingeObstacleAngle = true;
   p.cost.degrees = true;
   p.cost.obstacleAngleWeight = 2000.0;
@@ -59,14 +59,14 @@ std::unique_ptr<CollisionChecker> makeJudge(const Setup& setup) {
 std::unique_ptr<Controller> makeController(const std::string& method, const Setup& s) {
   const Eigen::VectorXd lo = s.robot->lowerLimits(), hi = s.robot->upperLimits();
   if (method == "cdf_mppi")
-    return std::make_unique<OneStepMppi>(s.field, lo, hi, paperOneStep(s.temperature));
-  if (method == "cdf_mppi_literal")
-    return std::make_unique<OneStepMppi>(s.field, lo, hi, literalOneStep());
+    return std::make_unique<OneStepMppi>(s.field, lo, hi, tunedOneStep(s.temperature));
+  if (method == "cdf_mppi_paper")
+    return std::make_unique<OneStepMppi>(s.field, lo, hi, paperOneStep());
   if (method == "cdf_mppi_authors")
     return std::make_unique<OneStepMppi>(s.field, lo, hi, authorsCodeOneStep());
   if (method == "random_sampling") {
     RandomSampling::Parameters p;
-    p.cost = paperOneStep(s.temperature).cost;
+    p.cost = tunedOneStep(s.temperature).cost;
     return std::make_unique<RandomSampling>(DistanceFields{s.field}, lo, hi, p);
   }
   if (method == "mppi_original")
@@ -85,7 +85,7 @@ std::unique_ptr<Controller> makeController(const std::string& method, const Setu
     return std::make_unique<CdfQp>(s.field, lo, hi, p);
   }
   throw Error("unknown method '" + method +
-              "' (cdf_mppi, cdf_mppi_literal, cdf_mppi_authors, random_sampling, mppi_original, "
+              "' (cdf_mppi, cdf_mppi_paper, cdf_mppi_authors, random_sampling, mppi_original, "
               "mppi_original_code_stay, qp_ipopt)");
 }
 

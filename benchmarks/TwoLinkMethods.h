@@ -16,11 +16,13 @@
 
 namespace cdf_mppi::bench {
 
-/// Table `tab:hyper2d`, "Ours", with the covariance floor of docs/design.md.
-OneStepMppi::Parameters paperOneStep(double temperature);
+/// Table `tab:hyper2d`, "Ours", but for two values: the temperature (the
+/// paper's beta = 1 is too hot for costs in radians) and the covariance
+/// floor of docs/design.md (the paper has none). bench_two_link's `cdf_mppi`.
+OneStepMppi::Parameters tunedOneStep(double temperature);
 
-/// The paper's equations and table taken literally: beta = 1, no floor.
-OneStepMppi::Parameters literalOneStep();
+/// Table `tab:hyper2d`, "Ours", exactly: beta = 1, no floor (`cdf_mppi_paper`).
+OneStepMppi::Parameters paperOneStep();
 
 /// The authors' code: hinge on theta_1, degrees with weights 2000 / 1000,
 /// exp(-(C - min C)), the weighted mean applied.
@@ -46,7 +48,7 @@ EpisodeOptions twoLinkEpisodeOptions();
 /// The exact checker over the setup's circles: the judge of every episode.
 std::unique_ptr<CollisionChecker> makeJudge(const Setup& setup);
 
-/// A fresh controller of `method`: cdf_mppi, cdf_mppi_literal,
+/// A fresh controller of `method`: cdf_mppi, cdf_mppi_paper,
 /// cdf_mppi_authors, random_sampling, mppi_original, mppi_original_code_stay
 /// or qp_ipopt. Throws Error on any other name.
 std::unique_ptr<Controller> makeController(const std::string& method, const Setup& setup);

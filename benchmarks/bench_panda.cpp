@@ -16,12 +16,12 @@
 #include "cdf_mppi/DataPath.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/cdf/ContactLibraryCdf.h"
+#include "cdf_mppi/control/OneStepMppi.h"
 #include "cdf_mppi/experiments/CdfQp.h"
 #include "cdf_mppi/experiments/HorizonMppi.h"
-#include "cdf_mppi/control/OneStepMppi.h"
-#include "cdf_mppi/ompl/GuidedMppi.h"
 #include "cdf_mppi/experiments/ProblemFactory.h"
 #include "cdf_mppi/experiments/Scenarios.h"
+#include "cdf_mppi/ompl/GuidedMppi.h"
 
 using namespace cdf_mppi;
 namespace po = boost::program_options;
@@ -41,7 +41,8 @@ struct Setup {
   int refreshSteps = 10;
 };
 
-/// Table `tab:hyper7d`, "Ours", with the covariance floor of docs/design.md.
+/// Table `tab:hyper7d`, "Ours", with the given temperature and covariance
+/// floor (the paper: beta = 1, no floor; `cdf_mppi`: 0.03 and 1e-3).
 OneStepMppi::Parameters pandaOneStep(double temperature, double floor) {
   OneStepMppi::Parameters p = cdf_mppi::planning::pandaParameters();
   p.update.temperature = temperature;
@@ -49,12 +50,14 @@ OneStepMppi::Parameters pandaOneStep(double temperature, double floor) {
   return p;
 }
 
-/// A one-step method's name: cdf_mppi, then any of _safe (the barrier),
+/// A one-step method's name: cdf_mppi, then any of _paper (Table
+/// `tab:hyper7d` exactly: beta = 1, no covariance floor), _safe (the barrier),
 /// _escape (deadlock escape), _arrive (slowing on arrival), _guided (a
 /// planned guide out of deadlocks, GuidedMppi), _spheres (balls with their
 /// radii), in order.
 struct OneStepVariant {
-  bool known = false, safe = false, escape = false, arrive = false, guided = false, spheres = false;
+  bool known = false, paper = false, safe = false, escape = false, arrive = false, guided = false,
+       spheres = false;
 };
 
 OneStepVariant oneStepVariant(std::string name) {
@@ -62,7 +65,8 @@ OneStepVariant oneStepVariant(std::string name) {
   const std::string base = "cdf_mppi";
   if (name.compare(0, base.size(), base) != 0) return v;
   name.erase(0, base.size());
-  for (auto [flag, token] : {std::pair{&v.safe, "_safe"},
+  for (auto [flag, token] : {std::pair{&v.paper, "_paper"},
+                             {&v.safe, "_safe"},
                              {&v.escape, "_escape"},
                              {&v.arrive, "_arrive"},
                              {&v.guided, "_guided"},
@@ -101,7 +105,8 @@ std::unique_ptr<Controller> makeController(const std::string& method, const Setu
                                            const Scene& scene, const DistanceFields& fields) {
   const Eigen::VectorXd lo = s.robot->lowerLimits(), hi = s.robot->upperLimits();
   if (const OneStepVariant v = oneStepVariant(method); v.known) {
-    OneStepMppi::Parameters p = pandaOneStep(s.temperature, s.covarianceFloor);
+    OneStepMppi::Parameters p =
+        v.paper ? pandaOneStep(1.0, 0.0) : pandaOneStep(s.temperature, s.covarianceFloor);
     if (v.safe) p.safetyRate = s.extensions.safetyRate;
     if (v.escape) p.escapeWindow = s.extensions.escapeWindow;
     if (v.arrive) p.goalGain = s.extensions.goalGain;
@@ -186,7 +191,8 @@ int main(int argc, char** argv) {
       "json", po::value(&json), "write the report to this file")(
       "methods",
       po::value(&methods)->default_value(
-          "cdf_mppi,cdf_mppi_spheres,cdf_mppi_safe_spheres,cdf_mppi_safe_arrive_spheres,"
+          "cdf_mppi_paper,cdf_mppi,cdf_mppi_spheres,cdf_mppi_safe_spheres,cdf_mppi_safe_arrive_"
+          "spheres,"
           "cdf_mppi_safe_escape_arrive_spheres,cdf_mppi_safe_arrive_guided_spheres,qp_ipopt,"
           "mppi_original"),
       "comma-separated methods")("temperature", po::value(&setup.temperature)->default_value(0.03),

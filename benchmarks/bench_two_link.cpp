@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
       "methods",
       po::value(&methods)->default_value(
           "cdf_mppi,random_sampling,mppi_original,mppi_original_code_stay,qp_ipopt,"
-          "cdf_mppi_literal,cdf_mppi_authors"),
+          "cdf_mppi_paper,cdf_mppi_authors"),
       "comma-separated methods")("temperature", po::value(&temperature)->default_value(0.03),
                                  "beta of cdf_mppi (chosen on --seed 1000 draws, see README)")(
       "resolution", po::value(&resolution)->default_value(1024), "grid CDF nodes per joint")(
