@@ -39,6 +39,7 @@ find_package(console_bridge REQUIRED)
 find_package(assimp REQUIRED)
 find_package(ompl REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
 find_package(Boost REQUIRED COMPONENTS program_options)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -62,6 +63,7 @@ add_library(cdf_mppi
   src/collision/CollisionChecker.cpp
   src/collision/CheckerPerThread.cpp
   src/scene/Scene.cpp
+  src/scene/MoveItScene.cpp
   src/cdf/DistanceField.cpp
   src/cdf/CapsuleModel.cpp
   src/cdf/ContactSet.cpp
@@ -88,7 +90,7 @@ target_include_directories(cdf_mppi
 target_link_libraries(cdf_mppi
   PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE fcl ${urdfdom_LIBRARIES} ${console_bridge_LIBRARIES} assimp::assimp
-          nlohmann_json::nlohmann_json
+          nlohmann_json::nlohmann_json yaml-cpp
 )
 include(GNUInstallDirs)
 target_compile_definitions(cdf_mppi PRIVATE
@@ -112,7 +114,7 @@ target_include_directories(cdf_mppi_ompl
 )
 target_link_libraries(cdf_mppi_ompl PUBLIC cdf_mppi ${OMPL_LIBRARIES})
 
-add_library(cdf_mppi_experiments
+add_library(cdf_mppi_experiments STATIC
   src/experiments/Scenarios.cpp
   src/experiments/RandomSampling.cpp
   src/experiments/HorizonMppi.cpp

@@ -79,29 +79,9 @@ std::vector<Entry> makeEntries(const std::vector<std::string>& names, const co::
   std::vector<Entry> entries;
   for (const std::string& name : names) {
     co::makePlanner(name, problem);  // unknown names fail here, listing the known ones
-    if (name == "CDF-MPPI") {
-      entries.push_back({co::makePlanner(name, problem), false});
-      Entry restarting{co::makePlanner(name, problem), false};
-      restarting.planner->setName("CDF-MPPI+restarts");
-      restarting.planner->params().setParam("restarts", "1");
-      entries.push_back(restarting);
-      // Beyond the paper, as bench_panda's cdf_mppi_safe_escape_arrive_spheres:
-      // the barrier, the deadlock escape and the slowing on arrival, with
-      // restarts.
-      co::Problem extended = problem;
-      extended.parameters = co::withExtensions(problem.parameters);
-      Entry safe{co::makePlanner(name, extended), false};
-      safe.planner->setName("CDF-MPPI+safe");
-      safe.planner->params().setParam("restarts", "1");
-      entries.push_back(safe);
-      // The same with the guide in place of the escape, as bench_panda's
-      // cdf_mppi_safe_arrive_guided_spheres.
-      Entry guided{co::makePlanner(name, extended), false};
-      guided.planner->setName("CDF-MPPI+guided");
-      guided.planner->params().setParam("escape_window", "0");
-      guided.planner->params().setParam("guided", "1");
-      guided.planner->params().setParam("restarts", "1");
-      entries.push_back(guided);
+    if (name == "CDF-MPPI") {        // the paper's configuration and this project's variants
+      for (const std::string& variant : co::cdfMppiVariants())
+        entries.push_back({co::makePlanner(variant, problem), false});
       continue;
     }
     entries.push_back({makeBenchmarkPlanner(name, problem), false});
@@ -117,21 +97,6 @@ std::string shellQuote(const std::string& s) {
   for (char c : s)
     out += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return out + "'";
-}
-
-/// Whether the exact checker finds the path inside the limits and free,
-/// checked at kJudgeResolution.
-bool judgedFree(const ::ompl::geometric::PathGeometric& path, const CollisionChecker& judge) {
-  const co::JointStateMap joints(path.getSpaceInformation()->getStateSpace(), "ompl_bench");
-  for (std::size_t i = 0; i < path.getStateCount(); ++i) {
-    const Eigen::VectorXd b = joints.configuration(path.getState(i));
-    if (!judge.robot().withinLimits(b)) return false;
-    if (i == 0 ? judge.inCollision(b)
-               : judge.segmentInCollision(joints.configuration(path.getState(i - 1)), b,
-                                          kJudgeResolution))
-      return false;
-  }
-  return true;
 }
 
 struct PlannerSummary {
@@ -307,8 +272,8 @@ int main(int argc, char** argv) {
     benchmark.setPostRunEvent(
         [&](const ob::PlannerPtr&, ::ompl::tools::Benchmark::RunProperties& run) {
           const bool solved = problem.setup->haveExactSolutionPath();
-          run["judged free BOOLEAN"] =
-              std::to_string(solved && judgedFree(problem.setup->getSolutionPath(), *judge));
+          run["judged free BOOLEAN"] = std::to_string(
+              solved && co::judgedFree(problem.setup->getSolutionPath(), *judge, kJudgeResolution));
         });
 
     ::ompl::tools::Benchmark::Request request(timeLimit, 4096.0, static_cast<unsigned int>(runs));

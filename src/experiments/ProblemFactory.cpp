@@ -17,6 +17,7 @@
 #include "cdf_mppi/ompl/CdfStateValidityChecker.h"
 #include "cdf_mppi/ompl/JointStateMap.h"
 #include "cdf_mppi/ompl/PlannerRegistry.h"
+#include "cdf_mppi/scene/MoveItScene.h"
 
 namespace cdf_mppi::planning {
 
@@ -107,6 +108,13 @@ void makeSetup(Problem& p) {
   const RobotModel& robot = *p.robot;
   robot.validateConfiguration(p.start, "problem '" + p.name + "' start");
   robot.validateConfiguration(p.goal, "problem '" + p.name + "' goal");
+  const std::unique_ptr<CollisionChecker> checker = p.makeChecker();
+  for (const auto& [what, q] : {std::pair{"start", &p.start}, {"goal", &p.goal}}) {
+    Contact contact;
+    if (checker->inCollision(*q, &contact))
+      throw Error("problem '" + p.name + "' " + what +
+                  " is in collision: " + checker->describe(contact));
+  }
   const unsigned int n = static_cast<unsigned int>(robot.dof());
   const auto space = jointSpace(robot.lowerLimits(), robot.upperLimits());
   const std::vector<std::string> names = robot.activeJointNames();
@@ -184,7 +192,7 @@ Problem sceneProblem(const std::string& urdfPath, const std::string& srdfPath,
   p.robot = std::make_shared<const RobotModel>(RobotModel::loadUrdf(urdfPath));
   p.name = p.robot->name() + " in " + scenePath;
   p.checkerOptions.srdfPath = srdfPath;
-  p.scene = Scene::load(scenePath);
+  p.scene = loadSceneFile(scenePath);
   p.start = start;
   p.goal = goal;
   const bool planar = p.robot->dof() == 2;
@@ -203,6 +211,19 @@ Problem namedProblem(const std::string& name, int trial, const ProblemOptions& o
   throw Error("unknown problem '" + name + "' (two_link, panda_s1, panda_s2)");
 }
 
+bool judgedFree(const og::PathGeometric& path, const CollisionChecker& judge, double resolution) {
+  const JointStateMap joints(path.getSpaceInformation()->getStateSpace(), "judgedFree");
+  for (std::size_t i = 0; i < path.getStateCount(); ++i) {
+    const Eigen::VectorXd b = joints.configuration(path.getState(i));
+    if (!judge.robot().withinLimits(b)) return false;
+    if (i == 0
+            ? judge.inCollision(b)
+            : judge.segmentInCollision(joints.configuration(path.getState(i - 1)), b, resolution))
+      return false;
+  }
+  return true;
+}
+
 std::shared_ptr<ob::MotionValidator> makeCdfMotionValidator(const Problem& problem,
                                                             double resolution) {
   return std::make_shared<CdfMotionValidator>(problem.setup->getSpaceInformation(),
@@ -210,6 +231,12 @@ std::shared_ptr<ob::MotionValidator> makeCdfMotionValidator(const Problem& probl
 }
 
 // ------------------------------------------------------------------ planners
+
+const std::vector<std::string>& cdfMppiVariants() {
+  static const std::vector<std::string> names = {"CDF-MPPI", "CDF-MPPI+restarts", "CDF-MPPI+safe",
+                                                 "CDF-MPPI+guided"};
+  return names;
+}
 
 const std::vector<std::string>& benchmarkPlannerNames() {
   static const std::vector<std::string> names = {"CDF-MPPI", "RRT",     "RRTConnect", "PRM",
@@ -225,22 +252,35 @@ struct CdfMppiSettings {
   CdfMppiPlanner::Settings settings;
 };
 
+bool known(const std::vector<std::string>& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
 ob::PlannerPtr allocateFor(const std::string& name, const ob::SpaceInformationPtr& si,
                            const CdfMppiSettings& cdf) {
-  const auto& names = benchmarkPlannerNames();
-  if (std::find(names.begin(), names.end(), name) == names.end()) {
-    std::string known;
-    for (const std::string& n : names)
-      known += (known.empty() ? "" : ", ") + n;
-    throw Error("unknown planner '" + name + "' (" + known + ")");
+  if (!known(benchmarkPlannerNames(), name) && !known(cdfMppiVariants(), name)) {
+    std::string names;
+    for (const auto* list : {&benchmarkPlannerNames(), &cdfMppiVariants()})
+      for (const std::string& n : *list)
+        if (names.find(n + ",") == std::string::npos) names += n + ", ";
+    throw Error("unknown planner '" + name + "' (" + names.substr(0, names.size() - 2) + ")");
   }
-  if (name != "CDF-MPPI") return allocatePlanner("geometric::" + name, si);
+  if (!known(cdfMppiVariants(), name)) return allocatePlanner("geometric::" + name, si);
   // By name, as any OMPL application would: the fields come from the
   // problem's CdfStateValidityChecker.
   auto planner =
       std::dynamic_pointer_cast<CdfMppiPlanner>(allocatePlanner(kCdfMppiPlannerName, si));
-  planner->setParameters(cdf.parameters);
-  planner->setSettings(cdf.settings);
+  OneStepMppi::Parameters parameters = cdf.parameters;
+  CdfMppiPlanner::Settings settings = cdf.settings;
+  settings.restarts = name != "CDF-MPPI";
+  if (name == "CDF-MPPI+safe" || name == "CDF-MPPI+guided") parameters = withExtensions(parameters);
+  if (name == "CDF-MPPI+guided") {  // the guide replaces the escape
+    parameters.escapeWindow = 0;
+    settings.guided = true;
+  }
+  planner->setParameters(parameters);
+  planner->setSettings(settings);
+  planner->setName(name);
   return planner;
 }
 

@@ -88,6 +88,12 @@ Problem sceneProblem(const std::string& urdfPath, const std::string& srdfPath,
 /// paper pair, 0 for the Panda). Throws Error on another name.
 Problem namedProblem(const std::string& name, int trial, const ProblemOptions& options);
 
+/// Whether the exact checker finds every state of the path inside the joint
+/// limits and every segment free, checked at `resolution` (rad): the dense
+/// re-check of every path a program reports as a success.
+bool judgedFree(const ::ompl::geometric::PathGeometric& path, const CollisionChecker& judge,
+                double resolution);
+
 /// A CdfMotionValidator on the problem's space with its own checker and the
 /// problem's fields, stepping by `resolution` (rad) where they certify less.
 std::shared_ptr<::ompl::base::MotionValidator> makeCdfMotionValidator(const Problem& problem,
@@ -97,11 +103,19 @@ std::shared_ptr<::ompl::base::MotionValidator> makeCdfMotionValidator(const Prob
 /// "RRTConnect", "PRM", "RRTstar", "BITstar", "KPIECE1".
 const std::vector<std::string>& benchmarkPlannerNames();
 
-/// A planner by name on the problem's space information, allocated through
+/// CDF-MPPI as the benchmark runs it: "CDF-MPPI" (single attempt, the
+/// problem's parameters), "CDF-MPPI+restarts" (restarts from the last valid
+/// state while time remains), "CDF-MPPI+safe" (restarts, and withExtensions:
+/// barrier, escape, arrival) and "CDF-MPPI+guided" (the same with the guide
+/// in place of the escape).
+const std::vector<std::string>& cdfMppiVariants();
+
+/// A planner by name (benchmarkPlannerNames() or cdfMppiVariants()) on the
+/// problem's space information, allocated through
 /// allocatePlanner ("geometric::" + name) as any OMPL application would.
 /// CDF-MPPI then gets the problem's parameters, goal tolerance and step
 /// limit (its fields from the problem's validity checker); OMPL's planners
-/// keep their defaults. Throws Error listing benchmarkPlannerNames() otherwise.
+/// keep their defaults. Throws Error listing the names otherwise.
 ::ompl::base::PlannerPtr makePlanner(const std::string& name, const Problem& problem);
 
 /// The same as an allocator for SimpleSetup::setPlannerAllocator or

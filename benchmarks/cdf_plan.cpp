@@ -1,0 +1,149 @@
+// cdf_plan: plans one motion for a user's robot in a user's scene with any
+// planner ompl_bench knows, re-checks the path with the exact checker and
+// writes it out.
+//
+//   cdf_plan --urdf robot.urdf [--srdf robot.srdf] --scene scene.yaml
+//            --start "q1 ... qn" --goal "q1 ... qn" [--planner CDF-MPPI+guided]
+//            [--time 5] [--out path]      (writes path.json and path.csv)
+//
+// Scenes: the project's JSON or a MoveIt PlanningScene YAML (loadSceneFile).
+// Robots of more than 2 joints need a contact library (--library, built and
+// cached there when missing); 2-joint robots get the exact grid field.
+#include <ompl/util/Console.h>
+#include <boost/program_options.hpp>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "ProgramSupport.h"
+#include "cdf_mppi/Error.h"
+#include "cdf_mppi/experiments/ProblemFactory.h"
+#include "cdf_mppi/ompl/JointStateMap.h"
+
+using namespace cdf_mppi;
+namespace co = cdf_mppi::planning;
+namespace ob = ::ompl::base;
+namespace po = boost::program_options;
+
+namespace {
+
+constexpr double kDenseResolution = 0.001;  // rad: the re-check of the returned path
+
+/// "0.1 -0.2 0.3" (spaces or commas) as joint values; `what` names it in errors.
+Eigen::VectorXd parseConfiguration(const std::string& text, const std::string& what) {
+  std::string spaced = text;
+  for (char& c : spaced)
+    if (c == ',') c = ' ';
+  std::istringstream in(spaced);
+  std::vector<double> values;
+  std::string token;
+  while (in >> token) {
+    try {
+      std::size_t used = 0;
+      values.push_back(std::stod(token, &used));
+      if (used != token.size()) throw std::invalid_argument(token);
+    } catch (const std::exception&) {
+      throw Error(what + ": '" + token + "' is not a number");
+    }
+  }
+  if (values.empty()) throw Error(what + ": no joint values given");
+  return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+}
+
+void writePath(const std::string& out, const co::Problem& problem,
+               const ::ompl::geometric::PathGeometric& path, const nlohmann::json& summary) {
+  const co::JointStateMap joints(problem.setup->getStateSpace(), "cdf_plan");
+  const std::vector<std::string> names = problem.robot->activeJointNames();
+  nlohmann::json j = summary;
+  j["joint_names"] = names;
+  j["states"] = nlohmann::json::array();
+  std::ofstream csv(out + ".csv");
+  if (!csv) throw Error(out + ".csv: cannot write the path");
+  for (std::size_t i = 0; i < names.size(); ++i)
+    csv << (i ? "," : "") << names[i];
+  csv << "\n";
+  csv.precision(17);
+  for (std::size_t s = 0; s < path.getStateCount(); ++s) {
+    const Eigen::VectorXd q = joints.configuration(path.getState(s));
+    j["states"].push_back(std::vector<double>(q.data(), q.data() + q.size()));
+    for (Eigen::Index i = 0; i < q.size(); ++i)
+      csv << (i ? "," : "") << q[i];
+    csv << "\n";
+  }
+  std::ofstream json(out + ".json");
+  if (!json) throw Error(out + ".json: cannot write the path");
+  json << j.dump(1) << "\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string urdf, srdf, scenePath, start, goal, plannerName, out, libraryPath;
+  double seconds = 5.0;
+  po::options_description desc("cdf_plan options");
+  desc.add_options()("help", "show this help")("urdf", po::value(&urdf), "robot URDF (required)")(
+      "srdf", po::value(&srdf), "its SRDF (disable_collisions pairs)")(
+      "scene", po::value(&scenePath), "obstacles: .json or MoveIt PlanningScene .yaml (required)")(
+      "start", po::value(&start), "start joint values, e.g. \"0.1 -0.2 ...\" (rad, required)")(
+      "goal", po::value(&goal), "goal joint values (rad, required)")(
+      "planner", po::value(&plannerName)->default_value("CDF-MPPI+guided"),
+      "CDF-MPPI, CDF-MPPI+restarts, CDF-MPPI+safe, CDF-MPPI+guided, RRT, RRTConnect, PRM, "
+      "RRTstar, BITstar, KPIECE1")("time", po::value(&seconds)->default_value(5.0),
+                                   "seconds to plan")("out", po::value(&out),
+                                                      "write the path to OUT.json and OUT.csv")(
+      "library", po::value(&libraryPath),
+      "contact library for robots of more than 2 joints (default cache/<robot>_full.cdflib)");
+  try {
+    const std::optional<po::variables_map> vm = bench::parseCommandLine(argc, argv, desc);
+    if (!vm) return 0;  // --help
+    for (const auto& [value, name] : {std::pair{&urdf, "--urdf"},
+                                      {&scenePath, "--scene"},
+                                      {&start, "--start"},
+                                      {&goal, "--goal"}})
+      if (value->empty()) throw Error(std::string(name) + " is required (see --help)");
+    ::ompl::msg::setLogLevel(::ompl::msg::LOG_WARN);
+    co::ProblemOptions options;
+    const RobotModel robot = RobotModel::loadUrdf(urdf);
+    if (robot.dof() > 2) {
+      if (libraryPath.empty()) libraryPath = bench::defaultLibraryPath(robot, "full");
+      options.library = bench::cachedLibrary(robot, libraryPath, "full", 2);
+    }
+    co::Problem problem =
+        co::sceneProblem(urdf, srdf, scenePath, parseConfiguration(start, "--start"),
+                         parseConfiguration(goal, "--goal"), options);
+    problem.setup->setPlanner(co::makePlanner(plannerName, problem));
+    const auto begin = std::chrono::steady_clock::now();
+    const ob::PlannerStatus status = problem.setup->solve(seconds);
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    const bool exact = problem.setup->haveExactSolutionPath();
+    nlohmann::json summary = {{"planner", problem.setup->getPlanner()->getName()},
+                              {"status", status.asString()},
+                              {"time_seconds", elapsed}};
+    std::printf("%s: %s in %.3f s", summary["planner"].get<std::string>().c_str(),
+                status.asString().c_str(), elapsed);
+    if (problem.setup->haveSolutionPath()) {
+      const auto& path = problem.setup->getSolutionPath();
+      const bool free = co::judgedFree(path, *problem.makeChecker(), kDenseResolution);
+      summary["exact"] = exact;
+      summary["length"] = path.length();
+      summary["dense_check_free"] = free;
+      std::printf(", %zu states, length %.3f rad; exact checker at %g rad: %s\n",
+                  path.getStateCount(), path.length(), kDenseResolution,
+                  free ? "free" : "IN COLLISION");
+      if (!out.empty()) {
+        writePath(out, problem, path, summary);
+        std::printf("path written to %s.json and %s.csv\n", out.c_str(), out.c_str());
+      }
+      return exact && free ? 0 : 1;
+    }
+    std::printf(", no path\n");
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "cdf_plan: " << e.what() << "\n";
+    return 2;
+  }
+}

@@ -1,0 +1,36 @@
+#pragma once
+
+#include <string>
+
+#include "cdf_mppi/scene/Scene.h"
+
+namespace cdf_mppi {
+
+/// Scenes as MoveIt users have them: the YAML of a moveit_msgs/PlanningScene
+/// (what `rostopic echo`, `ros2 topic echo` or a saved scene message give).
+///
+/// Read: `world.collision_objects`, each with its `id`, an optional object
+/// `pose` (position, orientation as a quaternion x y z w) and `primitives`
+/// with their `primitive_poses` (relative to the object's pose): BOX
+/// (type 1, dimensions x y z), SPHERE (2, radius) and CYLINDER (3, height,
+/// radius, along its local z). Poses are in the robot's base frame (the
+/// object's `header.frame_id` is not resolved: export the scene in the base
+/// frame). A collision object with several primitives becomes one obstacle
+/// per primitive, `<id>/<index>`. An object whose `operation` is REMOVE (1)
+/// is skipped.
+///
+/// Refused with an Error naming the source, the object and the field: an
+/// unknown or unsupported primitive type (CONE, type 4, and `meshes` are not
+/// read yet), missing or non-positive dimensions, primitives and poses of
+/// different counts, a quaternion whose norm is off 1 by more than 1e-3 (a
+/// smaller deviation, the rounding of an exported file, is normalised), and
+/// any malformed YAML. Unknown keys are ignored, as MoveIt's messages carry
+/// many this reader does not need.
+Scene parseMoveItScene(const std::string& yaml, const std::string& source);
+Scene loadMoveItScene(const std::string& path);
+
+/// A scene file by its extension: `.json` (Scene::load), `.yaml` / `.yml`
+/// (loadMoveItScene). Throws Error naming the file otherwise.
+Scene loadSceneFile(const std::string& path);
+
+}  // namespace cdf_mppi

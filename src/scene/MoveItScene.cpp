@@ -1,0 +1,191 @@
+#include "cdf_mppi/scene/MoveItScene.h"
+
+#include <yaml-cpp/yaml.h>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "cdf_mppi/Error.h"
+
+namespace cdf_mppi {
+
+namespace {
+
+/// moveit_msgs/CollisionObject's operations and shape_msgs/SolidPrimitive's types.
+constexpr int kRemove = 1;
+enum PrimitiveType { kBox = 1, kSphere = 2, kCylinder = 3, kCone = 4 };
+
+/// Where a field is, for messages: "scene.yaml: object 'table': primitive 0".
+class Context {
+ public:
+  explicit Context(std::string where) : where_(std::move(where)) {}
+  Context operator/(const std::string& part) const { return Context(where_ + ": " + part); }
+  [[noreturn]] void fail(const std::string& what) const { throw Error(where_ + ": " + what); }
+  const std::string& where() const { return where_; }
+
+ private:
+  std::string where_;
+};
+
+double number(const YAML::Node& node, const char* key, const Context& at) {
+  const YAML::Node value = node[key];
+  if (!value) at.fail(std::string("no '") + key + "'");
+  try {
+    const double v = value.as<double>();
+    if (!std::isfinite(v)) at.fail(std::string("'") + key + "' is not finite");
+    return v;
+  } catch (const YAML::Exception&) {
+    at.fail(std::string("'") + key + "' is not a number");
+  }
+}
+
+/// A geometry_msgs/Pose; an absent pose is the identity.
+Eigen::Isometry3d pose(const YAML::Node& node, const Context& at) {
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  if (!node) return p;
+  if (const YAML::Node position = node["position"])
+    p.translation() = Eigen::Vector3d(number(position, "x", at / "position"),
+                                      number(position, "y", at / "position"),
+                                      number(position, "z", at / "position"));
+  if (const YAML::Node orientation = node["orientation"]) {
+    const Context o = at / "orientation";
+    Eigen::Quaterniond q(number(orientation, "w", o), number(orientation, "x", o),
+                         number(orientation, "y", o), number(orientation, "z", o));
+    const double norm = q.norm();
+    if (std::abs(norm - 1.0) > 1e-3) {
+      std::ostringstream message;
+      message << "the quaternion's norm is " << norm << ", not 1";
+      o.fail(message.str());
+    }
+    p.linear() = q.normalized().toRotationMatrix();
+  }
+  return p;
+}
+
+std::vector<double> dimensions(const YAML::Node& primitive, std::size_t count, const Context& at) {
+  const YAML::Node node = primitive["dimensions"];
+  if (!node || !node.IsSequence() || node.size() < count)
+    at.fail("needs " + std::to_string(count) + " dimensions");
+  std::vector<double> d;
+  for (std::size_t i = 0; i < count; ++i) {
+    double v = 0.0;
+    try {
+      v = node[i].as<double>();
+    } catch (const YAML::Exception&) {
+      at.fail("dimension " + std::to_string(i) + " is not a number");
+    }
+    if (!(v > 0) || !std::isfinite(v))
+      at.fail("dimension " + std::to_string(i) + " must be positive and finite");
+    d.push_back(v);
+  }
+  return d;
+}
+
+Obstacle primitiveObstacle(const YAML::Node& primitive, const Eigen::Isometry3d& placement,
+                           std::string id, const Context& at) {
+  Obstacle o;
+  o.id = std::move(id);
+  o.pose = placement;
+  int type = 0;
+  try {
+    type = primitive["type"].as<int>();
+  } catch (const YAML::Exception&) {
+    at.fail("no integer 'type' (1 BOX, 2 SPHERE, 3 CYLINDER)");
+  }
+  switch (type) {
+    case kBox: {
+      const std::vector<double> d = dimensions(primitive, 3, at);
+      o.type = Obstacle::Type::Box;
+      o.size = Eigen::Vector3d(d[0], d[1], d[2]);
+      return o;
+    }
+    case kSphere:
+      o.type = Obstacle::Type::Sphere;
+      o.radius = dimensions(primitive, 1, at)[0];
+      return o;
+    case kCylinder: {
+      const std::vector<double> d = dimensions(primitive, 2, at);
+      o.type = Obstacle::Type::Cylinder;
+      o.length = d[0];
+      o.radius = d[1];
+      return o;
+    }
+    case kCone:
+      at.fail("primitive type 4 (CONE) is not supported yet");
+    default:
+      at.fail("unknown primitive type " + std::to_string(type) + " (1 BOX, 2 SPHERE, 3 CYLINDER)");
+  }
+}
+
+void addObject(const YAML::Node& object, std::size_t index, const Context& source, Scene& scene) {
+  const std::string id =
+      object["id"] ? object["id"].as<std::string>() : "object_" + std::to_string(index);
+  const Context at = source / ("object '" + id + "'");
+  if (object["operation"] && object["operation"].as<int>() == kRemove) return;
+  if (object["meshes"] && object["meshes"].size() > 0)
+    at.fail("'meshes' are not supported yet (give the mesh as primitives)");
+  const Eigen::Isometry3d objectPose = pose(object["pose"], at / "pose");
+  const YAML::Node primitives = object["primitives"], poses = object["primitive_poses"];
+  const std::size_t count = primitives ? primitives.size() : 0;
+  if ((poses ? poses.size() : 0) != count)
+    at.fail(std::to_string(count) + " primitives but " + std::to_string(poses ? poses.size() : 0) +
+            " primitive_poses");
+  for (std::size_t i = 0; i < count; ++i) {
+    const Context p = at / ("primitive " + std::to_string(i));
+    const Eigen::Isometry3d placement = objectPose * pose(poses[i], p / "pose");
+    scene.add(primitiveObstacle(primitives[i], placement,
+                                count == 1 ? id : id + "/" + std::to_string(i), p));
+  }
+}
+
+}  // namespace
+
+Scene parseMoveItScene(const std::string& yaml, const std::string& source) {
+  const Context at(source);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    at.fail(std::string("malformed YAML: ") + e.what());
+  }
+  const YAML::Node world = root.IsMap() ? root["world"] : YAML::Node();
+  if (!world.IsMap() || !world["collision_objects"])
+    at.fail("no 'world.collision_objects' (is it a moveit_msgs/PlanningScene?)");
+  const YAML::Node objects = world["collision_objects"];
+  if (!objects.IsSequence()) at.fail("'world.collision_objects' is not a list");
+  Scene scene;
+  try {
+    for (std::size_t i = 0; i < objects.size(); ++i)
+      addObject(objects[i], i, at, scene);
+  } catch (const YAML::Exception& e) {
+    at.fail(std::string("malformed scene: ") + e.what());
+  } catch (const Error& e) {
+    // Scene::add names the obstacle but not the file.
+    const std::string message = e.what();
+    if (message.rfind(source, 0) == 0) throw;
+    at.fail(message);
+  }
+  return scene;
+}
+
+Scene loadMoveItScene(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open the scene file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parseMoveItScene(text.str(), path);
+}
+
+Scene loadSceneFile(const std::string& path) {
+  const auto endsWith = [&](const std::string& suffix) {
+    return path.size() >= suffix.size() &&
+           path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  if (endsWith(".json")) return Scene::load(path);
+  if (endsWith(".yaml") || endsWith(".yml")) return loadMoveItScene(path);
+  throw Error(path +
+              ": unknown scene format (.json: the project's scene; .yaml / .yml: a MoveIt "
+              "PlanningScene)");
+}
+
+}  // namespace cdf_mppi
