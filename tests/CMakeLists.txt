@@ -21,6 +21,7 @@ cdf_mppi_test(test_library_cdf)
 cdf_mppi_test(test_ompl_plugin)
 cdf_mppi_test(test_ompl_citizen)
 cdf_mppi_test(test_threads)
+cdf_mppi_test(test_input_bounds)
 
 # The exported package as a user sees it: install into a temporary prefix,
 # check that nothing installed names IPOPT (the experiments' dependency),

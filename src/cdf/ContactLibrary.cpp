@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/robot/MeshLoader.h"
 
 namespace cdf_mppi {
 
@@ -212,7 +213,9 @@ class Reader {
       fail("is truncated or corrupt (an array is longer than the file)");
     std::vector<T> v(n);
     need(sizeof(T) * n);
-    std::memcpy(v.data(), bytes_.data() + at_, sizeof(T) * n);
+    // An empty vector's data() may be null, which memcpy must not get even
+    // for no bytes.
+    if (n > 0) std::memcpy(v.data(), bytes_.data() + at_, sizeof(T) * n);
     at_ += sizeof(T) * n;
     return v;
   }
@@ -260,10 +263,9 @@ void ContactLibrary::save(const std::string& path) const {
   std::filesystem::rename(temporary, path);
 }
 
-ContactLibrary ContactLibrary::load(const std::string& path, const RobotModel& robot) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("contact library '" + path + "' cannot be opened");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+ContactLibrary ContactLibrary::load(const std::string& path, const RobotModel& robot,
+                                    std::uintmax_t maxBytes) {
+  const std::string bytes = readFileWithin(path, maxBytes, "contact library");
   Reader r(bytes, path);
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
     r.fail("is not a contact library file");
@@ -288,16 +290,50 @@ ContactLibrary ContactLibrary::load(const std::string& path, const RobotModel& r
   lib.dimensions_ = r.getVector<int>();
   lib.offsets_ = r.getVector<std::uint64_t>();
   lib.data_ = r.getVector<float>();
-  const std::size_t body = r.position();
-  if (r.get<std::uint64_t>() != fnv1a(bytes.data(), body)) r.fail("is corrupt (checksum mismatch)");
+  [[maybe_unused]] const std::size_t body = r.position();
+  [[maybe_unused]] const auto checksum = r.get<std::uint64_t>();
+#ifndef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+  // A fuzzer cannot forge the checksum: the fuzz build (cmake/Fuzz.cmake)
+  // ignores it, so that the checks of the tables below are fuzzed too.
+  if (checksum != fnv1a(bytes.data(), body)) r.fail("is corrupt (checksum mismatch)");
+#endif
   if (r.position() != bytes.size()) r.fail("has trailing bytes");
-  const std::size_t cells = static_cast<std::size_t>(lib.radii_) * lib.heights_;
-  if (!(lib.cellSize_ > 0) || lib.offsets_.size() != cells * lib.dimensions_.size() + 1 ||
-      lib.offsets_.back() != lib.data_.size())
-    r.fail("is inconsistent (its tables do not match)");
+
+  // The checksum only tells that the file is what some writer wrote: cell()
+  // and ContactLibraryCdf index the tables with the robot's dimensions, so
+  // every table must agree with the robot and with the others.
   const ContactSet contacts(robot);
-  if (static_cast<int>(lib.dimensions_.size()) != contacts.bodyCount())
-    r.fail("does not match the robot's bodies");
+  const int bodies = contacts.bodyCount();
+  if (bodies == 0 || lib.bodyCount() != bodies)
+    r.fail("has " + std::to_string(lib.bodyCount()) + " bodies, the robot's contact set " +
+           std::to_string(bodies));
+  for (int b = 0; b < bodies; ++b)
+    if (lib.dimensions_[b] != contacts.dimension(b))
+      r.fail("gives body " + std::to_string(b) + " dimension " +
+             std::to_string(lib.dimensions_[b]) + ", the robot's is " +
+             std::to_string(contacts.dimension(b)));
+  if (!(std::isfinite(lib.cellSize_) && lib.cellSize_ > 0) || !std::isfinite(lib.heightMin_) ||
+      lib.radii_ < 1 || lib.heights_ < 1 || lib.perCell_ < 1)
+    r.fail("has a bad grid (cell size " + std::to_string(lib.cellSize_) + " m, lowest height " +
+           std::to_string(lib.heightMin_) + " m, " + std::to_string(lib.radii_) + " x " +
+           std::to_string(lib.heights_) + " cells, " + std::to_string(lib.perCell_) + " per cell)");
+  const std::size_t cells = static_cast<std::size_t>(lib.radii_) * lib.heights_;
+  const std::size_t slots = lib.offsets_.empty() ? 0 : lib.offsets_.size() - 1;
+  // By division: cells * bodies of a forged grid can wrap around.
+  if (slots == 0 || slots % bodies != 0 || slots / bodies != cells || lib.offsets_.front() != 0 ||
+      lib.offsets_.back() != lib.data_.size())
+    r.fail("is inconsistent (its offsets do not fit " + std::to_string(cells) + " cells of " +
+           std::to_string(bodies) + " bodies and " + std::to_string(lib.data_.size()) + " floats)");
+  for (std::size_t slot = 0; slot < slots; ++slot) {
+    const int b = static_cast<int>(slot / cells);
+    const std::uint64_t from = lib.offsets_[slot], to = lib.offsets_[slot + 1];
+    if (to < from || (to - from) % lib.dimensions_[b] != 0 ||
+        (to - from) / lib.dimensions_[b] > static_cast<std::uint64_t>(lib.perCell_))
+      r.fail("is inconsistent (cell " + std::to_string(slot % cells) + " of body " +
+             std::to_string(b) + " runs from float " + std::to_string(from) + " to " +
+             std::to_string(to) + ", not up to " + std::to_string(lib.perCell_) +
+             " configurations of " + std::to_string(lib.dimensions_[b]) + ")");
+  }
   return lib;
 }
 

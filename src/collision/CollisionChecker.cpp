@@ -11,8 +11,10 @@
 #include <boost/property_tree/xml_parser.hpp>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/robot/MeshLoader.h"
 
 namespace cdf_mppi {
 
@@ -76,9 +78,12 @@ bool pairCollides(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b
 
 std::vector<std::pair<std::string, std::string>> readSrdfAllowedPairs(const std::string& path) {
   namespace pt = boost::property_tree;
+  const std::string text = readFileWithin(path, kMaxRobotFileBytes, "SRDF");
+  requireXmlNesting(text, path + ": malformed SRDF");
+  std::istringstream in(text);
   pt::ptree tree;
   try {
-    pt::read_xml(path, tree);
+    pt::read_xml(in, tree);
   } catch (const pt::xml_parser_error& e) {
     throw Error(path + ": malformed SRDF: " + e.what());
   }

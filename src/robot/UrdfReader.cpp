@@ -3,11 +3,13 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <boost/property_tree/ptree.hpp>
+#include <boost/property_tree/xml_parser.hpp>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <sstream>
 
@@ -71,6 +73,8 @@ class UrdfReader {
   Error error(const std::string& what) const { return Error(source_ + ": " + what); }
 
   urdf::ModelInterfaceSharedPtr parse(const std::string& xml) {
+    requireXmlNesting(xml, source_ + ": malformed URDF");
+    requireJointTree(xml);
     std::lock_guard<std::mutex> lock(parserMutex());
     CapturedLog log;
     console_bridge::useOutputHandler(&log);
@@ -84,6 +88,60 @@ class UrdfReader {
     console_bridge::restorePreviousOutputHandler();
     if (!model) throw error("malformed URDF:" + log.lines());
     return model;
+  }
+
+  /// urdfdom links its tree from the joints without checking that it is one:
+  /// a link that is its own ancestor keeps the links of the loop alive (shared
+  /// pointers in a cycle, leaked) and out of the tree, a link that two joints
+  /// name as their child hangs under both parents. Checked on the XML first,
+  /// read by boost's parser; text that it refuses is refused, lest a loop
+  /// pass unseen to the more lenient tinyxml of urdfdom.
+  void requireJointTree(const std::string& xml) const {
+    namespace pt = boost::property_tree;
+    pt::ptree tree;
+    std::istringstream in(xml);
+    try {
+      pt::read_xml(in, tree);
+    } catch (const pt::xml_parser_error& e) {
+      throw error("malformed URDF: line " + std::to_string(e.line()) + ": " + e.message());
+    }
+    const auto robot = tree.get_child_optional("robot");
+    if (!robot) return;
+    std::map<std::string, std::pair<std::string, std::string>> parentOf;  // link: joint, parent
+    for (const auto& [tag, node] : *robot) {
+      if (tag != "joint") continue;
+      const std::string joint = node.get("<xmlattr>.name", "");
+      const std::string parent = node.get("parent.<xmlattr>.link", "");
+      const std::string child = node.get("child.<xmlattr>.link", "");
+      if (parent.empty() || child.empty()) continue;  // urdfdom names what is missing
+      const auto [known, added] = parentOf.try_emplace(child, joint, parent);
+      if (!added)
+        throw error("link '" + child + "' is the child of two joints, '" + known->second.first +
+                    "' and '" + joint + "'");
+    }
+    // Up from every link: a walk that meets its own path has gone round a
+    // loop; one that meets a walked link stops, so that each is walked once.
+    enum class Walk { OnPath, ToRoot };
+    std::map<std::string, Walk> walked;
+    for (const auto& start : parentOf) {
+      std::vector<std::string> path;
+      for (std::string link = start.first;;) {
+        const auto seen = walked.find(link);
+        if (seen != walked.end()) {
+          if (seen->second == Walk::OnPath)
+            throw error("joint '" + parentOf.at(link).first + "' makes link '" + link +
+                        "' its own ancestor");
+          break;
+        }
+        const auto up = parentOf.find(link);
+        if (up == parentOf.end()) break;
+        walked[link] = Walk::OnPath;
+        path.push_back(link);
+        link = up->second.second;
+      }
+      for (const std::string& link : path)
+        walked[link] = Walk::ToRoot;
+    }
   }
 
   void addLinks(const urdf::ModelInterface& urdfModel, RobotModel& model) {
@@ -266,12 +324,9 @@ class UrdfReader {
 };
 
 RobotModel RobotModel::loadUrdf(const std::string& path, const LoadOptions& options) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open URDF file");
-  std::stringstream text;
-  text << in.rdbuf();
+  const std::string text = readFileWithin(path, kMaxRobotFileBytes, "URDF");
   const std::string dir = std::filesystem::absolute(path).parent_path().string();
-  return parseUrdf(text.str(), path, dir, options);
+  return parseUrdf(text, path, dir, options);
 }
 
 RobotModel RobotModel::parseUrdf(const std::string& xml, const std::string& sourceName,

@@ -2,11 +2,13 @@
 
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/robot/MeshLoader.h"
 
 namespace cdf_mppi {
 
@@ -177,19 +179,15 @@ void Scene::add(Obstacle obstacle) {
   obstacles_.push_back(std::move(obstacle));
 }
 
-Scene Scene::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open scene file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse(text.str(), path);
+Scene Scene::load(const std::string& path, std::uintmax_t maxBytes) {
+  return parse(readFileWithin(path, maxBytes, "scene"), path);
 }
 
 Scene Scene::parse(const std::string& text, const std::string& source) {
   json root;
   try {
     root = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // also a number too large for a double
     throw Error(source + ": not valid JSON: " + e.what());
   }
   if (!root.is_object() || !root.contains("obstacles") || !root["obstacles"].is_array())
@@ -279,15 +277,72 @@ std::vector<PlacedShape> Scene::collisionShapes() const {
 
 namespace {
 
+/// Intervals that cut `length` into pieces no longer than `spacing`; a double,
+/// so that an absurd length is counted before it could overflow an int.
+double divisions(double length, double spacing) {
+  return std::max(1.0, std::ceil(length / spacing));
+}
+
+/// Balls around a circle of `radius`, no further than `spacing` apart.
+double around(double radius, double spacing) {
+  return std::max(3.0, std::ceil(2 * M_PI * radius / spacing));
+}
+
+/// Points of rectangleGrid(a, b, spacing).
+double gridPoints(double a, double b, double spacing) {
+  return (divisions(2 * a, spacing) + 1) * (divisions(2 * b, spacing) + 1);
+}
+
 /// Grid points over a rectangle [-a, a] x [-b, b] with at most `spacing` between neighbours.
 std::vector<Eigen::Vector2d> rectangleGrid(double a, double b, double spacing) {
-  const int na = std::max(1, static_cast<int>(std::ceil(2 * a / spacing)));
-  const int nb = std::max(1, static_cast<int>(std::ceil(2 * b / spacing)));
+  const int na = static_cast<int>(divisions(2 * a, spacing));
+  const int nb = static_cast<int>(divisions(2 * b, spacing));
   std::vector<Eigen::Vector2d> points;
   for (int i = 0; i <= na; ++i)
     for (int j = 0; j <= nb; ++j)
       points.emplace_back(-a + 2 * a * i / na, -b + 2 * b * j / nb);
   return points;
+}
+
+/// The balls Scene::spheres makes for `o`; for a cylinder's caps, those of
+/// the square grid around them, of which it keeps the ones on the disc.
+double sphereCount(const Obstacle& o, double spacing) {
+  switch (o.type) {
+    case Obstacle::Type::Sphere:
+      return 1;
+    case Obstacle::Type::PointCloud:
+      return static_cast<double>(o.points.size());
+    case Obstacle::Type::Box: {
+      const Eigen::Vector3d h = o.size / 2;
+      double count = 0;
+      for (int axis = 0; axis < 3; ++axis)
+        count += 2 * gridPoints(h[(axis + 1) % 3], h[(axis + 2) % 3], spacing);
+      return count;
+    }
+    case Obstacle::Type::Cylinder:
+      return (divisions(o.length, spacing) + 1) * around(o.radius, spacing) +
+             2 * gridPoints(o.radius, o.radius, spacing);
+  }
+  return 0;
+}
+
+std::string dimensions(const Obstacle& o) {
+  std::ostringstream text;
+  switch (o.type) {
+    case Obstacle::Type::Sphere:
+      text << "sphere of radius " << o.radius << " m";
+      break;
+    case Obstacle::Type::PointCloud:
+      text << "cloud of " << o.points.size() << " points";
+      break;
+    case Obstacle::Type::Box:
+      text << "box of " << o.size.x() << " x " << o.size.y() << " x " << o.size.z() << " m";
+      break;
+    case Obstacle::Type::Cylinder:
+      text << "cylinder of radius " << o.radius << " m, length " << o.length << " m";
+      break;
+  }
+  return text.str();
 }
 
 void addBoxSurface(const Obstacle& o, double spacing, int index, std::vector<Sphere>& out) {
@@ -307,12 +362,12 @@ void addBoxSurface(const Obstacle& o, double spacing, int index, std::vector<Sph
 }
 
 void addCylinderSurface(const Obstacle& o, double spacing, int index, std::vector<Sphere>& out) {
-  const int rings = std::max(1, static_cast<int>(std::ceil(o.length / spacing)));
-  const int around = std::max(3, static_cast<int>(std::ceil(2 * M_PI * o.radius / spacing)));
+  const int rings = static_cast<int>(divisions(o.length, spacing));
+  const int balls = static_cast<int>(around(o.radius, spacing));
   for (int i = 0; i <= rings; ++i) {
     const double z = -o.length / 2 + o.length * i / rings;
-    for (int k = 0; k < around; ++k) {
-      const double a = 2 * M_PI * k / around;
+    for (int k = 0; k < balls; ++k) {
+      const double a = 2 * M_PI * k / balls;
       out.push_back({o.pose * Eigen::Vector3d(o.radius * std::cos(a), o.radius * std::sin(a), z),
                      spacing, index});
     }
@@ -326,9 +381,25 @@ void addCylinderSurface(const Obstacle& o, double spacing, int index, std::vecto
 
 }  // namespace
 
-std::vector<Sphere> Scene::spheres(double spacing) const {
-  if (!(spacing > 0.0)) throw Error("Scene::spheres: spacing must be positive");
+std::vector<Sphere> Scene::spheres(double spacing, std::size_t maxSpheres) const {
+  if (!(spacing > 0.0 && std::isfinite(spacing)))
+    throw Error("Scene::spheres: spacing must be positive and finite, got " +
+                std::to_string(spacing));
+  double total = 0;
+  for (const Obstacle& o : obstacles_) {
+    const double count = sphereCount(o, spacing);
+    if (total + count > static_cast<double>(maxSpheres)) {
+      std::ostringstream msg;
+      msg << std::setprecision(15) << "Scene::spheres: obstacle '" << o.id << "' (" << dimensions(o)
+          << ") needs " << count << " balls at spacing " << spacing << " m";
+      if (total > 0) msg << ", " << total + count << " with the obstacles before it";
+      msg << ": over the limit of " << maxSpheres << " (raise maxSpheres or the spacing)";
+      throw Error(msg.str());
+    }
+    total += count;
+  }
   std::vector<Sphere> out;
+  out.reserve(static_cast<std::size_t>(total));
   for (std::size_t i = 0; i < obstacles_.size(); ++i) {
     const Obstacle& o = obstacles_[i];
     const int index = static_cast<int>(i);

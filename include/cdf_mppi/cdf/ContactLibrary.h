@@ -41,10 +41,16 @@ class ContactLibrary {
 
   /// Builds from the robot model alone. Throws Error if joint 0 is not revolute.
   static ContactLibrary build(const RobotModel& robot, const Options& options);
-  /// Reads a cached library. Throws Error naming the file when it is not a
-  /// library, is truncated or corrupt, has another format version, or was
-  /// built for another robot (its hash differs).
-  static ContactLibrary load(const std::string& path, const RobotModel& robot);
+  /// The largest library file load() reads by default: 1 GiB, some hundred
+  /// times the full Panda library (7 MB).
+  static constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t{1} << 30;
+
+  /// Reads a cached library. Throws Error naming the file when it is over
+  /// `maxBytes` (before reading it), is not a library, is truncated or
+  /// corrupt, has another format version, was built for another robot (its
+  /// hash differs), or its tables do not fit the robot's bodies.
+  static ContactLibrary load(const std::string& path, const RobotModel& robot,
+                             std::uintmax_t maxBytes = kMaxFileBytes);
   void save(const std::string& path) const;
   /// The cached library at `path` if valid, else a new one built and saved
   /// there; `log` hears which and why.

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -51,8 +53,17 @@ class Scene {
   Scene() = default;
   explicit Scene(std::vector<Obstacle> obstacles);
 
-  /// Reads a scene file; throws Error naming the file, the obstacle and the field.
-  static Scene load(const std::string& path);
+  /// The largest scene file load() reads by default: 64 MiB, some two
+  /// million points of a cloud, far more than the field takes (kMaxSpheres).
+  static constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t{64} << 20;
+  /// The most balls spheres() makes by default: the field's work grows with
+  /// them, and 10^6 cover some 400 m^2 of surface at the default spacing (a
+  /// 2 m cube takes 61206).
+  static constexpr std::size_t kMaxSpheres = 1000000;
+
+  /// Reads a scene file; throws Error naming the file, the obstacle and the
+  /// field, or, before reading it, the file's size when it is over `maxBytes`.
+  static Scene load(const std::string& path, std::uintmax_t maxBytes = kMaxFileBytes);
   /// Parses scene JSON text; `source` names it in messages.
   static Scene parse(const std::string& text, const std::string& source);
   void save(const std::string& path) const;
@@ -67,8 +78,11 @@ class Scene {
   std::vector<PlacedShape> collisionShapes() const;
   /// Balls for the distance field: spheres as they are, a cloud's points with
   /// its radius, boxes and cylinders as balls of radius `spacing` on a surface
-  /// grid of that spacing (which covers the surface).
-  std::vector<Sphere> spheres(double spacing = 0.02) const;
+  /// grid of that spacing (which covers the surface). Their number is counted
+  /// from the obstacles' dimensions before any is made (for a cylinder's caps,
+  /// the square grid around them): past `maxSpheres` in all it throws Error
+  /// naming the obstacle that passes the limit, its size and its count.
+  std::vector<Sphere> spheres(double spacing = 0.02, std::size_t maxSpheres = kMaxSpheres) const;
 
  private:
   std::vector<Obstacle> obstacles_;
