@@ -21,6 +21,7 @@ cdf_mppi_test(test_library_cdf)
 cdf_mppi_test(test_ompl_plugin)
 cdf_mppi_test(test_ompl_citizen)
 cdf_mppi_test(test_threads)
+cdf_mppi_test(test_moveit_scene)
 cdf_mppi_test(test_input_bounds)
 
 # The exported package as a user sees it: install into a temporary prefix,
@@ -58,4 +59,8 @@ if(CDF_MPPI_BUILD_BENCHMARKS)
               ${program})
     set_tests_properties(Reproducible.${program} PROPERTIES TIMEOUT 600)
   endforeach()
+  add_test(NAME CdfPlan.TwoLinkMoveItScene
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_cdf_plan.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cdf_plan)
+  set_tests_properties(CdfPlan.TwoLinkMoveItScene PROPERTIES TIMEOUT 600)
 endif()
