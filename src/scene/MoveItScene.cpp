@@ -2,10 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/robot/MeshLoader.h"
 
 namespace cdf_mppi {
 
@@ -169,11 +169,7 @@ Scene parseMoveItScene(const std::string& yaml, const std::string& source) {
 }
 
 Scene loadMoveItScene(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open the scene file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parseMoveItScene(text.str(), path);
+  return parseMoveItScene(readFileWithin(path, Scene::kMaxFileBytes, "scene"), path);
 }
 
 Scene loadSceneFile(const std::string& path) {

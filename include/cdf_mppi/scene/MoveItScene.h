@@ -24,8 +24,8 @@ namespace cdf_mppi {
 /// read yet), missing or non-positive dimensions, primitives and poses of
 /// different counts, a quaternion whose norm is off 1 by more than 1e-3 (a
 /// smaller deviation, the rounding of an exported file, is normalised), and
-/// any malformed YAML. Unknown keys are ignored, as MoveIt's messages carry
-/// many this reader does not need.
+/// any malformed YAML, a file over Scene::kMaxFileBytes. Unknown keys are ignored, as MoveIt's
+/// messages carry many this reader does not need.
 Scene parseMoveItScene(const std::string& yaml, const std::string& source);
 Scene loadMoveItScene(const std::string& path);
 
