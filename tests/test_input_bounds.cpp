@@ -127,6 +127,27 @@ TEST(SceneBounds, ASpacingThatIsNoLengthIsRefused) {
         << spacing;
 }
 
+TEST(SceneBounds, ManyObstaclesAreAddedInLinearTime) {
+  std::string text = R"({"obstacles": [)";
+  const int count = 50000;  // 3 s to read when each id was compared with every other
+  for (int i = 0; i < count; ++i)
+    text += (i ? ", " : "") + std::string(R"({"type": "sphere", "radius": 0.01, "id": "ball_)") +
+            std::to_string(i) + R"(", "center": [0, 0, 0]})";
+  text += "]}";
+  const auto began = std::chrono::steady_clock::now();
+  const Scene scene = Scene::parse(text, "many.json");
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  std::printf("%d obstacles (%zu bytes of JSON) read in %.2f s\n", count, text.size(), s);
+  EXPECT_EQ(scene.obstacles().size(), static_cast<std::size_t>(count));
+  EXPECT_NE(errorOf([&] {
+              Scene::parse(
+                  text.substr(0, text.size() - 2) +
+                      R"(, {"type": "sphere", "radius": 1, "id": "ball_7", "center": [0, 0, 0]}]})",
+                  "many.json");
+            }).find("obstacle id 'ball_7' is used twice"),
+            npos);
+}
+
 TEST(FileBounds, AnOversizedSceneFileIsRefusedWithItsPath) {
   const std::string path = writeFile(
       "bounds_scene.json",

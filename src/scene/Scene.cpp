@@ -174,8 +174,8 @@ Scene::Scene(std::vector<Obstacle> obstacles) {
 
 void Scene::add(Obstacle obstacle) {
   validate(obstacle);
-  for (const Obstacle& o : obstacles_)
-    if (o.id == obstacle.id) throw Error("obstacle id '" + obstacle.id + "' is used twice");
+  if (!ids_.insert(obstacle.id).second)
+    throw Error("obstacle id '" + obstacle.id + "' is used twice");
   obstacles_.push_back(std::move(obstacle));
 }
 

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "cdf_mppi/robot/Shape.h"
@@ -86,6 +87,9 @@ class Scene {
 
  private:
   std::vector<Obstacle> obstacles_;
+  // For add(): a scan of obstacles_ for each made n obstacles cost n^2 / 2
+  // comparisons (50000 took 3 s to load, a million would take 20 minutes).
+  std::unordered_set<std::string> ids_;
 };
 
 }  // namespace cdf_mppi
