@@ -217,6 +217,28 @@ TEST(FuzzFindings, ANumberTooLargeForADoubleIsAnError) {
   EXPECT_NE(what.find("number overflow parsing '7777e555554'"), npos) << what;
 }
 
+TEST(FuzzFindings, AnObstacleBeyondTheBoundIsRefused) {
+  // fuzz_scene: FCL's bounding-box tree crashed (a null pointer) on a
+  // cylinder 6.7e154 m away.
+  const std::string what = errorOf([] { Scene::load(fuzzInput("scene_far_cylinder.json")); });
+  EXPECT_NE(what.find("obstacle 'pol_': center (-0.4, 6.66667e+154, 0.5) is more than 1e+06 m "
+                      "from the base"),
+            npos)
+      << what;
+  EXPECT_NE(
+      errorOf([] {
+        Scene({box("slab", Eigen::Vector3d(1e157, 1, 1))});
+      }).find("obstacle 'slab': size 1e+157 is invalid (must be positive and at most 1e+06 m)"),
+      npos);
+  // At the bound the checker still works.
+  Obstacle far = box("far", Eigen::Vector3d::Constant(Scene::kMaxLength));
+  far.pose.translation() = Eigen::Vector3d::Constant(Scene::kMaxLength);
+  const Scene scene({far, Obstacle::sphere("near", Eigen::Vector3d(0, 0, 3), 0.1)});
+  CollisionChecker checker(std::make_shared<RobotModel>(test::twoLink()));
+  checker.setObstacles(scene.collisionShapes());
+  EXPECT_TRUE(std::isfinite(checker.signedDistance(Eigen::VectorXd::Zero(2))));
+}
+
 TEST(FuzzFindings, AnEmptyArrayInAContactLibraryIsRead) {
   // fuzz_contact_library: an array of length 0 gave memcpy a null pointer
   // (UBSan in the sanitized build); it is now read, and the file refused.

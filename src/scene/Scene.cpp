@@ -120,17 +120,27 @@ void requireDimension(bool ok, const Obstacle& o, const char* field, double valu
   if (ok) return;
   std::ostringstream msg;
   msg << "obstacle '" << o.id << "': " << field << " " << value
-      << " is invalid (must be finite and positive)";
+      << " is invalid (must be positive and at most " << Scene::kMaxLength << " m)";
   throw Error(msg.str());
 }
 
 bool positive(double v) {
-  return std::isfinite(v) && v > 0.0;
+  return std::isfinite(v) && v > 0.0 && v <= Scene::kMaxLength;
+}
+
+void requireNear(const Eigen::Vector3d& p, const Obstacle& o, const char* what) {
+  if (!p.allFinite()) throw Error("obstacle '" + o.id + "': " + what + " is not finite");
+  if (p.cwiseAbs().maxCoeff() <= Scene::kMaxLength) return;
+  std::ostringstream msg;
+  msg << "obstacle '" << o.id << "': " << what << " (" << p.x() << ", " << p.y() << ", " << p.z()
+      << ") is more than " << Scene::kMaxLength << " m from the base";
+  throw Error(msg.str());
 }
 
 void validate(const Obstacle& o) {
   if (o.id.empty()) throw Error("obstacle without an id");
   if (!o.pose.matrix().allFinite()) throw Error("obstacle '" + o.id + "': pose is not finite");
+  requireNear(o.pose.translation(), o, "center");
   switch (o.type) {
     case Obstacle::Type::Sphere:
       requireDimension(positive(o.radius), o, "radius", o.radius);
@@ -144,10 +154,10 @@ void validate(const Obstacle& o) {
       requireDimension(positive(o.length), o, "length", o.length);
       break;
     case Obstacle::Type::PointCloud:
-      requireDimension(std::isfinite(o.radius) && o.radius >= 0.0, o, "radius", o.radius);
+      requireDimension(o.radius == 0.0 || positive(o.radius), o, "radius", o.radius);
       if (o.points.empty()) throw Error("obstacle '" + o.id + "': point cloud has no points");
       for (const Eigen::Vector3d& p : o.points)
-        if (!p.allFinite()) throw Error("obstacle '" + o.id + "': a point is not finite");
+        requireNear(p, o, "a point");
       break;
   }
 }

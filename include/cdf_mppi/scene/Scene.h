@@ -54,6 +54,11 @@ class Scene {
   Scene() = default;
   explicit Scene(std::vector<Obstacle> obstacles);
 
+  /// The largest length (m) of an obstacle, and the furthest its centre or
+  /// points may be from the base, in any coordinate: 1000 km, far past any
+  /// arm's room, short of where the exact checker's bounding-box arithmetic
+  /// (FCL) overflows and crashes (a cylinder 6.7e154 m away did).
+  static constexpr double kMaxLength = 1e6;
   /// The largest scene file load() reads by default: 64 MiB, some two
   /// million points of a cloud, far more than the field takes (kMaxSpheres).
   static constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t{64} << 20;
