@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include "cdf_mppi/cdf/ContactLibrary.h"
 #include "cdf_mppi/collision/CollisionChecker.h"
 #include "cdf_mppi/robot/MeshLoader.h"
+#include "cdf_mppi/scene/MoveItScene.h"
 #include "cdf_mppi/scene/Scene.h"
 
 using namespace cdf_mppi;
@@ -237,6 +239,19 @@ TEST(FuzzFindings, AnObstacleBeyondTheBoundIsRefused) {
   CollisionChecker checker(std::make_shared<RobotModel>(test::twoLink()));
   checker.setObstacles(scene.collisionShapes());
   EXPECT_TRUE(std::isfinite(checker.signedDistance(Eigen::VectorXd::Zero(2))));
+}
+
+TEST(FuzzFindings, AnIdThatIsNotUtf8IsRefused) {
+  // fuzz_moveit_scene: YAML let a byte 0xFF into an id, and nlohmann's
+  // type_error escaped Scene::toJson.
+  const std::string what =
+      errorOf([] { loadMoveItScene(fuzzInput("moveit_scene_invalid_utf8.yaml")); });
+  EXPECT_NE(what.find("moveit_scene_invalid_utf8.yaml: "), npos) << what;
+  EXPECT_NE(what.find("is not valid UTF-8"), npos) << what;
+  EXPECT_NE(errorOf([] {
+              Scene({Obstacle::sphere("ball\xFF", Eigen::Vector3d::Zero(), 0.1)});
+            }).find("obstacle id \"ball\xEF\xBF\xBD\" is not valid UTF-8"),
+            npos);
 }
 
 TEST(FuzzFindings, AnEmptyArrayInAContactLibraryIsRead) {

@@ -139,6 +139,14 @@ void requireNear(const Eigen::Vector3d& p, const Obstacle& o, const char* what) 
 
 void validate(const Obstacle& o) {
   if (o.id.empty()) throw Error("obstacle without an id");
+  // A scene is written as JSON, which holds UTF-8 only; an id read from
+  // elsewhere (a MoveIt YAML) may not be.
+  try {
+    static_cast<void>(json(o.id).dump());
+  } catch (const json::type_error&) {
+    throw Error("obstacle id " + json(o.id).dump(-1, ' ', false, json::error_handler_t::replace) +
+                " is not valid UTF-8");
+  }
   if (!o.pose.matrix().allFinite()) throw Error("obstacle '" + o.id + "': pose is not finite");
   requireNear(o.pose.translation(), o, "center");
   switch (o.type) {
