@@ -8,6 +8,6 @@ $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake pkg-config git \
   libeigen3-dev libboost-all-dev libfcl-dev liburdfdom-dev libconsole-bridge-dev libassimp-dev \
-  libompl-dev ompl-demos coinor-libipopt-dev nlohmann-json3-dev libyaml-cpp-dev \
+  libompl-dev ompl-demos coinor-libipopt-dev nlohmann-json3-dev libyaml-cpp-dev libqhull-dev \
   libgtest-dev libbenchmark-dev zlib1g-dev python3 python3-matplotlib \
   clang libclang-rt-dev >/dev/null

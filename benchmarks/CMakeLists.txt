@@ -16,6 +16,10 @@ function(cdf_mppi_benchmark name)
 endfunction()
 
 cdf_mppi_benchmark(fit_capsules)
+# Writes meshes/panda/ (convex hulls by qhull).
+find_package(Qhull REQUIRED)
+cdf_mppi_benchmark(convex_meshes)
+target_link_libraries(convex_meshes PRIVATE Qhull::qhullcpp Qhull::qhull_r)
 cdf_mppi_benchmark(bench_two_link)
 cdf_mppi_benchmark(cdf_build)
 cdf_mppi_benchmark(cdf_accuracy)

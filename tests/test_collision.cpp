@@ -102,44 +102,72 @@ TEST(CollisionChecker, BadInputIsReported) {
   }
 }
 
-// The project's capsule Panda must cover Franka's meshes: wherever a ball
-// touches the mesh model it must touch the capsule model too.
-TEST(CollisionChecker, PandaCapsulesCoverTheReferenceMeshes) {
+/// Generalised winding number of the mesh (placed by `pose`) around p: 1
+/// inside a closed surface, 0 outside, in between near the holes of an open one.
+double windingNumber(const Mesh& mesh, const Eigen::Isometry3d& pose, const Eigen::Vector3d& p) {
+  double total = 0.0;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3d a = pose * mesh.vertices[t[0]] - p, b = pose * mesh.vertices[t[1]] - p,
+                          c = pose * mesh.vertices[t[2]] - p;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    total += 2.0 * std::atan2(a.dot(b.cross(c)),
+                              la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb);
+  }
+  return std::abs(total) / (4.0 * M_PI);
+}
+
+// The judge's Panda is the convex hull of each of Franka's collision meshes
+// (meshes/panda/). Against Franka's own description, both seen as solids
+// (FCL sees the reference's meshes as surfaces, so a ball inside one is added
+// by its winding number), on balls drawn near the reference's surfaces at
+// three finger openings: the hulls may call more in collision (link6 is not
+// convex), never less but where link0 is cut at its mounting plane (0.033 mm).
+TEST(CollisionChecker, ProjectMeshesCoverTheReferenceAndAgreeWithIt) {
+  testing::internal::CaptureStderr();  // the reference's missing visual meshes
   CollisionChecker::Options noSelf;
   noSelf.selfCollision = false;
-  const auto ours = shared(test::panda());
-  const auto reference = shared(test::referencePanda());
-  CollisionChecker oursChecker(ours, noSelf), referenceChecker(reference, noSelf);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> unit(-1.0, 1.0), radius(0.005, 0.08);
-  int agree = 0, oursOnly = 0, referenceOnly = 0, bothHit = 0;
-  const int trials = 3000;
-  for (int trial = 0; trial < trials; ++trial) {
-    const Eigen::VectorXd q = test::randomConfiguration(*ours, rng);
-    // A ball near a random vertex of a random reference mesh, so that most
-    // draws land where the two models could disagree.
-    const auto poses = reference->forwardKinematics(q);
-    int link;
-    do
-      link = static_cast<int>(rng() % reference->links().size());
-    while (reference->links()[link].collision.empty());
-    const PlacedShape& mesh = reference->links()[link].collision[0];
-    const auto& vertices = mesh.shape.mesh->vertices;
-    const Eigen::Vector3d vertex = poses[link] * mesh.pose * vertices[rng() % vertices.size()];
-    const Eigen::Vector3d centre = vertex + 0.06 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
-    const std::vector<PlacedShape> obstacle{ball(centre, radius(rng), "ball")};
-    oursChecker.setObstacles(obstacle);
-    referenceChecker.setObstacles(obstacle);
-    const bool a = oursChecker.inCollision(q), b = referenceChecker.inCollision(q);
-    agree += a == b;
-    bothHit += a && b;
-    oursOnly += a && !b;
-    referenceOnly += b && !a;
+  int agree = 0, oursOnly = 0, referenceOnly = 0, withinCut = 0, bothHit = 0, trials = 0;
+  for (const double opening : {0.0, 0.02, 0.04}) {
+    const auto ours = shared(test::panda(opening));
+    const auto reference = shared(test::referencePanda(opening));
+    CollisionChecker oursChecker(ours, noSelf), referenceChecker(reference, noSelf);
+    for (int trial = 0; trial < 6000; ++trial, ++trials) {
+      const Eigen::VectorXd q = test::randomConfiguration(*ours, rng);
+      const auto poses = reference->forwardKinematics(q);
+      int link;
+      do
+        link = static_cast<int>(rng() % reference->links().size());
+      while (reference->links()[link].collision.empty());
+      const PlacedShape& mesh = reference->links()[link].collision[0];
+      const auto& vertices = mesh.shape.mesh->vertices;
+      const Eigen::Vector3d vertex = poses[link] * mesh.pose * vertices[rng() % vertices.size()];
+      const Eigen::Vector3d centre =
+          vertex + 0.06 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+      const double r = radius(rng);
+      const auto referenceHits = [&](double shrink) {
+        referenceChecker.setObstacles({ball(centre, r - shrink, "ball")});
+        if (referenceChecker.inCollision(q)) return true;
+        for (std::size_t l = 0; l < reference->links().size(); ++l)
+          for (const PlacedShape& s : reference->links()[l].collision)
+            if (windingNumber(*s.shape.mesh, poses[l] * s.pose, centre) > 0.5) return true;
+        return false;
+      };
+      oursChecker.setObstacles({ball(centre, r, "ball")});
+      const bool a = oursChecker.inCollision(q), b = referenceHits(0.0);
+      agree += a == b;
+      bothHit += a && b;
+      oursOnly += a && !b;
+      if (b && !a) ++referenceOnly, withinCut += !referenceHits(0.05e-3);
+    }
   }
+  testing::internal::GetCapturedStderr();
   std::printf(
-      "capsule vs mesh Panda on %d balls: agreement %.1f%%, both in collision %d, "
-      "capsules only %d, mesh only %d\n",
-      trials, 100.0 * agree / trials, bothHit, oursOnly, referenceOnly);
-  EXPECT_EQ(referenceOnly, 0);
+      "project vs reference Panda meshes on %d balls: agreement %.2f%%, both in collision %d, "
+      "project only %d, reference only %d (%d of them within 0.05 mm)\n",
+      trials, 100.0 * agree / trials, bothHit, oursOnly, referenceOnly, withinCut);
+  EXPECT_EQ(referenceOnly, withinCut);
+  EXPECT_GE(agree, 0.995 * trials);
   EXPECT_GT(bothHit, trials / 10);  // the draws really probe the surfaces
 }

@@ -48,26 +48,104 @@ TEST(RobotModel, PandaChainAndLimits) {
 }
 
 TEST(RobotModel, PandaForwardKinematicsMatchesReference) {
-  const RobotModel ours = test::panda();
-  const RobotModel reference = test::referencePanda();
-  ASSERT_EQ(reference.dof(), 7u);
+  testing::internal::CaptureStderr();  // the reference's missing visual meshes
   std::mt19937 rng(7);
   double worst = 0.0;
-  for (int trial = 0; trial < 200; ++trial) {
-    const Eigen::VectorXd q = test::randomConfiguration(ours, rng);
-    const auto a = ours.forwardKinematics(q);
-    const auto b = reference.forwardKinematics(q);
-    int compared = 0;
-    for (std::size_t i = 0; i < ours.links().size(); ++i) {
-      const std::string& name = ours.links()[i].name;
-      const int j = reference.findLink(name == "panda_link0" ? "base_link" : name);
-      if (j < 0) continue;
-      worst = std::max(worst, (a[i].matrix() - b[j].matrix()).cwiseAbs().maxCoeff());
-      ++compared;
+  for (const double opening : {0.0, 0.013, 0.04}) {
+    const RobotModel ours = test::panda(opening);
+    const RobotModel reference = test::referencePanda(opening);
+    ASSERT_EQ(ours.dof(), 7u);
+    ASSERT_EQ(reference.dof(), 7u);
+    for (int trial = 0; trial < 100; ++trial) {
+      const Eigen::VectorXd q = test::randomConfiguration(ours, rng);
+      const auto a = ours.forwardKinematics(q);
+      const auto b = reference.forwardKinematics(q);
+      int compared = 0;
+      for (std::size_t i = 0; i < ours.links().size(); ++i) {
+        const std::string& name = ours.links()[i].name;
+        const int j = reference.findLink(name == "panda_link0" ? "base_link" : name);
+        if (j < 0) continue;
+        worst = std::max(worst, (a[i].matrix() - b[j].matrix()).cwiseAbs().maxCoeff());
+        ++compared;
+      }
+      ASSERT_GE(compared, 12);  // link0..8, hand and both fingers
     }
-    ASSERT_GE(compared, 12);  // link0..8, hand and both fingers
   }
+  testing::internal::GetCapturedStderr();
   EXPECT_LT(worst, 1e-9);
+}
+
+TEST(RobotModel, PandaFingersAreHeldOpenUnlessTold) {
+  const RobotModel open = test::panda();
+  ASSERT_EQ(open.dof(), 7u);  // the finger joints are held, not planned
+  const Joint& finger = open.joints()[open.findJoint("panda_finger_joint1")];
+  EXPECT_EQ(finger.type, Joint::Type::Prismatic);
+  EXPECT_DOUBLE_EQ(finger.heldValue, 0.04);
+  // The fingers' frames are 2 x opening apart, along the hand's y axis.
+  const auto gap = [](const RobotModel& robot) {
+    const auto poses = robot.forwardKinematics(Eigen::VectorXd::Zero(7));
+    return (poses[robot.findLink("panda_leftfinger")].translation() -
+            poses[robot.findLink("panda_rightfinger")].translation())
+        .norm();
+  };
+  EXPECT_NEAR(gap(open), 0.08, 1e-12);
+  EXPECT_NEAR(gap(test::panda(0.01)), 0.02, 1e-12);
+  EXPECT_NE(open.hash(), test::panda(0.01).hash());  // a cached field is per opening
+}
+
+TEST(RobotModel, HeldJointsAreCheckedAndNamed) {
+  const auto refusal = [](const std::string& joint, double value) {
+    RobotModel::LoadOptions options;
+    options.heldJointValues[joint] = value;
+    try {
+      RobotModel::loadUrdf(dataPath("robots/panda/panda.urdf"), options);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string wide = refusal("panda_finger_joint1", 0.05);
+  EXPECT_NE(wide.find("panda.urdf"), std::string::npos) << wide;
+  EXPECT_NE(wide.find("'panda_finger_joint1': value 0.05 is outside its limits [0, 0.04]"),
+            std::string::npos)
+      << wide;
+  EXPECT_NE(refusal("panda_finger_joint2", 0.01).find("mimics 'panda_finger_joint1'"),
+            std::string::npos);
+  EXPECT_NE(refusal("no_such_joint", 0.0).find("'no_such_joint' is not a joint"),
+            std::string::npos);
+  EXPECT_NE(refusal("panda_joint8", 0.0).find("'panda_joint8' is fixed"), std::string::npos);
+  // A held joint of the chain leaves it: six joints planned, the fourth held.
+  RobotModel::LoadOptions options;
+  options.heldJointValues["panda_joint4"] = -1.5;
+  const RobotModel six = RobotModel::loadUrdf(dataPath("robots/panda/panda.urdf"), options);
+  ASSERT_EQ(six.dof(), 6u);
+  EXPECT_EQ(six.activeJointNames()[3], "panda_joint5");
+}
+
+TEST(RobotModel, OpenOrEmptyCollisionMeshesAreRefusedNamingTheFile) {
+  const std::string dir = testing::TempDir();
+  // A tetrahedron with one face missing, and a file with no triangle at all.
+  std::ofstream(dir + "/open.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+                                      "f 1 3 2\nf 1 2 4\nf 2 3 4\n";
+  std::ofstream(dir + "/points.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  for (const std::string file : {"open.obj", "points.obj"}) {
+    const std::string xml = R"(<robot name="m"><link name="base"/>
+      <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
+        <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <link name="arm"><collision><geometry><mesh filename=")" +
+                            file + R"("/></geometry></collision></link></robot>)";
+    try {
+      RobotModel::parseUrdf(xml, "m.urdf", dir);
+      ADD_FAILURE() << file << ": no error";
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("m.urdf: link 'arm'"), std::string::npos) << what;
+      EXPECT_NE(what.find(file), std::string::npos) << what;
+      const bool reason = file == "open.obj" ? what.find("is not closed") != std::string::npos
+                                             : what.find("no faces") != std::string::npos;
+      EXPECT_TRUE(reason) << what;
+    }
+  }
 }
 
 TEST(RobotModel, JacobianMatchesFiniteDifferences) {
@@ -107,11 +185,13 @@ TEST(RobotModel, ReferencePandaLoadsRealMeshesAndWarnsAboutVisuals) {
 }
 
 TEST(RobotModel, DefaultTipIsTheLongestChain) {
-  // Without a tip, the reference Panda's longest chain ends in a finger (its
-  // prismatic joint is the eighth movable joint).
+  // Without a tip or held joints, the reference Panda's longest chain ends in
+  // a finger (its prismatic joint is the eighth movable joint).
   testing::internal::CaptureStderr();
+  RobotModel::LoadOptions options;
+  options.requireClosedMeshes = false;
   const RobotModel reference =
-      RobotModel::loadUrdf(std::string(CDF_MPPI_REFERENCE_DIR) + "/panda/panda.urdf");
+      RobotModel::loadUrdf(std::string(CDF_MPPI_REFERENCE_DIR) + "/panda/panda.urdf", options);
   testing::internal::GetCapturedStderr();
   EXPECT_EQ(reference.dof(), 8u);
   EXPECT_EQ(reference.links()[reference.tipLink()].name, "panda_leftfinger");

@@ -7,17 +7,6 @@
 
 namespace cdf_mppi {
 
-double Capsule::volume() const {
-  return M_PI * radius * radius * (b - a).norm() + 4.0 / 3.0 * M_PI * std::pow(radius, 3);
-}
-
-Eigen::Vector3d Capsule::closestPoint(const Eigen::Vector3d& p) const {
-  const Eigen::Vector3d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return a + t * ab;
-}
-
 Capsule boundingCapsule(const std::vector<Eigen::Vector3d>& points) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& p : points)
@@ -68,6 +57,7 @@ Capsule coveringCapsule(const PlacedShape& placed) {
 }
 
 std::vector<Capsule> linkCapsules(const RobotModel& robot, int link) {
+  if (!robot.links()[link].fieldBodies.empty()) return robot.links()[link].fieldBodies;
   std::vector<Capsule> all;
   for (const PlacedShape& s : robot.links()[link].collision) {
     Capsule c = coveringCapsule(s);

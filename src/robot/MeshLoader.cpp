@@ -4,11 +4,13 @@
 #include <assimp/scene.h>
 
 #include <algorithm>
+#include <array>
 #include <assimp/Importer.hpp>
 #include <climits>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "cdf_mppi/Error.h"
 
@@ -56,6 +58,35 @@ void collect(const aiMesh& mesh, const aiMatrix4x4& transform, const Eigen::Vect
 }
 
 }  // namespace
+
+void requireClosed(const Mesh& mesh) {
+  if (mesh.triangles.empty()) throw Error("mesh '" + mesh.source + "' has no triangles");
+  // Files repeat a corner once per normal: weld by position first.
+  std::map<std::array<double, 3>, int> welded;
+  std::vector<int> id(mesh.vertices.size());
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    const Eigen::Vector3d& p = mesh.vertices[v];
+    id[v] =
+        welded.try_emplace({p.x(), p.y(), p.z()}, static_cast<int>(welded.size())).first->second;
+  }
+  std::map<std::pair<int, int>, std::pair<int, int>> edges;  // -> (uses, a corner)
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    if (id[t[0]] == id[t[1]] || id[t[1]] == id[t[2]] || id[t[2]] == id[t[0]]) continue;  // no area
+    for (int k = 0; k < 3; ++k) {
+      const int a = id[t[k]], b = id[t[(k + 1) % 3]];
+      auto& e = edges[std::minmax(a, b)];
+      ++e.first;
+      e.second = t[k];
+    }
+  }
+  for (const auto& [edge, use] : edges)
+    if (use.first != 2) {
+      const Eigen::Vector3d& p = mesh.vertices[use.second];
+      throw Error("mesh '" + mesh.source + "' is not closed: an edge at (" + std::to_string(p.x()) +
+                  ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) + ") lies on " +
+                  std::to_string(use.first) + " triangle(s), not 2");
+    }
+}
 
 std::shared_ptr<Mesh> loadMesh(const std::string& path, const Eigen::Vector3d& scale,
                                const MeshLimits& limits) {

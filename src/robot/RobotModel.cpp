@@ -66,6 +66,12 @@ int RobotModel::findLink(const std::string& name) const {
   return -1;
 }
 
+int RobotModel::findJoint(const std::string& name) const {
+  for (std::size_t i = 0; i < joints_.size(); ++i)
+    if (joints_[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
 bool RobotModel::jointMovesLink(int j, int link) const {
   return moves_[link][j];
 }
@@ -183,6 +189,11 @@ std::uint64_t RobotModel::hash() const {
         d.add(s.shape.mesh->vertices.data(),
               sizeof(Eigen::Vector3d) * s.shape.mesh->vertices.size());
     }
+    for (const Capsule& c : link.fieldBodies) {
+      d.add(c.a.data(), sizeof(double) * 3);
+      d.add(c.b.data(), sizeof(double) * 3);
+      d.add(c.radius);
+    }
   }
   for (const Joint& j : joints_) {
     d.add(static_cast<int>(j.type));
@@ -192,6 +203,9 @@ std::uint64_t RobotModel::hash() const {
     d.add(j.upper);
     d.add(j.activeIndex);
     d.add(j.heldValue);
+    d.add(j.mimicOf);
+    d.add(j.mimicMultiplier);
+    d.add(j.mimicOffset);
   }
   return d.value();
 }

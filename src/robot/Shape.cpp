@@ -1,5 +1,6 @@
 #include "cdf_mppi/robot/Shape.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -64,6 +65,17 @@ void Shape::validate(const std::string& what) const {
         throw Error(what + ": mesh has no triangles" + (mesh ? " (" + mesh->source + ")" : ""));
       break;
   }
+}
+
+double Capsule::volume() const {
+  return M_PI * radius * radius * (b - a).norm() + 4.0 / 3.0 * M_PI * std::pow(radius, 3);
+}
+
+Eigen::Vector3d Capsule::closestPoint(const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return a + t * ab;
 }
 
 const char* toString(Shape::Type type) {

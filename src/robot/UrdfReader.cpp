@@ -3,12 +3,16 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <yaml-cpp/yaml.h>
 #include <boost/property_tree/ptree.hpp>
+
+#include <algorithm>
 #include <boost/property_tree/xml_parser.hpp>
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -63,6 +67,8 @@ class UrdfReader {
     model.name_ = urdfModel->getName();
     model.source_ = source_;
     addLinks(*urdfModel, model);
+    holdJoints(model);
+    addFieldBodies(model);
     const int tip = chooseTip(model);
     markChain(model, tip);
     model.finalize(tip);
@@ -74,7 +80,9 @@ class UrdfReader {
 
   urdf::ModelInterfaceSharedPtr parse(const std::string& xml) {
     requireXmlNesting(xml, source_ + ": malformed URDF");
-    requireJointTree(xml);
+    const boost::property_tree::ptree tree = readTree(xml);
+    requireJointTree(tree);
+    readExtension(tree);
     std::lock_guard<std::mutex> lock(parserMutex());
     CapturedLog log;
     console_bridge::useOutputHandler(&log);
@@ -90,13 +98,10 @@ class UrdfReader {
     return model;
   }
 
-  /// urdfdom links its tree from the joints without checking that it is one:
-  /// a link that is its own ancestor keeps the links of the loop alive (shared
-  /// pointers in a cycle, leaked) and out of the tree, a link that two joints
-  /// name as their child hangs under both parents. Checked on the XML first,
-  /// read by boost's parser; text that it refuses is refused, lest a loop
-  /// pass unseen to the more lenient tinyxml of urdfdom.
-  void requireJointTree(const std::string& xml) const {
+  /// The XML as boost reads it, for what urdfdom does not check or read;
+  /// text that boost refuses is refused, lest it pass unseen to the more
+  /// lenient tinyxml of urdfdom.
+  boost::property_tree::ptree readTree(const std::string& xml) const {
     namespace pt = boost::property_tree;
     pt::ptree tree;
     std::istringstream in(xml);
@@ -105,6 +110,14 @@ class UrdfReader {
     } catch (const pt::xml_parser_error& e) {
       throw error("malformed URDF: line " + std::to_string(e.line()) + ": " + e.message());
     }
+    return tree;
+  }
+
+  /// urdfdom links its tree from the joints without checking that it is one:
+  /// a link that is its own ancestor keeps the links of the loop alive (shared
+  /// pointers in a cycle, leaked) and out of the tree, a link that two joints
+  /// name as their child hangs under both parents. Checked on the XML first.
+  void requireJointTree(const boost::property_tree::ptree& tree) const {
     const auto robot = tree.get_child_optional("robot");
     if (!robot) return;
     std::map<std::string, std::pair<std::string, std::string>> parentOf;  // link: joint, parent
@@ -141,6 +154,115 @@ class UrdfReader {
       }
       for (const std::string& link : path)
         walked[link] = Walk::ToRoot;
+    }
+  }
+
+  /// The project's <cdf_mppi> element (RobotModel's documentation).
+  void readExtension(const boost::property_tree::ptree& tree) {
+    held_ = options_.heldJointValues;
+    fieldBodies_ = options_.fieldBodies;
+    const auto robot = tree.get_child_optional("robot");
+    if (!robot) return;
+    for (const auto& [tag, node] : *robot) {
+      if (tag != "cdf_mppi") continue;
+      const std::string file = node.get("<xmlattr>.field_bodies", "");
+      if (fieldBodies_.empty() && !file.empty())
+        fieldBodies_ = (std::filesystem::path(baseDir_) / file).string();
+      for (const auto& [childTag, child] : node) {
+        if (childTag != "held_joint") continue;
+        const std::string name = child.get("<xmlattr>.name", "");
+        const std::string value = child.get("<xmlattr>.value", "");
+        double v = 0.0;
+        std::istringstream in(value);
+        if (name.empty() || !(in >> v) || !in.eof())
+          throw error("<cdf_mppi><held_joint name='" + name + "' value='" + value +
+                      "'>: expected a joint name and a number");
+        held_.try_emplace(name, v);  // LoadOptions win
+      }
+    }
+  }
+
+  /// Gives every joint named to be held its value, refusing what cannot be held.
+  void holdJoints(RobotModel& model) const {
+    for (const auto& [name, value] : held_) {
+      const int index = model.findJoint(name);
+      if (index < 0) throw error("held joint '" + name + "' is not a joint of the robot");
+      Joint& joint = model.joints_[index];
+      if (!joint.movable()) throw error("held joint '" + name + "' is fixed");
+      if (joint.mimicOf >= 0)
+        throw error("held joint '" + name + "' mimics '" + model.joints_[joint.mimicOf].name +
+                    "': hold that joint instead");
+      if (!(value >= joint.lower - 1e-9 && value <= joint.upper + 1e-9)) {
+        std::ostringstream msg;
+        msg << "held joint '" << name << "': value " << value << " is outside its limits ["
+            << joint.lower << ", " << joint.upper << "]";
+        throw error(msg.str());
+      }
+      joint.heldValue = value;
+    }
+  }
+
+  void addFieldBodies(RobotModel& model) const {
+    if (fieldBodies_.empty() || fieldBodies_ == "none") return;
+    const std::string text = readFileWithin(fieldBodies_, kMaxRobotFileBytes, "field bodies");
+    const std::string what = fieldBodies_ + " (field bodies of " + source_ + ")";
+    YAML::Node root;
+    try {
+      root = YAML::Load(text);
+    } catch (const YAML::Exception& e) {
+      throw Error(what + ": malformed YAML: " + e.what());
+    }
+    if (!root.IsMap()) throw Error(what + ": expected a map from link names to capsule lists");
+    for (const auto& entry : root) {
+      const std::string name = entry.first.as<std::string>("");
+      const int link = model.findLink(name);
+      if (link < 0) throw Error(what + ": '" + name + "' is not a link of the robot");
+      if (!entry.second.IsSequence())
+        throw Error(what + ": link '" + name + "': expected a list of capsules");
+      std::size_t k = 0;
+      for (const YAML::Node& item : entry.second) {
+        model.links_[link].fieldBodies.push_back(
+            readCapsule(item, what + ": link '" + name + "' capsule " + std::to_string(k++), link));
+      }
+      requireCovered(model.links_[link], what);
+    }
+  }
+
+  static Capsule readCapsule(const YAML::Node& item, const std::string& what, int link) {
+    std::vector<double> v;
+    if (item.IsSequence())
+      for (const YAML::Node& x : item)
+        v.push_back(x.as<double>(std::numeric_limits<double>::quiet_NaN()));
+    const bool finite =
+        v.size() == 7 && std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+    if (!finite || !(v[6] > 0.0) || !(std::abs(v[6]) < 1e6))
+      throw Error(what + ": expected [ax, ay, az, bx, by, bz, radius] with radius > 0");
+    Capsule c{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}, v[6], link};
+    return c;
+  }
+
+  /// The bodies must hold the link's collision meshes and boxes, or the
+  /// field would call free what the judge calls in collision.
+  static void requireCovered(const Link& link, const std::string& what) {
+    for (const PlacedShape& s : link.collision) {
+      std::vector<Eigen::Vector3d> corners;
+      if (s.shape.type == Shape::Type::Mesh) corners = s.shape.mesh->vertices;
+      if (s.shape.type == Shape::Type::Box)
+        for (int k = 0; k < 8; ++k)
+          corners.push_back(0.5 * s.shape.size.cwiseProduct(Eigen::Vector3d(
+                                      k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1)));
+      for (const Eigen::Vector3d& corner : corners) {
+        const Eigen::Vector3d p = s.pose * corner;
+        double outside = std::numeric_limits<double>::infinity();
+        for (const Capsule& c : link.fieldBodies)
+          outside = std::min(outside, c.signedDistance(p));
+        if (outside > 1e-6) {
+          std::ostringstream msg;
+          msg << what << ": link '" << link.name << "': the capsules leave its collision " << s.name
+              << " uncovered, by " << outside * 1000 << " mm at (" << p.transpose() << ")";
+          throw Error(msg.str());
+        }
+      }
     }
   }
 
@@ -208,10 +330,8 @@ class UrdfReader {
         throw error("joint '" + j.name + "': limits lower=" + std::to_string(joint.lower) +
                     " upper=" + std::to_string(joint.upper) + " are not an interval");
     }
-    const auto held = options_.heldJointValues.find(j.name);
-    joint.heldValue = held != options_.heldJointValues.end()
-                          ? held->second
-                          : std::min(std::max(0.0, joint.lower), joint.upper);
+    joint.heldValue =
+        std::min(std::max(0.0, joint.lower), joint.upper);  // holdJoints may change it
     return joint;
   }
 
@@ -274,7 +394,9 @@ class UrdfReader {
                       "' not found; looked at:" + where);
         }
         try {
-          return Shape::fromMesh(loadMesh(path, Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z)));
+          const auto mesh = loadMesh(path, Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z));
+          if (options_.requireClosedMeshes) requireClosed(*mesh);
+          return Shape::fromMesh(mesh);
         } catch (const Error& e) {
           throw error("link '" + linkName + "': " + e.what());
         }
@@ -296,7 +418,8 @@ class UrdfReader {
     for (std::size_t i = 1; i < model.links_.size(); ++i) {
       const Link& link = model.links_[i];
       const Joint& joint = model.joints_[link.parentJoint];
-      movable[i] = movable[link.parent] + (joint.movable() && joint.mimicOf < 0 ? 1 : 0);
+      const bool planned = joint.movable() && joint.mimicOf < 0 && !held_.count(joint.name);
+      movable[i] = movable[link.parent] + (planned ? 1 : 0);
       depth[i] = depth[link.parent] + 1;
       if (std::make_pair(movable[i], depth[i]) > std::make_pair(movable[best], depth[best]))
         best = static_cast<int>(i);
@@ -310,7 +433,7 @@ class UrdfReader {
       chain.push_back(model.links_[link].parentJoint);
     for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
       Joint& joint = model.joints_[*it];
-      if (!joint.movable() || joint.mimicOf >= 0) continue;
+      if (!joint.movable() || joint.mimicOf >= 0 || held_.count(joint.name)) continue;
       joint.activeIndex = static_cast<int>(model.active_.size());
       model.active_.push_back(*it);
     }
@@ -321,6 +444,8 @@ class UrdfReader {
 
   std::string source_, baseDir_;
   const RobotModel::LoadOptions& options_;
+  std::map<std::string, double> held_;  // LoadOptions' and the URDF's
+  std::string fieldBodies_;             // path, "none" or empty
 };
 
 RobotModel RobotModel::loadUrdf(const std::string& path, const LoadOptions& options) {

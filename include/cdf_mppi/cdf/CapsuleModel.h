@@ -8,21 +8,6 @@
 
 namespace cdf_mppi {
 
-/// The solid swept by a ball of `radius` along the segment [a, b].
-struct Capsule {
-  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
-  double radius = 0.0;
-  int link = -1;  ///< robot link it covers
-
-  double volume() const;
-  /// Point of the segment nearest to p.
-  Eigen::Vector3d closestPoint(const Eigen::Vector3d& p) const;
-  /// Signed distance from p to the capsule's surface (negative inside).
-  double signedDistance(const Eigen::Vector3d& p) const {
-    return (closestPoint(p) - p).norm() - radius;
-  }
-};
-
 /// Capsule around the points along their principal axis, just large enough.
 Capsule boundingCapsule(const std::vector<Eigen::Vector3d>& points);
 
@@ -30,9 +15,11 @@ Capsule boundingCapsule(const std::vector<Eigen::Vector3d>& points);
 /// for spheres and capsule-capped cylinders, enclosing for boxes and meshes.
 Capsule coveringCapsule(const PlacedShape& shape);
 
-/// Capsules covering one link's collision geometry, in the link frame.
-/// Balls within 0.1 mm of another capsule of the link (the caps of a capsule
-/// written as cylinder + two balls) are dropped, that capsule grown to hold them.
+/// The capsules the field sees one link as, in the link frame: its fitted
+/// field bodies (Link::fieldBodies) when it has them, else capsules covering
+/// its collision geometry. Of the latter, balls within 0.1 mm of another
+/// capsule of the link (the caps of a capsule written as cylinder + two
+/// balls) are dropped, that capsule grown to hold them.
 std::vector<Capsule> linkCapsules(const RobotModel& robot, int link);
 
 /// What moves with exactly joints 0..joint: the capsules of every link whose
@@ -50,6 +37,8 @@ struct CapsuleBody {
 /// URDF collision geometry of every link (so "free" for the field is free for
 /// the exact checker), grouped into bodies by the joints that move them
 /// (linkCapsules). Links no joint moves are left out: no motion can avoid them.
+/// Held joints (a gripper's opening) are folded into the link offsets, so the
+/// bodies follow them.
 class CapsuleModel {
  public:
   CapsuleModel(const RobotModel& robot, const KinematicChain& chain);

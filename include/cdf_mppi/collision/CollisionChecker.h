@@ -24,6 +24,10 @@ struct Contact {
 /// obstacles and against itself, on FCL. Every success rate the project
 /// reports is judged by this class.
 ///
+/// Shapes are solids: a convex mesh (every corner inside every face's plane)
+/// (to 1e-5 of its size) is FCL's convex solid, so that a ball inside it collides; any other mesh
+/// is a surface of triangles, as FCL and MoveIt see meshes.
+///
 /// Self-collision is checked between links that are neither adjacent (joined
 /// by a joint) nor listed as allowed (options or an SRDF's
 /// `disable_collisions`). An instance keeps FCL objects that it moves for

@@ -30,6 +30,12 @@ std::shared_ptr<Mesh> loadMesh(const std::string& path,
                                const Eigen::Vector3d& scale = Eigen::Vector3d::Ones(),
                                const MeshLimits& limits = {});
 
+/// Throws Error naming the mesh's file when it has no triangles or is not the
+/// closed surface of a solid: some edge (corners welded where their
+/// coordinates are equal) does not lie on exactly two triangles. A robot's
+/// collision mesh must be closed, for the field's bodies to cover a solid.
+void requireClosed(const Mesh& mesh);
+
 /// Turns a URDF mesh reference (`package://NAME/...`, `file://...`, absolute or
 /// relative to `baseDir`) into an existing file path. Returns the empty string
 /// when no candidate exists; `tried` receives every path looked at.

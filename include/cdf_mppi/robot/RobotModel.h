@@ -17,10 +17,15 @@ struct Link {
   int parent = -1;       ///< parent link index, -1 for the base
   int parentJoint = -1;  ///< joint that connects it to `parent`
   std::vector<PlacedShape> collision;
+  /// Capsules the distance fields see the link as, in the link frame, fitted
+  /// to `collision` so that they cover it; empty: the fields cover
+  /// `collision` themselves (CapsuleModel).
+  std::vector<Capsule> fieldBodies;
 };
 
-/// A URDF joint. Joints of the planning chain are *active*; every other movable
-/// joint (a gripper finger, say) is held at a fixed value.
+/// A URDF joint. Movable joints of the planning chain are *active*, but for
+/// those held; every other movable joint (a gripper finger, say) is held at a
+/// fixed value too (MoveIt's "other joints" of a robot state).
 struct Joint {
   enum class Type { Revolute, Continuous, Prismatic, Fixed };
 
@@ -44,9 +49,21 @@ struct Joint {
 ///
 /// Immutable after loading and safe to share across threads. The planning
 /// chain runs from a base link to a tip link; q holds the positions of the
-/// chain's movable joints, base first. All links of the tree below the base
-/// are kept (gripper fingers, tool frames) and move rigidly with their parents.
-/// Poses are expressed in the base link frame.
+/// chain's movable joints that are not held, base first. All links of the
+/// tree below the base are kept (gripper fingers, tool frames) and move
+/// rigidly with their parents. Poses are expressed in the base link frame.
+///
+/// Besides urdfdom's elements, a URDF may carry the project's own defaults
+/// in one top-level element, which other URDF readers ignore:
+///
+///     <cdf_mppi field_bodies="panda_capsules.yaml">
+///       <held_joint name="panda_finger_joint1" value="0.04"/>
+///     </cdf_mppi>
+///
+/// `field_bodies` names a file of fitted capsules (path relative to the
+/// URDF): per link, a list of [ax, ay, az, bx, by, bz, radius] in the link
+/// frame (m), which must hold every vertex of the link's collision geometry;
+/// `held_joint` holds a joint at a value unless LoadOptions says otherwise.
 class RobotModel {
  public:
   struct LoadOptions {
@@ -55,21 +72,38 @@ class RobotModel {
     /// Folders searched for `package://NAME/...` (as DIR/NAME/...). The URDF's
     /// folder and its parent are always searched last.
     std::vector<std::string> packagePaths;
-    /// Positions of movable joints outside the chain; default: 0 clamped into limits.
+    /// Joints held still at these positions, even on the chain; they override
+    /// the URDF's held_joint defaults. Movable joints off the chain that
+    /// neither names are held at 0 clamped into their limits. An unknown
+    /// joint, a fixed or mimic joint, or a value outside the joint's limits
+    /// is an error naming it.
     std::map<std::string, double> heldJointValues;
+    /// File of the field's capsules, replacing the one the URDF names; "none":
+    /// no fitted bodies (the field covers the collision geometry itself).
+    std::string fieldBodies;
+    /// Refuse collision meshes that are not closed (requireClosed). Franka's
+    /// own link6 mesh is an open surface; reading it needs false.
+    bool requireClosedMeshes = true;
   };
 
   /// Loads a URDF file; meshes are resolved against its folder. Throws Error.
-  static RobotModel loadUrdf(const std::string& path, const LoadOptions& options = {});
+  static RobotModel loadUrdf(const std::string& path, const LoadOptions& options);
+  static RobotModel loadUrdf(const std::string& path) { return loadUrdf(path, LoadOptions()); }
   /// Parses URDF text; `sourceName` names it in messages, `baseDir` resolves meshes.
   static RobotModel parseUrdf(const std::string& xml, const std::string& sourceName,
-                              const std::string& baseDir, const LoadOptions& options = {});
+                              const std::string& baseDir, const LoadOptions& options);
+  static RobotModel parseUrdf(const std::string& xml, const std::string& sourceName,
+                              const std::string& baseDir) {
+    return parseUrdf(xml, sourceName, baseDir, LoadOptions());
+  }
 
   const std::string& name() const { return name_; }
   const std::string& source() const { return source_; }
   std::size_t dof() const { return active_.size(); }
   const std::vector<Link>& links() const { return links_; }
   const std::vector<Joint>& joints() const { return joints_; }
+  /// Index into joints() by name, or -1.
+  int findJoint(const std::string& name) const;
   /// Indices into joints() of the active joints, in q order.
   const std::vector<int>& activeJoints() const { return active_; }
   const Eigen::VectorXd& lowerLimits() const { return lower_; }

@@ -41,6 +41,22 @@ struct PlacedShape {
   std::string name;
 };
 
+/// The solid swept by a ball of `radius` along the segment [a, b]: the bodies
+/// the distance fields see the robot as.
+struct Capsule {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+  int link = -1;  ///< robot link it covers
+
+  double volume() const;
+  /// Point of the segment nearest to p.
+  Eigen::Vector3d closestPoint(const Eigen::Vector3d& p) const;
+  /// Signed distance from p to the capsule's surface (negative inside).
+  double signedDistance(const Eigen::Vector3d& p) const {
+    return (closestPoint(p) - p).norm() - radius;
+  }
+};
+
 /// "sphere", "box", "cylinder" or "mesh".
 const char* toString(Shape::Type type);
 
