@@ -15,11 +15,15 @@ function(cdf_mppi_benchmark name)
   target_link_libraries(${name} PRIVATE cdf_mppi_bench)
 endfunction()
 
-cdf_mppi_benchmark(fit_capsules)
-# Writes meshes/panda/ (convex hulls by qhull).
+# The tools that write meshes/panda/ and the Panda's field bodies (qhull's hulls).
 find_package(Qhull REQUIRED)
+add_library(cdf_mppi_hull STATIC ConvexHull.cpp)
+target_link_libraries(cdf_mppi_hull PUBLIC cdf_mppi Qhull::qhullcpp Qhull::qhull_r)
 cdf_mppi_benchmark(convex_meshes)
-target_link_libraries(convex_meshes PRIVATE Qhull::qhullcpp Qhull::qhull_r)
+target_link_libraries(convex_meshes PRIVATE cdf_mppi_hull)
+cdf_mppi_benchmark(fit_capsules)
+cdf_mppi_benchmark(disable_collisions)
+target_link_libraries(fit_capsules PRIVATE cdf_mppi_hull)
 cdf_mppi_benchmark(bench_two_link)
 cdf_mppi_benchmark(cdf_build)
 cdf_mppi_benchmark(cdf_accuracy)

@@ -5,24 +5,22 @@
 // This is how meshes/panda/ was made from Franka's collision meshes:
 //
 //   convex_meshes --urdf ../shared/reference/panda/panda.urdf --out meshes/panda
-//                 --clip-below link0=0
+//                 --clip-below link0=0.0001
 //
 // The hull holds every vertex of the mesh, so a ball that touches the mesh
 // touches the hull: the hulls never call free what the meshes call in
 // collision (test_collision measures how often they call more). The one
 // exception is asked for: --clip-below raises the vertices of a mesh that lie
 // below a height of its own frame onto it (Franka's link0 reaches 0.033 mm
-// below the mounting plane, which is where a table top is).
-#include <libqhullcpp/Qhull.h>
-#include <libqhullcpp/QhullFacetList.h>
-#include <libqhullcpp/QhullVertexSet.h>
-
+// below the mounting plane, which is where a table top is; FCL calls
+// touching a collision, so it is cut 0.1 mm above).
 #include <boost/program_options.hpp>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <set>
 
+#include "ConvexHull.h"
 #include "ProgramSupport.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/robot/RobotModel.h"
@@ -31,40 +29,6 @@ using namespace cdf_mppi;
 namespace po = boost::program_options;
 
 namespace {
-
-/// The convex hull of the points, triangles wound counter-clockwise seen from
-/// outside (the OBJ convention for outward normals).
-Mesh convexHull(const std::vector<Eigen::Vector3d>& points, const std::string& name) {
-  std::vector<double> coordinates;
-  for (const Eigen::Vector3d& p : points)
-    coordinates.insert(coordinates.end(), {p.x(), p.y(), p.z()});
-  orgQhull::Qhull qhull;
-  qhull.runQhull(name.c_str(), 3, static_cast<int>(points.size()), coordinates.data(), "Qt");
-  Mesh hull;
-  hull.source = name;
-  std::map<int, int> index;  // qhull's point id -> hull vertex
-  for (const orgQhull::QhullFacet& facet : qhull.facetList()) {
-    if (!facet.isGood()) continue;
-    const std::vector<orgQhull::QhullVertex> corners = facet.vertices().toStdVector();
-    if (corners.size() != 3) throw Error(name + ": qhull gave a facet that is not a triangle");
-    Eigen::Vector3i triangle;
-    for (int k = 0; k < 3; ++k) {
-      const int id = corners[k].point().id();
-      const auto [it, added] = index.try_emplace(id, static_cast<int>(hull.vertices.size()));
-      if (added) hull.vertices.push_back(points[id]);
-      triangle[k] = it->second;
-    }
-    const orgQhull::QhullHyperplane plane = facet.hyperplane();
-    const Eigen::Vector3d outward(plane.coordinates()[0], plane.coordinates()[1],
-                                  plane.coordinates()[2]);
-    const Eigen::Vector3d& a = hull.vertices[triangle[0]];
-    const Eigen::Vector3d normal =
-        (hull.vertices[triangle[1]] - a).cross(hull.vertices[triangle[2]] - a);
-    if (normal.dot(outward) < 0) std::swap(triangle[1], triangle[2]);
-    hull.triangles.push_back(triangle);
-  }
-  return hull;
-}
 
 void writeObj(const Mesh& mesh, const std::string& path, const std::string& origin) {
   std::ofstream out(path);
@@ -115,7 +79,7 @@ int main(int argc, char** argv) {
         if (const auto floor = floorOf.find(source.stem().string()); floor != floorOf.end())
           for (Eigen::Vector3d& p : points)
             p.z() = std::max(p.z(), floor->second);
-        const Mesh hull = convexHull(points, source.string());
+        const Mesh hull = bench::convexHull(points, source.string());
         if (written.insert(file).second)
           writeObj(hull, outDir + "/" + file, source.filename().string());
         const Eigen::Vector3d xyz = s.pose.translation();

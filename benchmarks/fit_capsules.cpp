@@ -1,17 +1,28 @@
-// fit_capsules: covers each collision mesh of a URDF with a few capsules and
-// prints them as URDF <collision> elements (a cylinder capped by two balls).
+// fit_capsules: fits the bodies the distance field sees a robot as: per link,
+// a few capsules whose union covers the link's collision meshes, written as
+// the YAML file a URDF names in <cdf_mppi field_bodies="...">
+// (RobotModel.h), and a table of how far they stand outside the meshes.
 //
-// This is how robots/panda/panda.urdf got its collision geometry: every
-// triangle of a link's mesh lies inside one capsule (all three corners do,
-// and capsules are convex), so the capsule model covers the mesh model.
+// This is how robots/panda/panda_capsules.yaml was made:
 //
-//   fit_capsules --urdf ../shared/reference/panda/panda.urdf --tip panda_hand
+//   fit_capsules --urdf robots/panda/panda.urdf --out robots/panda/panda_capsules.yaml
+//
+// Each link's meshes are taken as their convex hull (the Panda's meshes are
+// hulls). That solid is cut by planes into convex parts, each covered by the
+// smallest capsule around its corners found; a capsule is convex, so it holds
+// the whole part, and the capsules together hold the solid. A part is cut in
+// two while that saves enough volume, up to --max-capsules per link.
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <boost/program_options.hpp>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <random>
 
+#include "ConvexHull.h"
 #include "ProgramSupport.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/cdf/CapsuleModel.h"
@@ -26,13 +37,14 @@ Capsule enclose(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3
                 const Eigen::Vector3d& b) {
   Capsule c{a, b, 0.0};
   for (const auto& p : points)
-    c.radius = std::max(c.radius, c.signedDistance(p));
+    c.radius = std::max(c.radius, (c.closestPoint(p) - p).norm());
   return c;
 }
 
 /// Smallest-volume capsule around the points: Nelder-Mead over the two ends,
 /// started from the principal axis, the radius being whatever encloses all.
-Capsule fitCapsule(const std::vector<Eigen::Vector3d>& points, std::mt19937& rng) {
+Capsule fitCapsule(const std::vector<Eigen::Vector3d>& points, std::mt19937& rng, int restarts = 6,
+                   int iterations = 3000) {
   const Capsule initial = boundingCapsule(points);
   const Eigen::Vector3d mid = (initial.a + initial.b) / 2, half = (initial.b - initial.a) / 2;
   using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -41,7 +53,7 @@ Capsule fitCapsule(const std::vector<Eigen::Vector3d>& points, std::mt19937& rng
   };
   Capsule best = initial;
   std::normal_distribution<double> noise(0.0, 0.02);
-  for (int restart = 0; restart < 6; ++restart) {
+  for (int restart = 0; restart < restarts; ++restart) {
     const double keep = 1.0 - 0.15 * restart;
     Vec6 start;
     start << mid - keep * half, mid + keep * half;
@@ -51,7 +63,7 @@ Capsule fitCapsule(const std::vector<Eigen::Vector3d>& points, std::mt19937& rng
     std::vector<double> f(7);
     for (int i = 0; i < 7; ++i)
       f[i] = cost(simplex[i]);
-    for (int iter = 0; iter < 3000; ++iter) {
+    for (int iter = 0; iter < iterations; ++iter) {
       std::vector<int> order{0, 1, 2, 3, 4, 5, 6};
       std::sort(order.begin(), order.end(), [&](int i, int j) { return f[i] < f[j]; });
       std::vector<Vec6> s;
@@ -94,127 +106,310 @@ Capsule fitCapsule(const std::vector<Eigen::Vector3d>& points, std::mt19937& rng
   return best;
 }
 
-/// Splits triangles by planes through the centroid along sampled directions and
-/// offsets, covering each side with one capsule; keeps the smallest total volume.
-std::vector<Capsule> fitCapsules(const Mesh& mesh, int count, std::mt19937& rng) {
-  const std::vector<Eigen::Vector3d>& vertices = mesh.vertices;
-  if (count == 1) return {fitCapsule(vertices, rng)};
-  std::vector<Eigen::Vector3d> centroids;
-  for (const auto& t : mesh.triangles)
-    centroids.push_back((vertices[t[0]] + vertices[t[1]] + vertices[t[2]]) / 3);
-  std::vector<Capsule> best;
-  double bestVolume = 1e18;
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  for (int trial = 0; trial < 60; ++trial) {
-    Eigen::Vector3d n(unit(rng), unit(rng), unit(rng));
-    if (trial < 3) n = Eigen::Vector3d::Unit(trial);
-    n.normalize();
-    double lo = 1e9, hi = -1e9;
-    for (const auto& c : centroids)
-      lo = std::min(lo, c.dot(n)), hi = std::max(hi, c.dot(n));
-    for (double f : {0.3, 0.4, 0.5, 0.6, 0.7}) {
-      const double cut = lo + f * (hi - lo);
-      std::vector<Eigen::Vector3d> side[2];
-      for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-        const int s = centroids[t].dot(n) < cut ? 0 : 1;
-        for (int k = 0; k < 3; ++k)
-          side[s].push_back(vertices[mesh.triangles[t][k]]);
-      }
-      if (side[0].empty() || side[1].empty()) continue;
-      const std::vector<Capsule> pair{fitCapsule(side[0], rng), fitCapsule(side[1], rng)};
-      const double volume = pair[0].volume() + pair[1].volume();
-      if (volume < bestVolume) bestVolume = volume, best = pair;
+/// A convex part of a link's solid and the capsule that covers it.
+struct Part {
+  Mesh hull;
+  Capsule capsule;
+};
+
+/// The corners of the convex solid `hull` cut by the plane n.x = c, on the
+/// side n.x <= c: its corners there and where its edges cross the plane.
+std::vector<Eigen::Vector3d> clip(const Mesh& hull, const Eigen::Vector3d& n, double c) {
+  std::vector<Eigen::Vector3d> out;
+  for (const Eigen::Vector3d& v : hull.vertices)
+    if (n.dot(v) <= c) out.push_back(v);
+  for (const Eigen::Vector3i& t : hull.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d &p = hull.vertices[t[k]], &q = hull.vertices[t[(k + 1) % 3]];
+      const double dp = n.dot(p) - c, dq = n.dot(q) - c;
+      if ((dp < 0) != (dq < 0)) out.push_back(p + dp / (dp - dq) * (q - p));
     }
+  return out;
+}
+
+Part makePart(const std::vector<Eigen::Vector3d>& corners, std::mt19937& rng, bool quick) {
+  Part part;
+  part.hull = bench::convexHull(corners, "part");
+  part.capsule =
+      quick ? fitCapsule(part.hull.vertices, rng, 1, 600) : fitCapsule(part.hull.vertices, rng);
+  return part;
+}
+
+/// Points spread uniformly over a box around the link: the share of them
+/// inside a set of capsules measures the set's volume (all the sets compared
+/// cover the link, so the least volume is the least excess).
+class VolumeProbe {
+ public:
+  VolumeProbe(const std::vector<Eigen::Vector3d>& points, std::mt19937& rng) {
+    Eigen::Vector3d lo = points[0], hi = points[0];
+    for (const auto& p : points)
+      lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    const Eigen::Vector3d pad = Eigen::Vector3d::Constant(0.25 * (hi - lo).maxCoeff());
+    lo -= pad;
+    hi += pad;
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int k = 0; k < 20000; ++k)
+      probes_.push_back(lo +
+                        Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).cwiseProduct(hi - lo));
+  }
+  /// Probes inside any capsule of `set`.
+  int inside(const std::vector<Capsule>& set) const {
+    int count = 0;
+    for (const Eigen::Vector3d& p : probes_)
+      count += std::any_of(set.begin(), set.end(),
+                           [&](const Capsule& c) { return c.signedDistance(p) < 0.0; });
+    return count;
+  }
+
+ private:
+  std::vector<Eigen::Vector3d> probes_;
+};
+
+std::vector<Capsule> capsulesOf(const std::vector<Part>& parts) {
+  std::vector<Capsule> out;
+  for (const Part& p : parts)
+    out.push_back(p.capsule);
+  return out;
+}
+
+/// The cut of parts[i] into two that leaves the least union volume, among
+/// planes across its principal axes and random directions, and that volume.
+std::pair<std::vector<Part>, int> bestSplit(const std::vector<Part>& parts, std::size_t i,
+                                            const VolumeProbe& probe, std::mt19937& rng) {
+  const Part& part = parts[i];
+  const std::vector<Eigen::Vector3d>& v = part.hull.vertices;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : v)
+    mean += p / static_cast<double>(v.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : v)
+    cov += (p - mean) * (p - mean).transpose();
+  const Eigen::Matrix3d axes = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors();
+  std::vector<Capsule> set = capsulesOf(parts);
+  set.push_back(Capsule{});
+  std::normal_distribution<double> normal;
+  int bestVolume = std::numeric_limits<int>::max();
+  Eigen::Vector3d bestN = Eigen::Vector3d::Zero();
+  double bestC = 0.0;
+  for (int d = 0; d < 15; ++d) {
+    const Eigen::Vector3d n =
+        d < 3 ? Eigen::Vector3d(axes.col(2 - d))
+              : Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto& p : v)
+      lo = std::min(lo, n.dot(p)), hi = std::max(hi, n.dot(p));
+    for (const double f : {0.2, 0.35, 0.5, 0.65, 0.8}) {
+      const double c = lo + f * (hi - lo);
+      set[i] = makePart(clip(part.hull, n, c), rng, true).capsule;
+      set.back() = makePart(clip(part.hull, -n, -c), rng, true).capsule;
+      const int volume = probe.inside(set);
+      if (volume < bestVolume) bestVolume = volume, bestN = n, bestC = c;
+    }
+  }
+  std::vector<Part> split{makePart(clip(part.hull, bestN, bestC), rng, false),
+                          makePart(clip(part.hull, -bestN, -bestC), rng, false)};
+  set[i] = split[0].capsule;
+  set.back() = split[1].capsule;
+  return {std::move(split), probe.inside(set)};
+}
+
+/// Points that stand for the solid `hull`: its surface, triangles cut into
+/// pieces of edges at most `spacing`, so that every surface point is within
+/// spacing / sqrt(3) of one; and a grid of the same spacing inside.
+std::vector<Eigen::Vector3d> samples(const Mesh& hull, double spacing) {
+  std::vector<Eigen::Vector3d> out;
+  for (const Eigen::Vector3i& t : hull.triangles) {
+    const Eigen::Vector3d &a = hull.vertices[t[0]], &b = hull.vertices[t[1]],
+                          &c = hull.vertices[t[2]];
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    const int n = std::max(1, static_cast<int>(std::ceil(longest / spacing)));
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j)
+        out.push_back(a + (b - a) * i / n + (c - a) * j / n);
+  }
+  Eigen::Vector3d lo = hull.vertices[0], hi = lo;
+  for (const auto& v : hull.vertices)
+    lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  for (double x = lo.x(); x <= hi.x(); x += spacing)
+    for (double y = lo.y(); y <= hi.y(); y += spacing)
+      for (double z = lo.z(); z <= hi.z(); z += spacing) {
+        const Eigen::Vector3d p(x, y, z);
+        bool inside = true;
+        for (std::size_t k = 0; k < hull.triangles.size() && inside; ++k) {
+          const Eigen::Vector3i& t = hull.triangles[k];
+          const Eigen::Vector3d& a = hull.vertices[t[0]];
+          inside = (hull.vertices[t[1]] - a).cross(hull.vertices[t[2]] - a).dot(p - a) <= 0;
+        }
+        if (inside) out.push_back(p);
+      }
+  return out;
+}
+
+/// Capsules covering the convex hull of `points`. First a part is cut in two
+/// while that shrinks the union's volume by at least `gain` of it; then, as
+/// k-means does, each sample of the solid goes to the capsule that holds it
+/// deepest and each capsule is refitted around its samples, while the union
+/// shrinks. Every sample ends at least `depth` inside its capsule.
+std::vector<Capsule> fitLink(const std::vector<Eigen::Vector3d>& points, int maxCapsules,
+                             double gain, double spacing, std::mt19937& rng) {
+  const VolumeProbe probe(points, rng);
+  std::vector<Part> parts{makePart(points, rng, false)};
+  while (static_cast<int>(parts.size()) < maxCapsules) {
+    const int volume = probe.inside(capsulesOf(parts));
+    int best = volume;
+    std::size_t chosen = parts.size();
+    std::vector<Part> chosenSplit;
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      auto [split, after] = bestSplit(parts, i, probe, rng);
+      if (after < best) best = after, chosen = i, chosenSplit = std::move(split);
+    }
+    if (chosen == parts.size() || best > (1.0 - gain) * volume) break;
+    parts[chosen] = std::move(chosenSplit[0]);
+    parts.push_back(std::move(chosenSplit[1]));
+  }
+  std::vector<Capsule> capsules = capsulesOf(parts);
+  if (capsules.size() == 1) return capsules;
+  const std::vector<Eigen::Vector3d> cloud = samples(bench::convexHull(points, "link"), spacing);
+  int volume = probe.inside(capsules);
+  for (int round = 0; round < 12; ++round) {
+    std::vector<std::vector<Eigen::Vector3d>> mine(capsules.size());
+    for (const Eigen::Vector3d& p : cloud) {
+      std::size_t deepest = 0;
+      for (std::size_t k = 1; k < capsules.size(); ++k)
+        if (capsules[k].signedDistance(p) < capsules[deepest].signedDistance(p)) deepest = k;
+      mine[deepest].push_back(p);
+    }
+    std::vector<Capsule> next;
+    for (const auto& own : mine)
+      if (own.size() >= 4) next.push_back(makePart(own, rng, false).capsule);
+    const int after = probe.inside(next);
+    if (next.size() != capsules.size() || after >= volume) break;
+    capsules = next;
+    volume = after;
+  }
+  return capsules;
+}
+
+/// Distance from p to the triangle abc.
+double pointTriangleDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                             const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  const Eigen::Vector3d e[3] = {b - a, c - b, a - c}, o[3] = {a, b, c};
+  bool inside = n.squaredNorm() > 0;
+  for (int k = 0; k < 3 && inside; ++k)
+    inside = e[k].cross(p - o[k]).dot(n) >= 0;
+  if (inside) return std::abs((p - a).dot(n)) / n.norm();
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    const double t =
+        std::clamp((p - o[k]).dot(e[k]) / std::max(e[k].squaredNorm(), 1e-300), 0.0, 1.0);
+    best = std::min(best, (o[k] + t * e[k] - p).norm());
   }
   return best;
 }
 
-/// The mesh in its link's frame. A link on a prismatic joint outside the chain
-/// (a finger) is held still in the model, so the mesh is repeated at both ends
-/// of the joint's travel: a convex cover of both covers every opening.
-Mesh inLinkFrame(const RobotModel& robot, const Link& link, const PlacedShape& s) {
-  std::vector<Eigen::Vector3d> offsets{Eigen::Vector3d::Zero()};
-  if (link.parentJoint >= 0) {
-    const Joint& joint = robot.joints()[link.parentJoint];
-    if (joint.type == Joint::Type::Prismatic && joint.activeIndex < 0)
-      offsets = {(joint.lower - joint.heldValue) * joint.axis,
-                 (joint.upper - joint.heldValue) * joint.axis};
+/// How far the union of the capsules stands outside the solid `hull`: over
+/// points of the union's surface (on one capsule, inside no other), the
+/// largest and the mean distance to the hull's surface.
+std::pair<double, double> excess(const std::vector<Capsule>& capsules, const Mesh& hull) {
+  double worst = 0.0, sum = 0.0;
+  int count = 0;
+  const int n = 400;  // points per capsule: a Fibonacci sphere, stretched along the segment
+  for (std::size_t i = 0; i < capsules.size(); ++i) {
+    const Capsule& c = capsules[i];
+    const Eigen::Vector3d axis = c.b - c.a;
+    for (int k = 0; k < n; ++k) {
+      const double z = 1.0 - 2.0 * (k + 0.5) / n, ring = std::sqrt(1.0 - z * z);
+      const double phi = k * M_PI * (3.0 - std::sqrt(5.0));
+      Eigen::Vector3d dir(ring * std::cos(phi), ring * std::sin(phi), z);
+      // Half the points on the hemisphere cap at a, half at b, the cylinder between.
+      const Eigen::Vector3d base = dir.dot(axis) >= 0 ? c.b : c.a;
+      Eigen::Vector3d p = base + c.radius * dir;
+      if (axis.norm() > 1e-9 && k % 2 == 0) {
+        const Eigen::Vector3d u = axis.normalized();
+        const Eigen::Vector3d radial = (dir - dir.dot(u) * u).normalized();
+        p = c.a + (k % 7) / 6.0 * axis + c.radius * radial;
+      }
+      bool covered = false;
+      for (std::size_t j = 0; j < capsules.size() && !covered; ++j)
+        covered = j != i && capsules[j].signedDistance(p) < -1e-9;
+      if (covered) continue;
+      double d = std::numeric_limits<double>::infinity();
+      for (const Eigen::Vector3i& t : hull.triangles)
+        d = std::min(d, pointTriangleDistance(p, hull.vertices[t[0]], hull.vertices[t[1]],
+                                              hull.vertices[t[2]]));
+      worst = std::max(worst, d);
+      sum += d;
+      ++count;
+    }
   }
-  Mesh out;
-  for (const Eigen::Vector3d& offset : offsets) {
-    const int base = static_cast<int>(out.vertices.size());
-    for (const auto& v : s.shape.mesh->vertices)
-      out.vertices.push_back(s.pose * v + offset);
-    for (const auto& t : s.shape.mesh->triangles)
-      out.triangles.push_back(t.array() + base);
-  }
-  return out;
-}
-
-void printCapsule(const Capsule& c, double margin) {
-  const double r = c.radius + margin;
-  const Eigen::Vector3d mid = (c.a + c.b) / 2, d = c.b - c.a;
-  const double length = d.norm();
-  const auto ball = [&](const Eigen::Vector3d& p) {
-    std::printf(
-        "    <collision>\n      <origin xyz=\"%.5f %.5f %.5f\"/>\n"
-        "      <geometry><sphere radius=\"%.5f\"/></geometry>\n    </collision>\n",
-        p.x(), p.y(), p.z(), r);
-  };
-  if (length > 1e-4) {
-    // Cylinder z axis onto d: pitch then yaw.
-    const Eigen::Vector3d u = d / length;
-    const double pitch = std::acos(std::clamp(u.z(), -1.0, 1.0));
-    const double yaw = std::atan2(u.y(), u.x());
-    std::printf(
-        "    <collision>\n      <origin xyz=\"%.5f %.5f %.5f\" rpy=\"0 %.6f %.6f\"/>\n"
-        "      <geometry><cylinder radius=\"%.5f\" length=\"%.5f\"/></geometry>\n"
-        "    </collision>\n",
-        mid.x(), mid.y(), mid.z(), pitch, yaw, r, length);
-    ball(c.a);
-  }
-  ball(c.b);
+  return {worst, count ? sum / count : 0.0};
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   po::options_description desc("fit_capsules options");
-  std::string urdf, tip;
-  double margin = 0.002;
+  std::string urdf, out;
+  double margin = 1e-4, gain = 0.02, spacing = 0.003;
   int maxCapsules = 2;
-  double splitGain = 0.25;
   desc.add_options()("help", "show this help")("urdf", po::value(&urdf)->required(), "URDF file")(
-      "tip", po::value(&tip), "tip link")("margin", po::value(&margin)->default_value(0.002),
-                                          "added to every radius (m)")(
-      "max-capsules", po::value(&maxCapsules)->default_value(2), "capsules per mesh at most")(
-      "split-gain", po::value(&splitGain)->default_value(0.25),
-      "volume fraction a second capsule must save");
+      "out", po::value(&out)->required(), "YAML file of the field bodies to write")(
+      "margin", po::value(&margin)->default_value(1e-4),
+      "added to every radius (m): room for the file's rounding")(
+      "max-capsules", po::value(&maxCapsules)->default_value(2), "capsules per link at most")(
+      "spacing", po::value(&spacing)->default_value(0.003),
+      "distance between the samples of a link's solid (m)")(
+      "gain", po::value(&gain)->default_value(0.02),
+      "a cut must save this fraction of the link's capsule volume");
   try {
     const std::optional<po::variables_map> vm = bench::parseCommandLine(argc, argv, desc);
     if (!vm) return 0;  // --help
     RobotModel::LoadOptions options;
-    options.tipLink = tip;
+    options.fieldBodies = "none";  // fit to the meshes, not to earlier bodies
     const RobotModel robot = RobotModel::loadUrdf(urdf, options);
+    std::ofstream yaml(out);
+    if (!yaml) throw Error("cannot write '" + out + "'");
+    yaml << "# Field bodies of " << std::filesystem::path(urdf).filename().string()
+         << ": per link, capsules [ax, ay, az, bx, by, bz, radius] in the link\n"
+         << "# frame (m), covering its collision meshes. Generated by build/bin/fit_capsules\n"
+         << "# --max-capsules " << maxCapsules << " --gain " << gain << " --spacing " << spacing
+         << " --margin " << margin << " (benchmarks/fit_capsules.cpp).\n";
+    std::printf(
+        "| link | capsules | mesh volume (l) | capsules volume (l) | largest excess (mm) | mean "
+        "excess (mm) |\n|---|---|---|---|---|---|\n");
     std::mt19937 rng(1);
     for (const Link& link : robot.links()) {
+      std::vector<Eigen::Vector3d> points;
       for (const PlacedShape& s : link.collision) {
         if (s.shape.type != Shape::Type::Mesh) continue;
-        const Mesh mesh = inLinkFrame(robot, link, s);
-        std::vector<Capsule> chosen = fitCapsules(mesh, 1, rng);
-        double volume = chosen[0].volume();
-        // A second capsule is worth it only when it saves enough volume.
-        if (maxCapsules > 1) {
-          const std::vector<Capsule> two = fitCapsules(mesh, 2, rng);
-          const double v2 = two[0].volume() + two[1].volume();
-          if (v2 < (1.0 - splitGain) * volume) chosen = two, volume = v2;
-        }
-        std::printf("  <!-- %s: %zu capsule(s), %.5f m^3 -->\n", link.name.c_str(), chosen.size(),
-                    volume);
-        for (const Capsule& c : chosen)
-          printCapsule(c, margin);
+        for (const Eigen::Vector3d& v : s.shape.mesh->vertices)
+          points.push_back(s.pose * v);
+      }
+      if (points.empty()) continue;
+      std::vector<Capsule> capsules = fitLink(points, maxCapsules, gain, spacing, rng);
+      // Samples lie within spacing / sqrt(3) of every surface point (samples())
+      // and each is inside its capsule: that much more radius covers the surface.
+      for (Capsule& c : capsules)
+        c.radius += spacing / std::sqrt(3.0) + margin;
+      const Mesh hull = bench::convexHull(points, link.name);
+      double hullVolume = 0.0, capsuleVolume = 0.0;
+      for (const Eigen::Vector3i& t : hull.triangles)
+        hullVolume += hull.vertices[t[0]].dot(hull.vertices[t[1]].cross(hull.vertices[t[2]])) / 6;
+      for (const Capsule& c : capsules)
+        capsuleVolume += c.volume();
+      const auto [worst, mean] = excess(capsules, hull);
+      std::printf("| %s | %zu | %.3f | %.3f | %.1f | %.1f |\n", link.name.c_str(), capsules.size(),
+                  hullVolume * 1e3, capsuleVolume * 1e3, worst * 1e3, mean * 1e3);
+      yaml << link.name << ":\n";
+      char line[256];
+      for (const Capsule& c : capsules) {
+        std::snprintf(line, sizeof line, "  - [%.6f, %.6f, %.6f, %.6f, %.6f, %.6f, %.6f]\n",
+                      c.a.x(), c.a.y(), c.a.z(), c.b.x(), c.b.y(), c.b.z(), c.radius);
+        yaml << line;
       }
     }
+    if (!yaml) throw Error("cannot write '" + out + "'");
   } catch (const std::exception& e) {
     std::cerr << "fit_capsules: " << e.what() << "\n";
     return 1;

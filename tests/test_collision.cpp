@@ -1,11 +1,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <random>
 
 #include "TestRobots.h"
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/CapsuleModel.h"
 #include "cdf_mppi/collision/CollisionChecker.h"
 
 using namespace cdf_mppi;
@@ -121,7 +123,8 @@ double windingNumber(const Mesh& mesh, const Eigen::Isometry3d& pose, const Eige
 // (FCL sees the reference's meshes as surfaces, so a ball inside one is added
 // by its winding number), on balls drawn near the reference's surfaces at
 // three finger openings: the hulls may call more in collision (link6 is not
-// convex), never less but where link0 is cut at its mounting plane (0.033 mm).
+// convex), never less but where link0 is cut 0.1 mm above its mounting plane
+// (it reached 0.033 mm below).
 TEST(CollisionChecker, ProjectMeshesCoverTheReferenceAndAgreeWithIt) {
   testing::internal::CaptureStderr();  // the reference's missing visual meshes
   CollisionChecker::Options noSelf;
@@ -159,15 +162,121 @@ TEST(CollisionChecker, ProjectMeshesCoverTheReferenceAndAgreeWithIt) {
       agree += a == b;
       bothHit += a && b;
       oursOnly += a && !b;
-      if (b && !a) ++referenceOnly, withinCut += !referenceHits(0.05e-3);
+      if (b && !a) ++referenceOnly, withinCut += !referenceHits(0.15e-3);
     }
   }
   testing::internal::GetCapturedStderr();
   std::printf(
       "project vs reference Panda meshes on %d balls: agreement %.2f%%, both in collision %d, "
-      "project only %d, reference only %d (%d of them within 0.05 mm)\n",
+      "project only %d, reference only %d (%d of them within 0.15 mm)\n",
       trials, 100.0 * agree / trials, bothHit, oursOnly, referenceOnly, withinCut);
   EXPECT_EQ(referenceOnly, withinCut);
   EXPECT_GE(agree, 0.995 * trials);
   EXPECT_GT(bothHit, trials / 10);  // the draws really probe the surfaces
+}
+
+// The field's bodies (robots/panda/panda_capsules.yaml) against the judge's
+// meshes, on 10^5 balls drawn near the meshes at two finger openings: the
+// bodies must never call free what the meshes call in collision, and should
+// rarely call more. The base link is left out of both: the field does not
+// see it, as no motion can avoid it.
+TEST(CollisionChecker, FieldBodiesCoverTheJudgesMeshesTightly) {
+  CollisionChecker::Options noSelf;
+  noSelf.selfCollision = false;
+  std::ifstream file(dataPath("robots/panda/panda.urdf"));
+  std::string urdf((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const std::size_t mesh = urdf.find("link0.obj");
+  ASSERT_NE(mesh, std::string::npos);
+  const std::size_t from = urdf.rfind("<collision>", mesh), to = urdf.find("</collision>", mesh);
+  urdf.erase(from, to + std::strlen("</collision>") - from);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0), radius(0.005, 0.08);
+  int agree = 0, bodiesOnly = 0, meshOnly = 0, bothHit = 0, trials = 0;
+  for (const double opening : {0.0, 0.04}) {
+    RobotModel::LoadOptions options;
+    options.heldJointValues["panda_finger_joint1"] = opening;
+    const auto robot = shared(
+        RobotModel::parseUrdf(urdf, "panda.urdf without link0", dataPath("robots/panda"), options));
+    ASSERT_FALSE(robot->links()[robot->findLink("panda_link1")].fieldBodies.empty());
+    CollisionChecker judge(robot, noSelf);
+    for (int trial = 0; trial < 50000; ++trial, ++trials) {
+      const Eigen::VectorXd q = test::randomConfiguration(*robot, rng);
+      const auto poses = robot->forwardKinematics(q);
+      int link;
+      do
+        link = static_cast<int>(rng() % robot->links().size());
+      while (robot->links()[link].collision.empty());
+      const auto& vertices = robot->links()[link].collision[0].shape.mesh->vertices;
+      const Eigen::Vector3d vertex = poses[link] * vertices[rng() % vertices.size()];
+      const Eigen::Vector3d centre =
+          vertex + 0.06 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+      const double r = radius(rng);
+      judge.setObstacles({ball(centre, r, "ball")});
+      const bool byMesh = judge.inCollision(q);
+      bool byBodies = false;
+      for (std::size_t l = 0; l < robot->links().size() && !byBodies; ++l) {
+        if (robot->lastMovingJoint(static_cast<int>(l)) < 0) continue;
+        for (Capsule c : linkCapsules(*robot, static_cast<int>(l))) {
+          c.a = poses[l] * c.a;
+          c.b = poses[l] * c.b;
+          byBodies = byBodies || c.signedDistance(centre) < r;
+        }
+      }
+      agree += byMesh == byBodies;
+      bothHit += byMesh && byBodies;
+      bodiesOnly += byBodies && !byMesh;
+      meshOnly += byMesh && !byBodies;
+    }
+  }
+  std::printf(
+      "field bodies vs judge meshes on %d balls: agreement %.2f%%, both in collision %d, "
+      "bodies only %d, meshes only %d\n",
+      trials, 100.0 * agree / trials, bothHit, bodiesOnly, meshOnly);
+  EXPECT_EQ(meshOnly, 0);
+  // Issue 12 asks for 97 %: not reached by these capsules (93.7 %; four per
+  // link reach 93.9 %). Held here so that it cannot fall back.
+  EXPECT_GE(agree, 0.93 * trials);
+  EXPECT_GT(bothHit, trials / 10);
+}
+
+// A pick as users set it up: the hand level, its fingers open 0.04 m each,
+// around an upright can of 6 cm diameter centred between the finger pads
+// (at the grasp target frame). Valid with the fingers open, in collision
+// when they close to 0.02 m (4 cm apart).
+TEST(CollisionChecker, OpenFingersHoldASixCentimetreCan) {
+  Eigen::VectorXd q(7);
+  q << 0, 0, 0, -1.5708, 0, 3.1416, 0.785;  // hand horizontal, fingers apart horizontally
+  for (const double opening : {0.04, 0.02}) {
+    const auto robot = shared(test::panda(opening));
+    CollisionChecker::Options options;
+    options.srdfPath = dataPath("robots/panda/panda.srdf");
+    CollisionChecker checker(robot, options);
+    const auto poses = robot->forwardKinematics(q);
+    const Eigen::Isometry3d target = poses[robot->findLink("panda_grasptarget")];
+    const Eigen::Vector3d fingers = poses[robot->findLink("panda_hand")].linear().col(1);
+    ASSERT_LT(std::abs(fingers.z()), 1e-3);  // the can stands across the finger travel
+    PlacedShape can{Shape::cylinder(0.03, 0.12), Eigen::Isometry3d::Identity(), "can"};
+    can.pose.translation() = target.translation();
+    checker.setObstacles({can});
+    Contact contact;
+    const bool hit = checker.inCollision(q, &contact);
+    EXPECT_EQ(hit, opening < 0.03) << "opening " << opening << ": " << checker.describe(contact);
+  }
+}
+
+// A table top at z = 0, where the robot stands, touches nothing at home.
+TEST(CollisionChecker, ATableUnderTheBaseIsFreeAtHome) {
+  CollisionChecker::Options options;
+  options.srdfPath = dataPath("robots/panda/panda.srdf");
+  CollisionChecker checker(shared(test::panda()), options);
+  PlacedShape table{Shape::box({1.0, 1.0, 0.1}), Eigen::Isometry3d::Identity(), "table"};
+  table.pose.translation() = Eigen::Vector3d(0.0, 0.0, -0.05);
+  checker.setObstacles({table});
+  Eigen::VectorXd home(7);
+  home << 0, -0.785, 0, -2.356, 0, 1.571, 0.785;
+  Contact contact;
+  EXPECT_FALSE(checker.inCollision(home, &contact)) << checker.describe(contact);
+  table.pose.translation().z() = -0.049;  // 1 mm into the base
+  checker.setObstacles({table});
+  EXPECT_TRUE(checker.inCollision(home));
 }

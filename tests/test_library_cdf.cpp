@@ -8,6 +8,7 @@
 
 #include "TestRobots.h"
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/CapsuleModel.h"
 #include "cdf_mppi/cdf/ContactLibraryCdf.h"
 #include "cdf_mppi/cdf/GridCdf.h"
 #include "cdf_mppi/collision/CollisionChecker.h"
@@ -78,13 +79,25 @@ TEST(ContactLibraryCdf, GradientHasUnitNormAndMatchesFiniteDifferences) {
   EXPECT_GT(agreeing, 0.9 * tested) << agreeing << " of " << tested;
 }
 
-TEST(ContactLibraryCdf, SignFlipsWhereTheExactCheckerFindsContact) {
+// The field's sign is that of its own bodies (the capsules that cover the
+// meshes): negative exactly where the point is inside one. And it never calls
+// free what the exact checker, on the meshes, calls in collision.
+TEST(ContactLibraryCdf, SignFlipsWhereItsBodiesTouchAndCoversTheExactChecker) {
   const Arm& arm = panda();
   CollisionChecker::Options noSelf;
   noSelf.selfCollision = false;
   CollisionChecker checker(arm.robot, noSelf);
+  const auto insideBodies = [&](const Eigen::VectorXd& q, const Eigen::Vector3d& p) {
+    const auto poses = arm.robot->forwardKinematics(q);
+    for (std::size_t l = 0; l < arm.robot->links().size(); ++l) {
+      if (arm.robot->lastMovingJoint(static_cast<int>(l)) < 0) continue;
+      for (const Capsule& c : linkCapsules(*arm.robot, static_cast<int>(l)))
+        if (Capsule{poses[l] * c.a, poses[l] * c.b, c.radius}.signedDistance(p) < 0) return true;
+    }
+    return false;
+  };
   std::mt19937 rng(4);
-  int crossings = 0;
+  int crossings = 0, judged = 0;
   for (int trial = 0; trial < 40; ++trial) {
     // A point on the hand at q1: the segment from a random q0 to q1 ends in collision.
     const Eigen::VectorXd q0 = test::randomConfiguration(*arm.robot, rng);
@@ -94,20 +107,24 @@ TEST(ContactLibraryCdf, SignFlipsWhereTheExactCheckerFindsContact) {
     const ContactLibraryCdf field(arm.robot, arm.library, {point});
     checker.setObstacles(
         {{Shape::sphere(1e-9), Eigen::Isometry3d(Eigen::Translation3d(point.centre)), "p"}});
-    if (checker.inCollision(q0)) continue;
+    if (insideBodies(q0, point.centre)) continue;
     double previous = field.nearest(q0).distance;
     for (int k = 1; k <= 50; ++k) {
       const Eigen::VectorXd q = q0 + (k / 50.0) * (q1 - q0);
       const double value = field.nearest(q).distance;
-      const bool collides = checker.inCollision(q);
       if (std::abs(value) > 1e-6) {
-        EXPECT_EQ(value < 0, collides) << "step " << k << " value " << value;
+        EXPECT_EQ(value < 0, insideBodies(q, point.centre)) << "step " << k << " value " << value;
+      }
+      if (checker.inCollision(q)) {
+        ++judged;
+        EXPECT_LT(value, 1e-6) << "step " << k << ": the judge collides, the field is free";
       }
       crossings += previous > 0 && value <= 0;
       previous = value;
     }
   }
   EXPECT_GT(crossings, 20);
+  EXPECT_GT(judged, 20);
 }
 
 // An arm driven into a joint limit (the controller's projection puts it

@@ -9,7 +9,7 @@
      distance field sees the robot as the capsules of panda_capsules.yaml,
      fitted to those meshes by build/bin/fit_capsules. -->
 <robot name="panda">
-  <cdf_mppi>
+  <cdf_mppi field_bodies="panda_capsules.yaml">
     <held_joint name="panda_finger_joint1" value="0.04"/>
   </cdf_mppi>
   <link name="panda_link0">

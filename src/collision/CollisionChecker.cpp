@@ -12,6 +12,7 @@
 #include <boost/property_tree/xml_parser.hpp>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include "cdf_mppi/Error.h"
@@ -271,6 +272,21 @@ bool CollisionChecker::inCollision(const Eigen::VectorXd& q, Contact* contact) c
     }
   }
   return false;
+}
+
+std::vector<std::pair<int, int>> CollisionChecker::collidingLinkPairs(
+    const Eigen::VectorXd& q) const {
+  place(q);
+  std::set<std::pair<int, int>> pairs;
+  const auto& bodies = impl_->robotBodies;
+  for (std::size_t a = 0; a < bodies.size(); ++a)
+    for (std::size_t b = a + 1; b < bodies.size(); ++b) {
+      if (bodies[a].link == bodies[b].link) continue;
+      if (!bodies[a].object->getAABB().overlap(bodies[b].object->getAABB())) continue;
+      if (pairCollides(*bodies[a].object, *bodies[b].object))
+        pairs.insert(std::minmax(bodies[a].link, bodies[b].link));
+    }
+  return {pairs.begin(), pairs.end()};
 }
 
 double CollisionChecker::signedDistance(const Eigen::VectorXd& q, Contact* nearest) const {

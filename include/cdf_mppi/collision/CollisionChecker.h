@@ -74,6 +74,9 @@ class CollisionChecker {
   /// Link pairs (a < b, both with geometry) whose contact is a self-collision;
   /// empty when self-collision is off.
   std::vector<std::pair<int, int>> selfCollisionPairs() const;
+  /// Every pair of links (a < b) whose geometry collides at q, allowed and
+  /// adjacent pairs included: what deciding the allowed pairs needs.
+  std::vector<std::pair<int, int>> collidingLinkPairs(const Eigen::VectorXd& q) const;
   /// Number of configurations checked since construction.
   std::size_t checkCount() const { return checks_; }
   /// "link 'panda_link5' and obstacle 'sphere_12'", for reports.
