@@ -19,6 +19,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <numeric>
 #include <iostream>
 #include <random>
 
@@ -41,66 +43,74 @@ Capsule enclose(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3
   return c;
 }
 
+/// Nelder-Mead's simplex search for a minimum of `cost`, from a simplex of
+/// `start` and `start` moved by `steps[i]` along coordinate i.
+Eigen::VectorXd minimize(const std::function<double(const Eigen::VectorXd&)>& cost,
+                         const Eigen::VectorXd& start, const Eigen::VectorXd& steps,
+                         int iterations) {
+  const int n = static_cast<int>(start.size());
+  std::vector<Eigen::VectorXd> simplex(n + 1, start);
+  for (int i = 0; i < n; ++i)
+    simplex[i + 1][i] += steps[i];
+  std::vector<double> f(n + 1);
+  for (int i = 0; i <= n; ++i)
+    f[i] = cost(simplex[i]);
+  std::vector<int> order(n + 1);
+  for (int iter = 0; iter < iterations; ++iter) {
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int i, int j) { return f[i] < f[j]; });
+    const int best = order[0], worst = order[n], second = order[n - 1];
+    if (f[worst] - f[best] < 1e-12) break;
+    Eigen::VectorXd centroid = Eigen::VectorXd::Zero(n);
+    for (int k = 0; k < n; ++k)
+      centroid += simplex[order[k]] / n;
+    const Eigen::VectorXd reflected = centroid + (centroid - simplex[worst]);
+    const double fr = cost(reflected);
+    if (fr < f[best]) {
+      const Eigen::VectorXd expanded = centroid + 2 * (centroid - simplex[worst]);
+      const double fe = cost(expanded);
+      simplex[worst] = fe < fr ? expanded : reflected;
+      f[worst] = std::min(fe, fr);
+    } else if (fr < f[second]) {
+      simplex[worst] = reflected;
+      f[worst] = fr;
+    } else {
+      const Eigen::VectorXd contracted = centroid + 0.5 * (simplex[worst] - centroid);
+      const double fc = cost(contracted);
+      if (fc < f[worst]) {
+        simplex[worst] = contracted;
+        f[worst] = fc;
+      } else {
+        for (int i = 0; i <= n; ++i) {
+          if (i == best) continue;
+          simplex[i] = simplex[best] + 0.5 * (simplex[i] - simplex[best]);
+          f[i] = cost(simplex[i]);
+        }
+      }
+    }
+  }
+  return simplex[std::min_element(f.begin(), f.end()) - f.begin()];
+}
+
 /// Smallest-volume capsule around the points: Nelder-Mead over the two ends,
 /// started from the principal axis, the radius being whatever encloses all.
 Capsule fitCapsule(const std::vector<Eigen::Vector3d>& points, std::mt19937& rng, int restarts = 6,
                    int iterations = 3000) {
   const Capsule initial = boundingCapsule(points);
   const Eigen::Vector3d mid = (initial.a + initial.b) / 2, half = (initial.b - initial.a) / 2;
-  using Vec6 = Eigen::Matrix<double, 6, 1>;
-  const auto cost = [&](const Vec6& x) {
+  const auto cost = [&](const Eigen::VectorXd& x) {
     return enclose(points, x.head<3>(), x.tail<3>()).volume();
   };
   Capsule best = initial;
   std::normal_distribution<double> noise(0.0, 0.02);
   for (int restart = 0; restart < restarts; ++restart) {
     const double keep = 1.0 - 0.15 * restart;
-    Vec6 start;
+    Eigen::VectorXd start(6), steps(6);
     start << mid - keep * half, mid + keep * half;
-    std::vector<Vec6> simplex(7, start);
-    for (int i = 1; i < 7; ++i)
-      simplex[i][i - 1] += 0.02 + std::abs(noise(rng));
-    std::vector<double> f(7);
-    for (int i = 0; i < 7; ++i)
-      f[i] = cost(simplex[i]);
-    for (int iter = 0; iter < iterations; ++iter) {
-      std::vector<int> order{0, 1, 2, 3, 4, 5, 6};
-      std::sort(order.begin(), order.end(), [&](int i, int j) { return f[i] < f[j]; });
-      std::vector<Vec6> s;
-      std::vector<double> g;
-      for (int i : order)
-        s.push_back(simplex[i]), g.push_back(f[i]);
-      simplex = s;
-      f = g;
-      if (f[6] - f[0] < 1e-12) break;
-      Vec6 centroid = Vec6::Zero();
-      for (int i = 0; i < 6; ++i)
-        centroid += simplex[i] / 6;
-      const Vec6 reflected = centroid + (centroid - simplex[6]);
-      const double fr = cost(reflected);
-      if (fr < f[0]) {
-        const Vec6 expanded = centroid + 2 * (centroid - simplex[6]);
-        const double fe = cost(expanded);
-        simplex[6] = fe < fr ? expanded : reflected;
-        f[6] = std::min(fe, fr);
-      } else if (fr < f[5]) {
-        simplex[6] = reflected;
-        f[6] = fr;
-      } else {
-        const Vec6 contracted = centroid + 0.5 * (simplex[6] - centroid);
-        const double fc = cost(contracted);
-        if (fc < f[6]) {
-          simplex[6] = contracted;
-          f[6] = fc;
-        } else {
-          for (int i = 1; i < 7; ++i) {
-            simplex[i] = simplex[0] + 0.5 * (simplex[i] - simplex[0]);
-            f[i] = cost(simplex[i]);
-          }
-        }
-      }
-    }
-    const Capsule c = enclose(points, simplex[0].head<3>(), simplex[0].tail<3>());
+    for (int i = 0; i < 6; ++i)
+      steps[i] = 0.02 + std::abs(noise(rng));
+    const Eigen::VectorXd x = minimize(cost, start, steps, iterations);
+    const Capsule c = enclose(points, x.head<3>(), x.tail<3>());
     if (c.volume() < best.volume()) best = c;
   }
   return best;
@@ -245,11 +255,45 @@ std::vector<Eigen::Vector3d> samples(const Mesh& hull, double spacing) {
   return out;
 }
 
+/// The capsules on these segments (a, b per capsule in x) that cover the
+/// samples: each sample goes to its nearest segment, whose radius reaches it.
+std::vector<Capsule> onSegments(const Eigen::VectorXd& x, const std::vector<Eigen::Vector3d>& cloud) {
+  std::vector<Capsule> capsules(x.size() / 6);
+  for (std::size_t k = 0; k < capsules.size(); ++k)
+    capsules[k] = Capsule{x.segment<3>(6 * k), x.segment<3>(6 * k + 3), 0.0};
+  for (const Eigen::Vector3d& p : cloud) {
+    std::size_t nearest = 0;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < capsules.size(); ++k) {
+      const double d = (capsules[k].closestPoint(p) - p).norm();
+      if (d < best) best = d, nearest = k;
+    }
+    capsules[nearest].radius = std::max(capsules[nearest].radius, best);
+  }
+  return capsules;
+}
+
+/// The segments moved together, by Nelder-Mead, to shrink the union of the
+/// capsules that cover the samples on them (onSegments).
+std::vector<Capsule> refine(const std::vector<Capsule>& capsules,
+                            const std::vector<Eigen::Vector3d>& cloud, const VolumeProbe& probe) {
+  Eigen::VectorXd x(6 * capsules.size());
+  for (std::size_t k = 0; k < capsules.size(); ++k)
+    x.segment<6>(6 * k) << capsules[k].a, capsules[k].b;
+  const auto cost = [&](const Eigen::VectorXd& y) {
+    return static_cast<double>(probe.inside(onSegments(y, cloud)));
+  };
+  const Eigen::VectorXd steps = Eigen::VectorXd::Constant(x.size(), 0.01);
+  const Eigen::VectorXd best = minimize(cost, x, steps, 300 * static_cast<int>(x.size()));
+  return cost(best) < probe.inside(capsules) ? onSegments(best, cloud) : capsules;
+}
+
 /// Capsules covering the convex hull of `points`. First a part is cut in two
 /// while that shrinks the union's volume by at least `gain` of it; then, as
 /// k-means does, each sample of the solid goes to the capsule that holds it
 /// deepest and each capsule is refitted around its samples, while the union
-/// shrinks. Every sample ends at least `depth` inside its capsule.
+/// shrinks; last the segments are moved together (refine). Every sample ends
+/// inside a capsule.
 std::vector<Capsule> fitLink(const std::vector<Eigen::Vector3d>& points, int maxCapsules,
                              double gain, double spacing, std::mt19937& rng) {
   const VolumeProbe probe(points, rng);
@@ -268,7 +312,6 @@ std::vector<Capsule> fitLink(const std::vector<Eigen::Vector3d>& points, int max
     parts.push_back(std::move(chosenSplit[1]));
   }
   std::vector<Capsule> capsules = capsulesOf(parts);
-  if (capsules.size() == 1) return capsules;
   const std::vector<Eigen::Vector3d> cloud = samples(bench::convexHull(points, "link"), spacing);
   int volume = probe.inside(capsules);
   for (int round = 0; round < 12; ++round) {
@@ -287,7 +330,7 @@ std::vector<Capsule> fitLink(const std::vector<Eigen::Vector3d>& points, int max
     capsules = next;
     volume = after;
   }
-  return capsules;
+  return refine(capsules, cloud, probe);
 }
 
 /// Distance from p to the triangle abc.

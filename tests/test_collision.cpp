@@ -233,8 +233,8 @@ TEST(CollisionChecker, FieldBodiesCoverTheJudgesMeshesTightly) {
       "bodies only %d, meshes only %d\n",
       trials, 100.0 * agree / trials, bothHit, bodiesOnly, meshOnly);
   EXPECT_EQ(meshOnly, 0);
-  // Issue 12 asks for 97 %: not reached by these capsules (93.7 %; four per
-  // link reach 93.9 %). Held here so that it cannot fall back.
+  // Issue 12 asks for 97 %: not reached by these capsules (94.2 %; up to four
+  // per link reach 94.5 %). Held here so that it cannot fall back.
   EXPECT_GE(agree, 0.93 * trials);
   EXPECT_GT(bothHit, trials / 10);
 }
