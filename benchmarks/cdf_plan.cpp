@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -22,6 +23,7 @@
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/experiments/ProblemFactory.h"
 #include "cdf_mppi/ompl/JointStateMap.h"
+#include "cdf_mppi/scene/MoveItScene.h"
 
 using namespace cdf_mppi;
 namespace co = cdf_mppi::planning;
@@ -53,6 +55,18 @@ Eigen::VectorXd parseConfiguration(const std::string& text, const std::string& w
   return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
 }
 
+/// "name=value" pairs of --joints.
+std::map<std::string, double> parseJoints(const std::vector<std::string>& items) {
+  std::map<std::string, double> joints;
+  for (const std::string& item : items) {
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw Error("--joints: '" + item + "' is not NAME=VALUE");
+    joints[item.substr(0, eq)] = parseConfiguration(item.substr(eq + 1), "--joints " + item)[0];
+  }
+  return joints;
+}
+
 void writePath(const std::string& out, const co::Problem& problem,
                const ::ompl::geometric::PathGeometric& path, const nlohmann::json& summary) {
   const co::JointStateMap joints(problem.setup->getStateSpace(), "cdf_plan");
@@ -82,6 +96,7 @@ void writePath(const std::string& out, const co::Problem& problem,
 
 int main(int argc, char** argv) {
   std::string urdf, srdf, scenePath, start, goal, plannerName, out, libraryPath;
+  std::vector<std::string> joints;
   double seconds = 5.0;
   po::options_description desc("cdf_plan options");
   desc.add_options()("help", "show this help")("urdf", po::value(&urdf), "robot URDF (required)")(
@@ -89,6 +104,9 @@ int main(int argc, char** argv) {
       "scene", po::value(&scenePath), "obstacles: .json or MoveIt PlanningScene .yaml (required)")(
       "start", po::value(&start), "start joint values, e.g. \"0.1 -0.2 ...\" (rad, required)")(
       "goal", po::value(&goal), "goal joint values (rad, required)")(
+      "joints", po::value(&joints)->multitoken(),
+      "joints held still, NAME=VALUE ... (a gripper's opening: "
+      "panda_finger_joint1=0.02); over the scene's and the URDF's values")(
       "planner", po::value(&plannerName)->default_value("CDF-MPPI+guided"),
       "CDF-MPPI, CDF-MPPI+restarts, CDF-MPPI+safe, CDF-MPPI+guided, RRT, RRTConnect, PRM, "
       "RRTstar, BITstar, KPIECE1")("time", po::value(&seconds)->default_value(5.0),
@@ -106,7 +124,8 @@ int main(int argc, char** argv) {
       if (value->empty()) throw Error(std::string(name) + " is required (see --help)");
     ::ompl::msg::setLogLevel(::ompl::msg::LOG_WARN);
     co::ProblemOptions options;
-    const RobotModel robot = RobotModel::loadUrdf(urdf);
+    options.heldJoints = parseJoints(joints);
+    const RobotModel robot = co::sceneRobot(urdf, loadSceneFile(scenePath), options.heldJoints);
     if (robot.dof() > 2) {
       if (libraryPath.empty()) libraryPath = bench::defaultLibraryPath(robot, "full");
       options.library = bench::cachedLibrary(robot, libraryPath, "full", 2);

@@ -2,9 +2,12 @@
 // and every malformed input refused with a message naming the object.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <string>
 
+#include "cdf_mppi/DataPath.h"
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/experiments/ProblemFactory.h"
 #include "cdf_mppi/experiments/Scenarios.h"
 #include "cdf_mppi/scene/MoveItScene.h"
 
@@ -13,7 +16,8 @@ using namespace cdf_mppi;
 namespace {
 
 /// A scene of one collision object with one primitive.
-std::string oneObject(const std::string& primitive, const std::string& orientation = "x: 0.0, y: 0.0, z: 0.0, w: 1.0") {
+std::string oneObject(const std::string& primitive,
+                      const std::string& orientation = "x: 0.0, y: 0.0, z: 0.0, w: 1.0") {
   return "world:\n  collision_objects:\n    - id: thing\n      pose:\n        position: {x: 1.0, "
          "y: 0.0, z: 0.0}\n        orientation: {" +
          orientation + "}\n      primitives:\n        - " + primitive +
@@ -117,4 +121,53 @@ TEST(MoveItScene, NormalisesAQuaternionRoundedInExport) {
       "rounded.yaml");
   const Eigen::Matrix3d r = scene.obstacles()[0].pose.linear();
   EXPECT_NEAR((r * r.transpose() - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-12);
+}
+
+// A user's gripper opening comes with the scene (MoveIt's robot state or the
+// JSON's "joints") or the command line, and holds only joints not planned.
+TEST(SceneRobot, HoldsTheJointsTheSceneGivesThatTheRobotDoesNotPlan) {
+  const std::string dir = testing::TempDir();
+  std::ofstream(dir + "/grip.yaml") << R"(robot_state:
+  joint_state:
+    name: [panda_joint1, panda_finger_joint1, panda_finger_joint2]
+    position: [0.5, 0.02, 0.02]
+world:
+  collision_objects: []
+)";
+  const Scene scene = loadSceneFile(dir + "/grip.yaml");
+  ASSERT_EQ(scene.jointValues().size(), 3u);
+  const std::string urdf = dataPath("robots/panda/panda.urdf");
+  const auto opening = [](const RobotModel& robot) {
+    return robot.joints()[robot.findJoint("panda_finger_joint1")].heldValue;
+  };
+  const RobotModel robot = planning::sceneRobot(urdf, scene, {});
+  EXPECT_EQ(robot.dof(), 7u);  // panda_joint1 stays planned
+  EXPECT_DOUBLE_EQ(opening(robot), 0.02);
+  EXPECT_DOUBLE_EQ(opening(planning::sceneRobot(urdf, scene, {{"panda_finger_joint1", 0.03}})),
+                   0.03);
+  EXPECT_DOUBLE_EQ(opening(planning::sceneRobot(urdf, Scene(), {})), 0.04);  // the URDF's
+  // The JSON form, and what is refused: a joint the robot lacks, an opening
+  // past the finger's limit.
+  std::ofstream(dir + "/wide.json")
+      << R"({"joints": {"panda_finger_joint1": 0.06}, "obstacles": []})";
+  const Scene wide = loadSceneFile(dir + "/wide.json");
+  EXPECT_DOUBLE_EQ(wide.jointValues().at("panda_finger_joint1"), 0.06);
+  EXPECT_NE(Scene::parse(wide.toJson(), "round trip").jointValues().count("panda_finger_joint1"),
+            0u);
+  try {
+    planning::sceneRobot(urdf, wide, {});
+    ADD_FAILURE() << "an opening of 0.06 m was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'panda_finger_joint1': value 0.06 is outside its limits"),
+              std::string::npos)
+        << e.what();
+  }
+  Scene stranger;
+  stranger.setJointValue("tool_changer", 1.0);
+  try {
+    planning::sceneRobot(urdf, stranger, {});
+    ADD_FAILURE() << "an unknown joint was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("joint 'tool_changer'"), std::string::npos) << e.what();
+  }
 }

@@ -185,14 +185,34 @@ Problem pandaProblem(int scenario, std::size_t trial, const ProblemOptions& opti
   return p;
 }
 
+RobotModel sceneRobot(const std::string& urdfPath, const Scene& scene,
+                      const std::map<std::string, double>& heldJoints) {
+  RobotModel::LoadOptions options;
+  options.heldJointValues = heldJoints;
+  RobotModel robot = RobotModel::loadUrdf(urdfPath, options);
+  bool more = false;
+  for (const auto& [name, value] : scene.jointValues()) {
+    if (heldJoints.count(name)) continue;
+    const int index = robot.findJoint(name);
+    if (index < 0)
+      throw Error("the scene gives joint '" + name + "' a position, but " + urdfPath +
+                  " has no such joint");
+    const Joint& joint = robot.joints()[index];
+    if (joint.activeIndex >= 0 || joint.mimicOf >= 0 || !joint.movable()) continue;
+    options.heldJointValues[name] = value;
+    more = true;
+  }
+  return more ? RobotModel::loadUrdf(urdfPath, options) : robot;
+}
+
 Problem sceneProblem(const std::string& urdfPath, const std::string& srdfPath,
                      const std::string& scenePath, const Eigen::VectorXd& start,
                      const Eigen::VectorXd& goal, const ProblemOptions& options) {
   Problem p;
-  p.robot = std::make_shared<const RobotModel>(RobotModel::loadUrdf(urdfPath));
+  p.scene = loadSceneFile(scenePath);
+  p.robot = std::make_shared<const RobotModel>(sceneRobot(urdfPath, p.scene, options.heldJoints));
   p.name = p.robot->name() + " in " + scenePath;
   p.checkerOptions.srdfPath = srdfPath;
-  p.scene = loadSceneFile(scenePath);
   p.start = start;
   p.goal = goal;
   const bool planar = p.robot->dof() == 2;

@@ -138,6 +138,18 @@ void addObject(const YAML::Node& object, std::size_t index, const Context& sourc
   }
 }
 
+/// robot_state.joint_state: name and position lists of the same length.
+void readJointState(const YAML::Node& state, const Context& at, Scene& scene) {
+  if (!state || !state.IsMap() || !state["joint_state"]) return;
+  const YAML::Node js = state["joint_state"];
+  const YAML::Node names = js["name"], positions = js["position"];
+  if (!names && !positions) return;
+  if (!names.IsSequence() || !positions.IsSequence() || names.size() != positions.size())
+    at.fail("robot_state.joint_state: 'name' and 'position' must be lists of one length");
+  for (std::size_t i = 0; i < names.size(); ++i)
+    scene.setJointValue(names[i].as<std::string>(), positions[i].as<double>());
+}
+
 }  // namespace
 
 Scene parseMoveItScene(const std::string& yaml, const std::string& source) {
@@ -157,6 +169,7 @@ Scene parseMoveItScene(const std::string& yaml, const std::string& source) {
   try {
     for (std::size_t i = 0; i < objects.size(); ++i)
       addObject(objects[i], i, at, scene);
+    readJointState(root["robot_state"], at, scene);
   } catch (const YAML::Exception& e) {
     at.fail(std::string("malformed scene: ") + e.what());
   } catch (const Error& e) {

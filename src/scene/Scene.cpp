@@ -211,8 +211,21 @@ Scene Scene::parse(const std::string& text, const std::string& source) {
   if (!root.is_object() || !root.contains("obstacles") || !root["obstacles"].is_array())
     throw Error(source + ": expected an object with an array field 'obstacles'");
   for (const auto& item : root.items())
-    if (item.key() != "obstacles") throw Error(source + ": unknown field '" + item.key() + "'");
+    if (item.key() != "obstacles" && item.key() != "joints")
+      throw Error(source + ": unknown field '" + item.key() + "'");
   Scene scene;
+  if (root.contains("joints")) {
+    if (!root["joints"].is_object())
+      throw Error(source + ": 'joints' must map joint names to positions");
+    for (const auto& [name, value] : root["joints"].items()) {
+      if (!value.is_number()) throw Error(source + ": joints['" + name + "'] is not a number");
+      try {
+        scene.setJointValue(name, value.get<double>());
+      } catch (const Error& e) {
+        throw Error(source + ": " + e.what());
+      }
+    }
+  }
   const json& list = root["obstacles"];
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string where = source + ": obstacles[" + std::to_string(i) + "]";
@@ -258,7 +271,15 @@ std::string Scene::toJson() const {
     }
     list.push_back(node);
   }
-  return json{{"obstacles", list}}.dump(1);
+  json root{{"obstacles", list}};
+  if (!jointValues_.empty()) root["joints"] = jointValues_;
+  return root.dump(1);
+}
+
+void Scene::setJointValue(const std::string& joint, double value) {
+  if (!std::isfinite(value))
+    throw Error("joint '" + joint + "': position " + std::to_string(value) + " is not finite");
+  jointValues_[joint] = value;
 }
 
 void Scene::save(const std::string& path) const {

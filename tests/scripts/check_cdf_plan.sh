@@ -3,7 +3,7 @@
 # two-link problem given as a MoveIt PlanningScene YAML, with CDF-MPPI+guided
 # and RRTConnect (each path free under the exact checker at 0.001 rad, else
 # cdf_plan exits non-zero), and its refusals of a start in collision and of a
-# goal of the wrong length.
+# goal of the wrong length, of an unknown held joint.
 set -euo pipefail
 bin=$1 src=$2 work=$3
 rm -rf "$work"
@@ -28,4 +28,7 @@ refused() {  # refused EXPECTED_TEXT ARGS...: cdf_plan fails, naming what is wro
 refused "start is in collision: link" --start "-0.7853982 0" --goal "-2.1 -0.9"
 refused "goal: configuration has 3 values" --start "2.1 1.2" --goal "-2.1 -0.9 0.3"
 refused "is not a number" --start "2.1 one" --goal "-2.1 -0.9"
-echo "cdf_plan: two planners solved, three bad queries refused"
+refused "held joint 'gripper' is not a joint of the robot" --start "2.1 1.2" --goal "-2.1 -0.9" \
+  --joints gripper=0.02
+refused "is not NAME=VALUE" --start "2.1 1.2" --goal "-2.1 -0.9" --joints 0.02
+echo "cdf_plan: two planners solved, five bad queries refused"

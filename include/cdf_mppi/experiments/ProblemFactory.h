@@ -54,6 +54,9 @@ struct ProblemOptions {
   std::shared_ptr<const ContactLibrary> library;
   int gridResolution = 1024;  ///< GridCdf nodes per joint
   std::uint64_t seed = 1;     ///< seed of the trial draws
+  /// Joints held at these positions (the command line's --joints); they win
+  /// over the scene's joint values and the URDF's defaults.
+  std::map<std::string, double> heldJoints;
 };
 
 /// Table `tab:hyper2d` ("Ours") with the covariance floor and temperature of
@@ -77,9 +80,18 @@ Problem twoLinkProblem(int trial = -1, const ProblemOptions& options = ProblemOp
 /// options.seed, judged with robots/panda/panda.srdf. Needs options.library.
 Problem pandaProblem(int scenario, std::size_t trial, const ProblemOptions& options);
 
+/// The robot of a URDF as a scene holds it: `heldJoints` held, then every
+/// joint the scene gives a value that the robot does not plan (a MoveIt
+/// robot state lists the arm's joints too: those stay planned; a mimic joint
+/// follows its master). A joint the scene names that the robot lacks is an
+/// Error naming it.
+RobotModel sceneRobot(const std::string& urdfPath, const Scene& scene,
+                      const std::map<std::string, double>& heldJoints);
+
 /// A robot from a URDF (with an optional SRDF) among the obstacles of a
-/// scene file, from `start` to `goal`. Throws Error naming the file or the
-/// configuration at fault.
+/// scene file, from `start` to `goal`, held as sceneRobot says with
+/// options.heldJoints. Throws Error naming the file or the configuration at
+/// fault.
 Problem sceneProblem(const std::string& urdfPath, const std::string& srdfPath,
                      const std::string& scenePath, const Eigen::VectorXd& start,
                      const Eigen::VectorXd& goal, const ProblemOptions& options);

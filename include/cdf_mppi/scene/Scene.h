@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <unordered_set>
 #include <vector>
@@ -80,6 +81,13 @@ class Scene {
   const std::vector<Obstacle>& obstacles() const { return obstacles_; }
   bool empty() const { return obstacles_.empty(); }
 
+  /// Positions of the robot's joints the scene states (JSON's "joints": {name:
+  /// value}; MoveIt's robot_state.joint_state): a gripper's opening, say.
+  /// Those of joints the robot does not plan hold them (sceneRobot).
+  const std::map<std::string, double>& jointValues() const { return jointValues_; }
+  /// Throws Error when the value is not finite.
+  void setJointValue(const std::string& joint, double value);
+
   /// Shapes for the exact checker; a point cloud becomes one ball per point.
   std::vector<PlacedShape> collisionShapes() const;
   /// Balls for the distance field: spheres as they are, a cloud's points with
@@ -95,6 +103,7 @@ class Scene {
   // For add(): a scan of obstacles_ for each made n obstacles cost n^2 / 2
   // comparisons (50000 took 3 s to load, a million would take 20 minutes).
   std::unordered_set<std::string> ids_;
+  std::map<std::string, double> jointValues_;
 };
 
 }  // namespace cdf_mppi
