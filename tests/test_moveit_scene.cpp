@@ -2,7 +2,9 @@
 // and every malformed input refused with a message naming the object.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <random>
 #include <string>
 
 #include "cdf_mppi/DataPath.h"
@@ -105,7 +107,11 @@ TEST(MoveItScene, RefusesMalformedInputNamingTheObject) {
   expectRefusal("world: {collision_objects: [{id: a, primitives: [{type: 2, dimensions: [0.1]}]}]}",
                 "1 primitives but 0 primitive_poses");
   expectRefusal("world: {collision_objects: [{id: m, meshes: [{triangles: []}]}]}",
-                "object 'm': 'meshes' are not supported yet");
+                "object 'm': 1 meshes but 0 mesh_poses");
+  expectRefusal(
+      "world: {collision_objects: [{id: m, meshes: [{vertices: [], triangles: []}], "
+      "mesh_poses: [{}]}]}",
+      "obstacle 'm': mesh has no triangles");
   expectRefusal("world: {collision_objects: [}", "malformed YAML");
   expectRefusal("name: nothing", "no 'world.collision_objects'");
   expectRefusal(oneObject("{type: 2, dimensions: [0.1]}") +
@@ -169,5 +175,87 @@ world:
     ADD_FAILURE() << "an unknown joint was accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("joint 'tool_changer'"), std::string::npos) << e.what();
+  }
+}
+
+// A mesh obstacle as users have one: a file (found beside the scene), inline
+// in the JSON, or a MoveIt shape_msgs/Mesh. The checker sees the solid, the
+// field balls on its surface no further apart than the spacing.
+TEST(MeshObstacles, FromAFileInlineAndMoveItAgree) {
+  const std::string dir = testing::TempDir();
+  // A unit tetrahedron, scaled by 0.2 and moved to x = 1.
+  std::ofstream(dir + "/tetra.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+                                       "f 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n";
+  std::ofstream(dir + "/file.json") << R"({"obstacles": [{"id": "jig", "type": "mesh",
+    "file": "tetra.obj", "scale": [0.2, 0.2, 0.2], "center": [1, 0, 0]}]})";
+  std::ofstream(dir + "/inline.json") << R"({"obstacles": [{"id": "jig", "type": "mesh",
+    "vertices": [[0, 0, 0], [0.2, 0, 0], [0, 0.2, 0], [0, 0, 0.2]],
+    "triangles": [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]], "center": [1, 0, 0]}]})";
+  std::ofstream(dir + "/moveit.yaml") << R"(world:
+  collision_objects:
+    - id: jig
+      pose: {position: {x: 1, y: 0, z: 0}, orientation: {x: 0, y: 0, z: 0, w: 1}}
+      meshes:
+        - vertices: [{x: 0, y: 0, z: 0}, {x: 0.2, y: 0, z: 0}, {x: 0, y: 0.2, z: 0}, {x: 0, y: 0, z: 0.2}]
+          triangles: [{vertex_indices: [0, 2, 1]}, {vertex_indices: [0, 1, 3]},
+                      {vertex_indices: [1, 2, 3]}, {vertex_indices: [0, 3, 2]}]
+      mesh_poses: [{position: {x: 0, y: 0, z: 0}, orientation: {x: 0, y: 0, z: 0, w: 1}}]
+)";
+  for (const std::string file : {"file.json", "inline.json", "moveit.yaml"}) {
+    const Scene scene = loadSceneFile(dir + "/" + file);
+    ASSERT_EQ(scene.obstacles().size(), 1u) << file;
+    const std::vector<PlacedShape> shapes = scene.collisionShapes();
+    ASSERT_EQ(shapes.size(), 1u);
+    EXPECT_EQ(shapes[0].shape.type, Shape::Type::Mesh);
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+    for (const Eigen::Vector3d& v : shapes[0].shape.mesh->vertices)
+      lo = lo.cwiseMin(shapes[0].pose * v), hi = hi.cwiseMax(shapes[0].pose * v);
+    EXPECT_LT((lo - Eigen::Vector3d(1, 0, 0)).norm() + (hi - Eigen::Vector3d(1.2, 0.2, 0.2)).norm(),
+              1e-9)
+        << file;
+    // Every surface point within the spacing of a ball: sample the faces.
+    const double spacing = 0.02;
+    const std::vector<Sphere> balls = scene.spheres(spacing);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    double worst = 0.0;
+    const auto& m = *shapes[0].shape.mesh;
+    for (int k = 0; k < 2000; ++k) {
+      const Eigen::Vector3i& t = m.triangles[k % m.triangles.size()];
+      double u = unit(rng), v = unit(rng);
+      if (u + v > 1) u = 1 - u, v = 1 - v;
+      const Eigen::Vector3d p =
+          shapes[0].pose * (m.vertices[t[0]] + u * (m.vertices[t[1]] - m.vertices[t[0]]) +
+                            v * (m.vertices[t[2]] - m.vertices[t[0]]));
+      double nearest = 1e9;
+      for (const Sphere& b : balls)
+        nearest = std::min(nearest, (b.centre - p).norm());
+      worst = std::max(worst, nearest);
+    }
+    EXPECT_LT(worst, spacing / std::sqrt(3.0) + 1e-9) << file;
+    // The round trip writes the mesh inline.
+    EXPECT_EQ(Scene::parse(scene.toJson(), "round trip").obstacles()[0].mesh->triangles.size(), 4u);
+  }
+  // Refusals name the file and the field.
+  std::ofstream(dir + "/missing.json") << R"({"obstacles": [{"id": "jig", "type": "mesh",
+    "file": "nowhere.stl", "center": [0, 0, 0]}]})";
+  std::ofstream(dir + "/badindex.yaml") << R"(world:
+  collision_objects:
+    - id: jig
+      meshes:
+        - vertices: [{x: 0, y: 0, z: 0}]
+          triangles: [{vertex_indices: [0, 0, 7]}]
+      mesh_poses: [{}]
+)";
+  for (const auto& [file, expected] :
+       {std::pair<std::string, std::string>{"missing.json", "nowhere.stl' does not exist"},
+        {"badindex.yaml", "vertex index 7 is not one of the 1 vertices"}}) {
+    try {
+      loadSceneFile(dir + "/" + file);
+      ADD_FAILURE() << file << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(file), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
   }
 }

@@ -83,7 +83,7 @@ TEST(Scene, WrongFieldsAreNamed) {
                 .find("field 'center' must be [x, y, z]"),
             std::string::npos);
   EXPECT_NE(parseError(R"({"obstacles": [{"id": "a", "type": "cone", "center": [0,0,0]}]})")
-                .find("field 'type' must be sphere, box, cylinder or points"),
+                .find("field 'type' must be sphere, box, cylinder, points or mesh"),
             std::string::npos);
   EXPECT_NE(parseError(R"({"obstacles": [{"id": "a", "type": "sphere", "center": [0,0,0]}]})")
                 .find("field 'radius' is missing"),

@@ -117,24 +117,71 @@ Obstacle primitiveObstacle(const YAML::Node& primitive, const Eigen::Isometry3d&
   }
 }
 
+/// A shape_msgs/Mesh: vertices {x, y, z}, triangles {vertex_indices: [i, j, k]}.
+Obstacle meshObstacle(const YAML::Node& node, const Eigen::Isometry3d& placement, std::string id,
+                      const Context& at) {
+  Obstacle o;
+  o.id = std::move(id);
+  o.pose = placement;
+  o.type = Obstacle::Type::Mesh;
+  auto mesh = std::make_shared<Mesh>();
+  mesh->source = at.where();
+  const YAML::Node vertices = node["vertices"], triangles = node["triangles"];
+  if (!vertices || !vertices.IsSequence() || !triangles || !triangles.IsSequence())
+    at.fail("a mesh needs 'vertices' and 'triangles' lists");
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
+    const Context v = at / ("vertex " + std::to_string(i));
+    mesh->vertices.emplace_back(number(vertices[i], "x", v), number(vertices[i], "y", v),
+                                number(vertices[i], "z", v));
+  }
+  for (std::size_t i = 0; i < triangles.size(); ++i) {
+    const YAML::Node corners = triangles[i]["vertex_indices"];
+    const Context t = at / ("triangle " + std::to_string(i));
+    if (!corners || !corners.IsSequence() || corners.size() != 3)
+      t.fail("needs 3 'vertex_indices'");
+    Eigen::Vector3i corner;
+    for (int k = 0; k < 3; ++k) {
+      const long long c = corners[k].as<long long>(-1);
+      if (c < 0 || c >= static_cast<long long>(mesh->vertices.size()))
+        t.fail("vertex index " + corners[k].as<std::string>("?") + " is not one of the " +
+               std::to_string(mesh->vertices.size()) + " vertices");
+      corner[k] = static_cast<int>(c);
+    }
+    mesh->triangles.push_back(corner);
+  }
+  o.mesh = std::move(mesh);
+  return o;
+}
+
 void addObject(const YAML::Node& object, std::size_t index, const Context& source, Scene& scene) {
   const std::string id =
       object["id"] ? object["id"].as<std::string>() : "object_" + std::to_string(index);
   const Context at = source / ("object '" + id + "'");
   if (object["operation"] && object["operation"].as<int>() == kRemove) return;
-  if (object["meshes"] && object["meshes"].size() > 0)
-    at.fail("'meshes' are not supported yet (give the mesh as primitives)");
   const Eigen::Isometry3d objectPose = pose(object["pose"], at / "pose");
   const YAML::Node primitives = object["primitives"], poses = object["primitive_poses"];
+  const YAML::Node meshes = object["meshes"], meshPoses = object["mesh_poses"];
   const std::size_t count = primitives ? primitives.size() : 0;
+  const std::size_t meshCount = meshes ? meshes.size() : 0;
   if ((poses ? poses.size() : 0) != count)
     at.fail(std::to_string(count) + " primitives but " + std::to_string(poses ? poses.size() : 0) +
             " primitive_poses");
+  if ((meshPoses ? meshPoses.size() : 0) != meshCount)
+    at.fail(std::to_string(meshCount) + " meshes but " +
+            std::to_string(meshPoses ? meshPoses.size() : 0) + " mesh_poses");
+  // One shape keeps the object's id; several are id/0, id/1, ..., meshes last.
+  const auto shapeId = [&](std::size_t k) {
+    return count + meshCount == 1 ? id : id + "/" + std::to_string(k);
+  };
   for (std::size_t i = 0; i < count; ++i) {
     const Context p = at / ("primitive " + std::to_string(i));
     const Eigen::Isometry3d placement = objectPose * pose(poses[i], p / "pose");
-    scene.add(primitiveObstacle(primitives[i], placement,
-                                count == 1 ? id : id + "/" + std::to_string(i), p));
+    scene.add(primitiveObstacle(primitives[i], placement, shapeId(i), p));
+  }
+  for (std::size_t i = 0; i < meshCount; ++i) {
+    const Context m = at / ("mesh " + std::to_string(i));
+    const Eigen::Isometry3d placement = objectPose * pose(meshPoses[i], m / "pose");
+    scene.add(meshObstacle(meshes[i], placement, shapeId(count + i), m));
   }
 }
 

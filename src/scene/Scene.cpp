@@ -1,6 +1,8 @@
 #include "cdf_mppi/scene/Scene.h"
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <nlohmann/json.hpp>
@@ -26,6 +28,8 @@ const char* typeName(Obstacle::Type type) {
       return "cylinder";
     case Obstacle::Type::PointCloud:
       return "points";
+    case Obstacle::Type::Mesh:
+      return "mesh";
   }
   return "?";
 }
@@ -33,7 +37,8 @@ const char* typeName(Obstacle::Type type) {
 /// Reads one obstacle object, naming the obstacle and field in every error.
 class ObstacleReader {
  public:
-  ObstacleReader(const json& node, std::string where) : node_(node), where_(std::move(where)) {}
+  ObstacleReader(const json& node, std::string where, std::string baseDir)
+      : node_(node), where_(std::move(where)), baseDir_(std::move(baseDir)) {}
 
   Obstacle read() {
     if (!node_.is_object()) fail("must be an object");
@@ -65,8 +70,13 @@ class ObstacleReader {
       if (!points.is_array()) fail("field 'points' must be an array of [x, y, z]");
       for (std::size_t i = 0; i < points.size(); ++i)
         o.points.push_back(toVector(points[i], "points[" + std::to_string(i) + "]"));
+    } else if (type == "mesh") {
+      o.type = Obstacle::Type::Mesh;
+      allow({"id", "type", "center", "rpy", "file", "scale", "vertices", "triangles"});
+      o.pose = pose();
+      o.mesh = node_.contains("file") ? meshFile() : inlineMesh();
     } else {
-      fail("field 'type' must be sphere, box, cylinder or points, got '" + type + "'");
+      fail("field 'type' must be sphere, box, cylinder, points or mesh, got '" + type + "'");
     }
     return o;
   }
@@ -112,8 +122,48 @@ class ObstacleReader {
     return t;
   }
 
+  std::shared_ptr<const Mesh> meshFile() const {
+    if (node_.contains("vertices") || node_.contains("triangles"))
+      fail("a mesh has a 'file' or 'vertices' and 'triangles', not both");
+    const Eigen::Vector3d scale =
+        node_.contains("scale") ? vector("scale") : Eigen::Vector3d::Ones();
+    if (!(scale.array() > 0).all() || !scale.allFinite())
+      fail("field 'scale' must be positive and finite");
+    const std::string file = string("file");
+    const std::filesystem::path path = std::filesystem::path(baseDir_) / file;
+    try {
+      return loadMesh(path.string(), scale);
+    } catch (const Error& e) {
+      fail(std::string("field 'file': ") + e.what());
+    }
+  }
+  std::shared_ptr<const Mesh> inlineMesh() const {
+    auto mesh = std::make_shared<Mesh>();
+    mesh->source = where_;
+    const json& vertices = field("vertices");
+    const json& triangles = field("triangles");
+    if (!vertices.is_array() || !triangles.is_array())
+      fail("fields 'vertices' and 'triangles' must be arrays");
+    for (std::size_t i = 0; i < vertices.size(); ++i)
+      mesh->vertices.push_back(toVector(vertices[i], "vertices[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < triangles.size(); ++i) {
+      const json& t = triangles[i];
+      const std::string name = "triangles[" + std::to_string(i) + "]";
+      if (!t.is_array() || t.size() != 3) fail("field '" + name + "' must be [i, j, k]");
+      Eigen::Vector3i corner;
+      for (int k = 0; k < 3; ++k) {
+        if (!t[k].is_number_unsigned() || t[k].get<std::size_t>() >= vertices.size())
+          fail("field '" + name + "' must index the " + std::to_string(vertices.size()) +
+               " vertices, got " + t.dump());
+        corner[k] = t[k].get<int>();
+      }
+      mesh->triangles.push_back(corner);
+    }
+    return mesh;
+  }
+
   const json& node_;
-  std::string where_;
+  std::string where_, baseDir_;
 };
 
 void requireDimension(bool ok, const Obstacle& o, const char* field, double value) {
@@ -166,6 +216,15 @@ void validate(const Obstacle& o) {
       if (o.points.empty()) throw Error("obstacle '" + o.id + "': point cloud has no points");
       for (const Eigen::Vector3d& p : o.points)
         requireNear(p, o, "a point");
+      break;
+    case Obstacle::Type::Mesh:
+      if (!o.mesh || o.mesh->triangles.empty())
+        throw Error("obstacle '" + o.id + "': mesh has no triangles");
+      for (const Eigen::Vector3d& v : o.mesh->vertices)
+        requireNear(v, o, "a mesh vertex");
+      for (const Eigen::Vector3i& t : o.mesh->triangles)
+        if ((t.array() < 0).any() || (t.array() >= static_cast<int>(o.mesh->vertices.size())).any())
+          throw Error("obstacle '" + o.id + "': a triangle indexes no vertex");
       break;
   }
 }
@@ -229,7 +288,8 @@ Scene Scene::parse(const std::string& text, const std::string& source) {
   const json& list = root["obstacles"];
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string where = source + ": obstacles[" + std::to_string(i) + "]";
-    Obstacle o = ObstacleReader(list[i], where).read();
+    Obstacle o =
+        ObstacleReader(list[i], where, std::filesystem::path(source).parent_path().string()).read();
     try {
       scene.add(std::move(o));
     } catch (const Error& e) {
@@ -266,6 +326,18 @@ std::string Scene::toJson() const {
           points.push_back(cdf_mppi::toJson(p));
         node["points"] = points;
         node["radius"] = o.radius;
+        break;
+      }
+      case Obstacle::Type::Mesh: {
+        node["center"] = cdf_mppi::toJson(o.pose.translation());
+        node["rpy"] = cdf_mppi::toJson(rpy);
+        json vertices = json::array(), triangles = json::array();
+        for (const Eigen::Vector3d& v : o.mesh->vertices)
+          vertices.push_back(cdf_mppi::toJson(v));
+        for (const Eigen::Vector3i& t : o.mesh->triangles)
+          triangles.push_back(json::array({t[0], t[1], t[2]}));
+        node["vertices"] = vertices;
+        node["triangles"] = triangles;
         break;
       }
     }
@@ -309,6 +381,9 @@ std::vector<PlacedShape> Scene::collisionShapes() const {
           shapes.push_back({Shape::sphere(std::max(o.radius, 1e-9)), pose, o.id});
         }
         break;
+      case Obstacle::Type::Mesh:
+        shapes.push_back({Shape::fromMesh(o.mesh), o.pose, o.id});
+        break;
     }
   }
   return shapes;
@@ -343,6 +418,15 @@ std::vector<Eigen::Vector2d> rectangleGrid(double a, double b, double spacing) {
   return points;
 }
 
+/// Pieces each edge of the triangle is cut into, so that no piece is longer
+/// than `spacing`: every point of it is then within spacing / sqrt(3) of a
+/// corner of a piece.
+double triangleDivisions(const Mesh& mesh, const Eigen::Vector3i& t, double spacing) {
+  const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]],
+                        &c = mesh.vertices[t[2]];
+  return divisions(std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()}), spacing);
+}
+
 /// The balls Scene::spheres makes for `o`; for a cylinder's caps, those of
 /// the square grid around them, of which it keeps the ones on the disc.
 double sphereCount(const Obstacle& o, double spacing) {
@@ -361,6 +445,14 @@ double sphereCount(const Obstacle& o, double spacing) {
     case Obstacle::Type::Cylinder:
       return (divisions(o.length, spacing) + 1) * around(o.radius, spacing) +
              2 * gridPoints(o.radius, o.radius, spacing);
+    case Obstacle::Type::Mesh: {
+      double count = 0;
+      for (const Eigen::Vector3i& t : o.mesh->triangles) {
+        const double n = triangleDivisions(*o.mesh, t, spacing);
+        count += (n + 1) * (n + 2) / 2;
+      }
+      return count;
+    }
   }
   return 0;
 }
@@ -380,8 +472,23 @@ std::string dimensions(const Obstacle& o) {
     case Obstacle::Type::Cylinder:
       text << "cylinder of radius " << o.radius << " m, length " << o.length << " m";
       break;
+    case Obstacle::Type::Mesh:
+      text << "mesh of " << o.mesh->triangles.size() << " triangles";
+      break;
   }
   return text.str();
+}
+
+void addMeshSurface(const Obstacle& o, double spacing, int index, std::vector<Sphere>& out) {
+  const Mesh& mesh = *o.mesh;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const int n = static_cast<int>(triangleDivisions(mesh, t, spacing));
+    const Eigen::Vector3d a = o.pose * mesh.vertices[t[0]], b = o.pose * mesh.vertices[t[1]],
+                          c = o.pose * mesh.vertices[t[2]];
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j)
+        out.push_back({a + (b - a) * i / n + (c - a) * j / n, spacing, index});
+  }
 }
 
 void addBoxSurface(const Obstacle& o, double spacing, int index, std::vector<Sphere>& out) {
@@ -455,6 +562,9 @@ std::vector<Sphere> Scene::spheres(double spacing, std::size_t maxSpheres) const
         break;
       case Obstacle::Type::Cylinder:
         addCylinderSurface(o, spacing, index, out);
+        break;
+      case Obstacle::Type::Mesh:
+        addMeshSurface(o, spacing, index, out);
         break;
     }
   }

@@ -13,16 +13,19 @@ namespace cdf_mppi {
 /// `pose` (position, orientation as a quaternion x y z w) and `primitives`
 /// with their `primitive_poses` (relative to the object's pose): BOX
 /// (type 1, dimensions x y z), SPHERE (2, radius) and CYLINDER (3, height,
-/// radius, along its local z). Poses are in the robot's base frame (the
-/// object's `header.frame_id` is not resolved: export the scene in the base
-/// frame). A collision object with several primitives becomes one obstacle
-/// per primitive, `<id>/<index>`. An object whose `operation` is REMOVE (1)
-/// is skipped.
+/// radius, along its local z), and `meshes` (shape_msgs/Mesh: `vertices` x y
+/// z, `triangles` with `vertex_indices`) with their `mesh_poses`. Poses are
+/// in the robot's base frame (the object's `header.frame_id` is not
+/// resolved: export the scene in the base frame). A collision object with
+/// several shapes becomes one obstacle per shape, `<id>/<index>`, meshes
+/// after primitives. An object whose `operation` is REMOVE (1) is skipped.
+/// `robot_state.joint_state` gives the scene's joint positions
+/// (Scene::jointValues).
 ///
 /// Refused with an Error naming the source, the object and the field: an
-/// unknown or unsupported primitive type (CONE, type 4, and `meshes` are not
-/// read yet), missing or non-positive dimensions, primitives and poses of
-/// different counts, a quaternion whose norm is off 1 by more than 1e-3 (a
+/// unknown or unsupported primitive type (CONE, type 4, is not read yet),
+/// missing or non-positive dimensions, shapes and poses of different counts,
+/// a triangle that indexes no vertex, a quaternion whose norm is off 1 by more than 1e-3 (a
 /// smaller deviation, the rounding of an exported file, is normalised), and
 /// any malformed YAML, a file over Scene::kMaxFileBytes. Unknown keys are ignored, as MoveIt's
 /// messages carry many this reader does not need.

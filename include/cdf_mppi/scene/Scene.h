@@ -14,7 +14,7 @@ namespace cdf_mppi {
 
 /// One obstacle of a scene, in the robot's base frame.
 struct Obstacle {
-  enum class Type { Sphere, Box, Cylinder, PointCloud };
+  enum class Type { Sphere, Box, Cylinder, PointCloud, Mesh };
 
   std::string id;
   Type type = Type::Sphere;
@@ -23,6 +23,7 @@ struct Obstacle {
   double length = 0.0;  ///< cylinder, along its local z (m)
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box full extents (m)
   std::vector<Eigen::Vector3d> points;             ///< point cloud, base frame
+  std::shared_ptr<const Mesh> mesh;                ///< mesh, in its own frame (scaled)
 
   static Obstacle sphere(std::string id, const Eigen::Vector3d& centre, double radius);
 };
@@ -44,8 +45,17 @@ struct Sphere {
 ///        "rpy": [roll, pitch, yaw]},
 ///       {"id": "pole", "type": "cylinder", "center": [x, y, z], "radius": r, "length": l,
 ///        "rpy": [roll, pitch, yaw]},
-///       {"id": "scan", "type": "points",   "points": [[x, y, z], ...], "radius": r}
+///       {"id": "scan", "type": "points",   "points": [[x, y, z], ...], "radius": r},
+///       {"id": "jig",  "type": "mesh",     "file": "jig.stl", "scale": [sx, sy, sz],
+///        "center": [x, y, z], "rpy": [roll, pitch, yaw]},
+///       {"id": "tray", "type": "mesh",     "vertices": [[x, y, z], ...],
+///        "triangles": [[i, j, k], ...], "center": [x, y, z]}
 ///     ]}
+///
+/// A mesh file (STL, OBJ, DAE, PLY: anything assimp reads) is found relative
+/// to the scene file's folder; `scale` is optional (default 1). The exact
+/// checker sees a convex mesh as the solid it bounds, any other mesh as its
+/// surface; the field sees balls on its triangles.
 ///
 /// `rpy` is optional (default 0); a point cloud's `radius` is optional (default
 /// 0: bare points). Ids must be unique. Unknown fields are errors, so that a
@@ -91,8 +101,8 @@ class Scene {
   /// Shapes for the exact checker; a point cloud becomes one ball per point.
   std::vector<PlacedShape> collisionShapes() const;
   /// Balls for the distance field: spheres as they are, a cloud's points with
-  /// its radius, boxes and cylinders as balls of radius `spacing` on a surface
-  /// grid of that spacing (which covers the surface). Their number is counted
+  /// its radius, boxes, cylinders and meshes as balls of radius `spacing` on
+  /// a surface grid of that spacing (which covers the surface). Their number is counted
   /// from the obstacles' dimensions before any is made (for a cylinder's caps,
   /// the square grid around them): past `maxSpheres` in all it throws Error
   /// naming the obstacle that passes the limit, its size and its count.
