@@ -314,3 +314,30 @@ TEST(KinematicChain, MatchesRobotModelAndItsJacobians) {
     }
   }
 }
+
+// The robot as the field sees it, for the exact checker: each capsule a
+// cylinder capped by two balls, at the capsule's ends and of its radius.
+TEST(RobotModel, FieldBodiesBecomeCollisionGeometryOnRequest) {
+  const RobotModel robot = test::panda();
+  const RobotModel bodies = robot.withFieldBodiesAsCollision();
+  EXPECT_NE(robot.hash(), bodies.hash());
+  for (std::size_t l = 0; l < robot.links().size(); ++l) {
+    const auto& capsules = robot.links()[l].fieldBodies;
+    const auto& shapes = bodies.links()[l].collision;
+    if (capsules.empty()) {
+      EXPECT_EQ(shapes.size(), robot.links()[l].collision.size());
+      continue;
+    }
+    ASSERT_EQ(shapes.size(), 3 * capsules.size()) << robot.links()[l].name;
+    for (std::size_t k = 0; k < capsules.size(); ++k) {
+      const Capsule& c = capsules[k];
+      EXPECT_LT((shapes[3 * k].pose.translation() - c.a).norm(), 1e-12);
+      EXPECT_LT((shapes[3 * k + 1].pose.translation() - c.b).norm(), 1e-12);
+      const PlacedShape& cylinder = shapes[3 * k + 2];
+      EXPECT_NEAR(cylinder.shape.length, (c.b - c.a).norm(), 1e-12);
+      EXPECT_NEAR(cylinder.shape.radius, c.radius, 1e-12);
+      EXPECT_LT((cylinder.pose * Eigen::Vector3d(0, 0, cylinder.shape.length / 2) - c.b).norm(),
+                1e-9);
+    }
+  }
+}

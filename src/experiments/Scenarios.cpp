@@ -25,6 +25,29 @@ bool lineCollides(CollisionChecker& checker, const ScenarioTrial& t) {
   return checker.segmentInCollision(t.start, t.goal, kLineResolution);
 }
 
+/// The judge's robot as the field sees it (its capsules), judged alike.
+/// Starts and goals are drawn free for both: one the field calls in
+/// collision, free for the judge's tighter meshes, no controller led by the
+/// field can reach.
+class FreeForBoth {
+ public:
+  explicit FreeForBoth(CollisionChecker& judge)
+      : judge_(judge),
+        bodies_(std::make_shared<const RobotModel>(judge.robot().withFieldBodiesAsCollision()),
+                judge.options()) {}
+  void setScene(const Scene& scene) {
+    judge_.setObstacles(scene.collisionShapes());
+    bodies_.setObstacles(scene.collisionShapes());
+  }
+  bool operator()(const Eigen::VectorXd& q) const {
+    return !judge_.inCollision(q) && !bodies_.inCollision(q);
+  }
+
+ private:
+  CollisionChecker& judge_;
+  CollisionChecker bodies_;
+};
+
 }  // namespace
 
 Scene twoLinkScene() {
@@ -77,10 +100,11 @@ ScenarioTrial pandaScenario1Trial(CollisionChecker& checker, std::uint64_t seed,
   t.seed = mix(seed, index);
   t.start = pandaScenario1Start();
   t.goal = pandaScenario1Goal();
+  FreeForBoth free(checker);
   for (int attempt = 0; attempt < 10000; ++attempt) {
     t.scene = pandaCross(Eigen::Vector3d(dx(rng), 0.0, dz(rng)));
-    checker.setObstacles(t.scene.collisionShapes());
-    if (checker.inCollision(t.start) || checker.inCollision(t.goal)) continue;
+    free.setScene(t.scene);
+    if (!free(t.start) || !free(t.goal)) continue;
     if (lineCollides(checker, t)) return t;
   }
   throw Error("scenario 1: no cross position blocks the linear input");
@@ -114,10 +138,18 @@ ScenarioTrial pandaScenario2Trial(CollisionChecker& checker, std::uint64_t seed,
   ScenarioTrial t;
   t.seed = mix(seed, index);
   t.scene = pandaWallsAndRing();
-  checker.setObstacles(t.scene.collisionShapes());
+  FreeForBoth free(checker);
+  free.setScene(t.scene);
+  const auto draw = [&] {
+    Eigen::VectorXd q;
+    do
+      q = sampleFreeConfiguration(checker, rng);
+    while (!free(q));
+    return q;
+  };
   for (int attempt = 0; attempt < 10000; ++attempt) {
-    t.start = sampleFreeConfiguration(checker, rng);
-    t.goal = sampleFreeConfiguration(checker, rng);
+    t.start = draw();
+    t.goal = draw();
     if (lineCollides(checker, t)) return t;
   }
   throw Error("scenario 2: no start and goal whose linear input collides");

@@ -1,5 +1,6 @@
 #include "cdf_mppi/robot/RobotModel.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -64,6 +65,28 @@ int RobotModel::findLink(const std::string& name) const {
   for (std::size_t i = 0; i < links_.size(); ++i)
     if (links_[i].name == name) return static_cast<int>(i);
   return -1;
+}
+
+RobotModel RobotModel::withFieldBodiesAsCollision() const {
+  RobotModel copy = *this;
+  for (Link& link : copy.links_) {
+    if (link.fieldBodies.empty()) continue;
+    link.collision.clear();
+    for (const Capsule& c : link.fieldBodies) {
+      const std::string name = link.name + "/body" + std::to_string(link.collision.size());
+      for (const Eigen::Vector3d& end : {c.a, c.b})
+        link.collision.push_back(
+            {Shape::sphere(c.radius), Eigen::Isometry3d(Eigen::Translation3d(end)), name});
+      const Eigen::Vector3d axis = c.b - c.a;
+      if (axis.norm() < 1e-9) continue;
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.translation() = (c.a + c.b) / 2;
+      pose.linear() =
+          Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix();
+      link.collision.push_back({Shape::cylinder(c.radius, axis.norm()), pose, name});
+    }
+  }
+  return copy;
 }
 
 int RobotModel::findJoint(const std::string& name) const {

@@ -47,6 +47,7 @@ class CollisionChecker {
   CollisionChecker& operator=(const CollisionChecker&) = delete;
 
   const RobotModel& robot() const { return *robot_; }
+  const Options& options() const { return options_; }
   /// A checker of the same robot, options and obstacles, with FCL objects of
   /// its own: for another thread.
   std::unique_ptr<CollisionChecker> clone() const;

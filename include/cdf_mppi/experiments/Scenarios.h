@@ -37,7 +37,9 @@ Scene pandaCross(const Eigen::Vector3d& offset);
 /// Scenario 1, trial `index` of a run with `seed`: the cross shifted by
 /// (dx, 0, dz), dx in [0, 0.06] and dz in [-0.45, 0] m, redrawn until the
 /// straight joint-space line from start to goal (the paper's linear input)
-/// collides with it. `checker` is the judge (its obstacles are replaced).
+/// collides with it. `checker` is the judge (its obstacles are replaced);
+/// start and goal are free for it and for the robot's field bodies
+/// (RobotModel::withFieldBodiesAsCollision), as the paper's are for its SDF.
 ScenarioTrial pandaScenario1Trial(CollisionChecker& checker, std::uint64_t seed, std::size_t index);
 
 /// The walls and rings of Scenario 2: 123 balls of radius 0.05 forming two
@@ -46,8 +48,9 @@ ScenarioTrial pandaScenario1Trial(CollisionChecker& checker, std::uint64_t seed,
 Scene pandaWallsAndRing();
 
 /// Scenario 2, trial `index`: start and goal drawn uniformly in the joint
-/// limits, free of the scene (and of self-collision), redrawn until the
-/// straight line between them collides.
+/// limits, free of the scene (and of self-collision) for the judge and for the
+/// robot's field bodies, redrawn until the straight line between them
+/// collides with the judge.
 ScenarioTrial pandaScenario2Trial(CollisionChecker& checker, std::uint64_t seed, std::size_t index);
 
 }  // namespace cdf_mppi

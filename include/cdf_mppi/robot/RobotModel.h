@@ -134,6 +134,11 @@ class RobotModel {
   bool withinLimits(const Eigen::VectorXd& q, double tolerance = 1e-9) const;
   Eigen::VectorXd clampToLimits(const Eigen::VectorXd& q) const;
 
+  /// This robot with each link's field bodies as its collision geometry (a
+  /// cylinder capped by two balls per capsule; links without bodies keep
+  /// theirs): the robot as the field sees it, for the exact checker to judge.
+  RobotModel withFieldBodiesAsCollision() const;
+
   /// Stable digest of kinematics, limits and collision geometry, for caches.
   std::uint64_t hash() const;
 
