@@ -11,6 +11,7 @@
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/experiments/ProblemFactory.h"
 #include "cdf_mppi/experiments/Scenarios.h"
+#include "cdf_mppi/robot/MeshLoader.h"
 #include "cdf_mppi/scene/MoveItScene.h"
 
 using namespace cdf_mppi;
@@ -98,7 +99,7 @@ TEST(MoveItScene, RefusesMalformedInputNamingTheObject) {
   };
   expectRefusal(oneObject("{type: 9, dimensions: [1.0]}"),
                 "object 'thing': primitive 0: unknown primitive type 9");
-  expectRefusal(oneObject("{type: 4, dimensions: [0.2, 0.1]}"), "CONE");
+  expectRefusal(oneObject("{type: 4, dimensions: [0.2]}"), "needs 2 dimensions");
   expectRefusal(oneObject("{type: 1, dimensions: [0.2, 0.1]}"), "needs 3 dimensions");
   expectRefusal(oneObject("{type: 1}"), "needs 3 dimensions");
   expectRefusal(oneObject("{type: 2, dimensions: [-0.1]}"), "dimension 0 must be positive");
@@ -258,4 +259,27 @@ TEST(MeshObstacles, FromAFileInlineAndMoveItAgree) {
       EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
     }
   }
+}
+
+// A MoveIt CONE (height 0.2, radius 0.1, tip up) becomes a convex mesh that
+// holds the cone and stands out of it by at most 0.5 % of the radius.
+TEST(MoveItScene, AConeIsAConvexMeshAroundIt) {
+  const Scene scene = parseMoveItScene(
+      "world: {collision_objects: [{id: funnel, primitives: [{type: 4, dimensions: [0.2, 0.1]}], "
+      "primitive_poses: [{position: {x: 0.5, y: 0, z: 0}}]}]}",
+      "cone.yaml");
+  ASSERT_EQ(scene.obstacles().size(), 1u);
+  const PlacedShape shape = scene.collisionShapes()[0];
+  ASSERT_EQ(shape.shape.type, Shape::Type::Mesh);
+  requireClosed(*shape.shape.mesh);
+  double lowest = 1e9, highest = -1e9, widest = 0;
+  for (const Eigen::Vector3d& v : shape.shape.mesh->vertices) {
+    lowest = std::min(lowest, v.z()), highest = std::max(highest, v.z());
+    widest = std::max(widest, v.head<2>().norm());
+  }
+  EXPECT_DOUBLE_EQ(lowest, -0.1);  // the base below, the tip above
+  EXPECT_DOUBLE_EQ(highest, 0.1);
+  EXPECT_GE(widest, 0.1);
+  EXPECT_LE(widest, 0.1 * 1.005);
+  EXPECT_NEAR(shape.pose.translation().x(), 0.5, 1e-12);
 }

@@ -81,6 +81,29 @@ std::vector<double> dimensions(const YAML::Node& primitive, std::size_t count, c
   return d;
 }
 
+/// A CONE (tip up along +z, its bounding box centred on the origin) as the
+/// convex mesh of a pyramid on a 32-gon around its base circle: it holds the
+/// cone, standing out by at most 0.5 % of the radius.
+std::shared_ptr<const Mesh> coneMesh(double height, double radius, const std::string& source) {
+  constexpr int kSides = 32;
+  auto mesh = std::make_shared<Mesh>();
+  mesh->source = source;
+  const double around = radius / std::cos(M_PI / kSides);
+  for (int k = 0; k < kSides; ++k) {
+    const double a = 2 * M_PI * k / kSides;
+    mesh->vertices.emplace_back(around * std::cos(a), around * std::sin(a), -height / 2);
+  }
+  const int tip = kSides, centre = kSides + 1;
+  mesh->vertices.emplace_back(0, 0, height / 2);
+  mesh->vertices.emplace_back(0, 0, -height / 2);
+  for (int k = 0; k < kSides; ++k) {
+    const int next = (k + 1) % kSides;
+    mesh->triangles.emplace_back(k, next, tip);
+    mesh->triangles.emplace_back(next, k, centre);
+  }
+  return mesh;
+}
+
 Obstacle primitiveObstacle(const YAML::Node& primitive, const Eigen::Isometry3d& placement,
                            std::string id, const Context& at) {
   Obstacle o;
@@ -90,7 +113,7 @@ Obstacle primitiveObstacle(const YAML::Node& primitive, const Eigen::Isometry3d&
   try {
     type = primitive["type"].as<int>();
   } catch (const YAML::Exception&) {
-    at.fail("no integer 'type' (1 BOX, 2 SPHERE, 3 CYLINDER)");
+    at.fail("no integer 'type' (1 BOX, 2 SPHERE, 3 CYLINDER, 4 CONE)");
   }
   switch (type) {
     case kBox: {
@@ -110,10 +133,15 @@ Obstacle primitiveObstacle(const YAML::Node& primitive, const Eigen::Isometry3d&
       o.radius = d[1];
       return o;
     }
-    case kCone:
-      at.fail("primitive type 4 (CONE) is not supported yet");
+    case kCone: {
+      const std::vector<double> d = dimensions(primitive, 2, at);
+      o.type = Obstacle::Type::Mesh;
+      o.mesh = coneMesh(d[0], d[1], at.where());
+      return o;
+    }
     default:
-      at.fail("unknown primitive type " + std::to_string(type) + " (1 BOX, 2 SPHERE, 3 CYLINDER)");
+      at.fail("unknown primitive type " + std::to_string(type) +
+              " (1 BOX, 2 SPHERE, 3 CYLINDER, 4 CONE)");
   }
 }
 

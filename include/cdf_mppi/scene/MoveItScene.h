@@ -13,7 +13,8 @@ namespace cdf_mppi {
 /// `pose` (position, orientation as a quaternion x y z w) and `primitives`
 /// with their `primitive_poses` (relative to the object's pose): BOX
 /// (type 1, dimensions x y z), SPHERE (2, radius) and CYLINDER (3, height,
-/// radius, along its local z), and `meshes` (shape_msgs/Mesh: `vertices` x y
+/// radius, along its local z), CONE (4, height, radius, tip up; read as the
+/// convex mesh of a 32-sided pyramid around it), and `meshes` (shape_msgs/Mesh: `vertices` x y
 /// z, `triangles` with `vertex_indices`) with their `mesh_poses`. Poses are
 /// in the robot's base frame (the object's `header.frame_id` is not
 /// resolved: export the scene in the base frame). A collision object with
@@ -23,7 +24,7 @@ namespace cdf_mppi {
 /// (Scene::jointValues).
 ///
 /// Refused with an Error naming the source, the object and the field: an
-/// unknown or unsupported primitive type (CONE, type 4, is not read yet),
+/// unknown primitive type,
 /// missing or non-positive dimensions, shapes and poses of different counts,
 /// a triangle that indexes no vertex, a quaternion whose norm is off 1 by more than 1e-3 (a
 /// smaller deviation, the rounding of an exported file, is normalised), and
