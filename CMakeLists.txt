@@ -64,6 +64,7 @@ add_library(cdf_mppi
   src/collision/CheckerPerThread.cpp
   src/scene/Scene.cpp
   src/scene/MoveItScene.cpp
+  src/scene/PointCloudFile.cpp
   src/cdf/DistanceField.cpp
   src/cdf/CapsuleModel.cpp
   src/cdf/ContactSet.cpp

@@ -1,10 +1,13 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
 
 #include "cdf_mppi/DataPath.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/experiments/Scenarios.h"
+#include "cdf_mppi/scene/MoveItScene.h"
+#include "cdf_mppi/scene/PointCloudFile.h"
 #include "cdf_mppi/scene/Scene.h"
 
 using namespace cdf_mppi;
@@ -116,4 +119,72 @@ TEST(Scene, EmptySceneIsAllowed) {
 TEST(Scene, ShippedTwoLinkSceneIsThePapers) {
   const Scene shipped = Scene::load(dataPath("robots/two_link/paper_scene.json"));
   EXPECT_EQ(shipped.toJson(), twoLinkScene().toJson());
+}
+
+namespace {
+
+/// A PCD file of the points, x y z as floats, ascii or binary.
+void writePcd(const std::string& path, const std::vector<Eigen::Vector3d>& points, bool binary) {
+  std::ofstream out(path, std::ios::binary);
+  out << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"
+      << "WIDTH " << points.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS "
+      << points.size() << "\nDATA " << (binary ? "binary" : "ascii") << "\n";
+  for (const Eigen::Vector3d& p : points) {
+    const float v[4] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                        static_cast<float>(p.z()), 0.0f};
+    if (binary)
+      out.write(reinterpret_cast<const char*>(v), sizeof v);
+    else
+      out << v[0] << ' ' << v[1] << ' ' << v[2] << " 0\n";
+  }
+}
+
+}  // namespace
+
+// A depth camera's cloud of a table top, 50 000 points, as PCD (ascii and
+// binary) and PLY, thinned by a voxel grid inside a scene file.
+TEST(PointClouds, PcdAndPlyLoadAndThin) {
+  const std::string dir = testing::TempDir();
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> x(0.3, 0.9), y(-0.4, 0.4);
+  std::vector<Eigen::Vector3d> table;
+  for (int i = 0; i < 50000; ++i)
+    table.emplace_back(x(rng), y(rng), 0.2);
+  writePcd(dir + "/table.pcd", table, true);
+  writePcd(dir + "/table_ascii.pcd", {table.begin(), table.begin() + 100}, false);
+  {
+    std::ofstream ply(dir + "/few.ply");
+    ply << "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+           "property float z\nelement face 0\nproperty list uchar int vertex_indices\n"
+           "end_header\n0.1 0.2 0.3\nnan 0 0\n";
+  }
+  const auto binary = loadPointCloud(dir + "/table.pcd");
+  ASSERT_EQ(binary.size(), 50000u);
+  EXPECT_LT((binary[7] - table[7]).norm(), 1e-6);
+  const auto ascii = loadPointCloud(dir + "/table_ascii.pcd");
+  ASSERT_EQ(ascii.size(), 100u);
+  EXPECT_LT((ascii[99] - table[99]).norm(), 1e-5);
+  const auto ply = loadPointCloud(dir + "/few.ply");
+  ASSERT_EQ(ply.size(), 1u);  // the camera's "no return" is dropped
+  EXPECT_LT((ply[0] - Eigen::Vector3d(0.1, 0.2, 0.3)).norm(), 1e-6);
+  // 0.6 x 0.8 m at 2 cm: 30 x 40 cubes, one point each, the mean of its own.
+  std::ofstream(dir + "/cloud.json")
+      << R"({"obstacles": [{"id": "cam", "type": "points", "file": "table.pcd", "voxel": 0.02}]})";
+  const Scene scene = loadSceneFile(dir + "/cloud.json");
+  const std::size_t kept = scene.obstacles()[0].points.size();
+  EXPECT_GE(kept, 1200u);
+  EXPECT_LE(kept, 31u * 41u);
+  // Truncated: the header promises 50 000 points, the body holds fewer.
+  std::ifstream in(dir + "/table.pcd", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(dir + "/cut.pcd", std::ios::binary) << bytes.substr(0, bytes.size() - 100);
+  try {
+    loadPointCloud(dir + "/cut.pcd");
+    ADD_FAILURE() << "a truncated PCD was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cut.pcd': truncated: the header promises 50000 points"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(voxelDownsample(table, 0.0), Error);
 }

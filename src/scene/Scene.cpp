@@ -11,6 +11,7 @@
 
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/robot/MeshLoader.h"
+#include "cdf_mppi/scene/PointCloudFile.h"
 
 namespace cdf_mppi {
 
@@ -64,12 +65,28 @@ class ObstacleReader {
       o.length = number("length");
     } else if (type == "points") {
       o.type = Obstacle::Type::PointCloud;
-      allow({"id", "type", "points", "radius"});
+      allow({"id", "type", "points", "radius", "file", "voxel"});
       o.radius = node_.contains("radius") ? number("radius") : 0.0;
-      const json& points = field("points");
-      if (!points.is_array()) fail("field 'points' must be an array of [x, y, z]");
-      for (std::size_t i = 0; i < points.size(); ++i)
-        o.points.push_back(toVector(points[i], "points[" + std::to_string(i) + "]"));
+      if (node_.contains("file")) {
+        if (node_.contains("points")) fail("a cloud has 'points' or a 'file', not both");
+        try {
+          o.points = loadPointCloud((std::filesystem::path(baseDir_) / string("file")).string());
+        } catch (const Error& e) {
+          fail(std::string("field 'file': ") + e.what());
+        }
+      } else {
+        const json& points = field("points");
+        if (!points.is_array()) fail("field 'points' must be an array of [x, y, z]");
+        for (std::size_t i = 0; i < points.size(); ++i)
+          o.points.push_back(toVector(points[i], "points[" + std::to_string(i) + "]"));
+      }
+      if (node_.contains("voxel")) {
+        try {
+          o.points = voxelDownsample(o.points, number("voxel"));
+        } catch (const Error& e) {
+          fail(std::string("field 'voxel': ") + e.what());
+        }
+      }
     } else if (type == "mesh") {
       o.type = Obstacle::Type::Mesh;
       allow({"id", "type", "center", "rpy", "file", "scale", "vertices", "triangles"});

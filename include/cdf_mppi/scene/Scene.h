@@ -46,14 +46,17 @@ struct Sphere {
 ///       {"id": "pole", "type": "cylinder", "center": [x, y, z], "radius": r, "length": l,
 ///        "rpy": [roll, pitch, yaw]},
 ///       {"id": "scan", "type": "points",   "points": [[x, y, z], ...], "radius": r},
+///       {"id": "cam",  "type": "points",   "file": "cloud.pcd", "voxel": 0.01},
 ///       {"id": "jig",  "type": "mesh",     "file": "jig.stl", "scale": [sx, sy, sz],
 ///        "center": [x, y, z], "rpy": [roll, pitch, yaw]},
 ///       {"id": "tray", "type": "mesh",     "vertices": [[x, y, z], ...],
 ///        "triangles": [[i, j, k], ...], "center": [x, y, z]}
 ///     ]}
 ///
-/// A mesh file (STL, OBJ, DAE, PLY: anything assimp reads) is found relative
-/// to the scene file's folder; `scale` is optional (default 1). The exact
+/// A cloud file (PCD or PLY, loadPointCloud) is thinned to one point per
+/// `voxel` cube when that is given (voxelDownsample). A mesh file (STL, OBJ,
+/// DAE, PLY: anything assimp reads) and a cloud file are found relative to
+/// the scene file's folder; `scale` is optional (default 1). The exact
 /// checker sees a convex mesh as the solid it bounds, any other mesh as its
 /// surface; the field sees balls on its triangles.
 ///
