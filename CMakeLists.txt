@@ -65,6 +65,7 @@ add_library(cdf_mppi
   src/scene/Scene.cpp
   src/scene/MoveItScene.cpp
   src/cdf/DistanceField.cpp
+  src/cdf/WorkspacesPerThread.cpp
   src/cdf/CapsuleModel.cpp
   src/cdf/ContactSet.cpp
   src/cdf/GridCdf.cpp

@@ -82,9 +82,11 @@ double reference(const ContactLibraryCdf& field, const ContactLibrary& library, 
   if (deepest <= 0) return field.evaluate(pair.q, 0).distance;  // inside: same construction
   double best = std::numeric_limits<double>::infinity();
   std::vector<ContactSet::Vector> starts;
+  FieldWorkspace fieldWs = field.makeWorkspace();
   for (int b = 0; b < contacts.bodyCount(); ++b) {
     const int n = contacts.dimension(b);
-    field.starts(pair.q, pair.point, b, 4 * libraryStarts + 4, starts);  // both rounds' starts
+    field.starts(pair.q, pair.point, b, 4 * libraryStarts + 4, fieldWs,
+                 starts);  // both rounds' starts
     for (int k = 0; k < extra; ++k) {
       ContactSet::Vector s(n);
       for (int j = 0; j < n; ++j)
@@ -191,10 +193,11 @@ int main(int argc, char** argv) {
         const ContactLibraryCdf field(robot, library, {pair.point}, options);
         Measured& m = results[i];
         FieldValue value;
+        FieldWorkspace ws = field.makeWorkspace();
         const int repeats = 5;  // a query is microseconds: time a few
         const auto begin = std::chrono::steady_clock::now();
         for (int r = 0; r < repeats; ++r)
-          field.nearest(pair.q, value);
+          field.nearest(pair.q, ws, value);
         m.seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count() /
             repeats;

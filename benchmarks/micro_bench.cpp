@@ -151,10 +151,11 @@ std::vector<Eigen::VectorXd> episodeStates(const Setup& s, int count) {
 void FieldQueryCold(benchmark::State& state, const Setup& s) {
   const auto qs = randomConfigurations(*s.problem.robot, 256);
   const DistanceField& field = *s.fields.front();
+  FieldWorkspace ws = field.makeWorkspace();
   FieldValue value;
   std::size_t i = 0;
   for (auto _ : state) {
-    field.nearest(qs[i++ % qs.size()], value);
+    field.nearest(qs[i++ % qs.size()], ws, value);
     benchmark::DoNotOptimize(value.distance);
   }
 }
@@ -162,12 +163,12 @@ void FieldQueryCold(benchmark::State& state, const Setup& s) {
 void FieldQueryWarm(benchmark::State& state, const Setup& s) {
   const auto qs = episodeStates(s, 300);
   const DistanceField& field = *s.fields.front();
-  std::unique_ptr<FieldMemory> memory = field.newMemory();
+  FieldWorkspace ws = field.makeWorkspace();
   FieldValue value;
   std::size_t i = 0;
   for (auto _ : state) {
-    if (i % qs.size() == 0) memory = field.newMemory();  // the episode starts again
-    field.nearest(qs[i++ % qs.size()], memory.get(), value);
+    if (i % qs.size() == 0) ws.forget();  // the episode starts again
+    field.track(qs[i++ % qs.size()], ws, value);
     benchmark::DoNotOptimize(value.distance);
   }
 }
@@ -243,6 +244,7 @@ void BarrierProjection(benchmark::State& state, const Setup& s) {
   const double dt = p.parameters.timeStep;
   const Eigen::VectorXd lower = s.problem.robot->lowerLimits(),
                         upper = s.problem.robot->upperLimits();
+  std::vector<FieldWorkspace> workspaces = makeWorkspaces(s.fields);
   std::vector<FieldValue> near;
   Polyhedron polyhedron;
   std::vector<double> multipliers;
@@ -250,8 +252,8 @@ void BarrierProjection(benchmark::State& state, const Setup& s) {
   for (auto _ : state) {
     polyhedron.normals.clear();
     polyhedron.bounds.clear();
-    for (const auto& field : s.fields) {
-      field->within(p.q, margin, near);
+    for (std::size_t k = 0; k < s.fields.size(); ++k) {
+      s.fields[k]->within(p.q, margin, workspaces[k], near);
       for (const FieldValue& v : near)
         if (std::isfinite(v.distance) && v.gradient.squaredNorm() > 1e-12) {
           polyhedron.normals.push_back(v.gradient);
@@ -378,8 +380,10 @@ int writeScalingTable(const std::string& path, long maxPoints) {
     }
     const double perStep = elapsed / steps;
     const DistanceField& field = *scaled.fields.front();
+    FieldWorkspace ws = field.makeWorkspace();
     FieldValue value;
-    const double fieldUs = medianMicroseconds(5, [&] { field.nearest(s.problem.start, value); });
+    const double fieldUs =
+        medianMicroseconds(5, [&] { field.nearest(s.problem.start, ws, value); });
     std::printf("%10ld %14.1f %12.1f\n", actual, perStep, fieldUs);
     std::fflush(stdout);
     rows.push_back(

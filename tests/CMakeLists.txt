@@ -24,6 +24,22 @@ cdf_mppi_test(test_threads)
 cdf_mppi_test(test_moveit_scene)
 cdf_mppi_test(test_input_bounds)
 
+# OneStepMppi::step allocates nothing: the library compiled once more for
+# this test alone, with Eigen's run-time allocation check compiled in
+# (EIGEN_RUNTIME_NO_MALLOC; its assertion needs NDEBUG off) and otherwise as
+# cdf_mppi is; the test counts operator new besides.
+get_target_property(cdf_mppi_sources cdf_mppi SOURCES)
+list(TRANSFORM cdf_mppi_sources PREPEND "${PROJECT_SOURCE_DIR}/")
+add_library(cdf_mppi_no_malloc STATIC EXCLUDE_FROM_ALL ${cdf_mppi_sources})
+target_include_directories(cdf_mppi_no_malloc PUBLIC $<TARGET_PROPERTY:cdf_mppi,INCLUDE_DIRECTORIES>)
+target_compile_definitions(cdf_mppi_no_malloc
+  PUBLIC EIGEN_RUNTIME_NO_MALLOC PRIVATE $<TARGET_PROPERTY:cdf_mppi,COMPILE_DEFINITIONS>)
+target_compile_options(cdf_mppi_no_malloc PUBLIC -UNDEBUG)
+target_link_libraries(cdf_mppi_no_malloc PUBLIC $<TARGET_PROPERTY:cdf_mppi,LINK_LIBRARIES>)
+add_executable(test_no_allocation test_no_allocation.cpp)
+target_link_libraries(test_no_allocation PRIVATE cdf_mppi_no_malloc GTest::gtest_main)
+gtest_discover_tests(test_no_allocation DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
 # The exported package as a user sees it: install into a temporary prefix,
 # check that nothing installed names IPOPT (the experiments' dependency),
 # then configure, build and run ompl_plugin/example, which links

@@ -57,7 +57,8 @@ class DiscField : public DistanceField {
   DiscField(Eigen::Vector2d centre, double radius)
       : DistanceField({Sphere{Eigen::Vector3d::Zero(), 0.0}}), centre_(centre), radius_(radius) {}
   std::size_t dof() const override { return 2; }
-  void evaluate(const Eigen::VectorXd& q, std::size_t, FieldValue& out) const override {
+  void evaluate(const Eigen::VectorXd& q, std::size_t, FieldWorkspace&,
+                FieldValue& out) const override {
     const Eigen::Vector2d away = q - centre_;
     out.distance = away.norm() - radius_;
     out.gradient = away.normalized();

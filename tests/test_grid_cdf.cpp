@@ -149,7 +149,8 @@ TEST(GridCdf, CertifiedRadiusOfCollisionDepthIsFree) {
   for (int trial = 0; trial < 500; ++trial) {
     const Eigen::VectorXd q = Eigen::Vector2d(angle(rng), angle(rng));
     double radius = -1.0;
-    const double depth = field.collisionDepth(q, &radius);
+    FieldWorkspace ws = field.makeWorkspace();
+    const double depth = field.collisionDepth(q, ws, &radius);
     EXPECT_NEAR(depth, std::min(0.0, field.nearest(q).distance), 1e-9) << q.transpose();
     ASSERT_GE(radius, 0.0);
     if (radius > 0) ++certifiedSome;

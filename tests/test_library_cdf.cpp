@@ -136,7 +136,8 @@ TEST(ContactLibraryCdf, SelfPairsNearAJointLimitHaveADirection) {
       if (!(gap > 0 && gap < 0.01 && gradient.norm() > 0.05)) continue;
       ++near;
       FieldValue v;
-      field.evaluateSelfPair(q, k, v);
+      FieldWorkspace fieldWs = field.makeWorkspace();
+      field.evaluateSelfPair(q, k, fieldWs, v);
       directed += v.gradient.squaredNorm() > 0.5;
     }
   }

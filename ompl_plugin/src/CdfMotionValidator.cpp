@@ -29,8 +29,8 @@ CdfMotionValidator::CdfMotionValidator(const ::ompl::base::SpaceInformationPtr& 
   if (dimension != checkers_.robot().dof())
     throw Error(std::string(kWho) + ": the state space has " + std::to_string(dimension) +
                 " dimensions, the robot " + std::to_string(checkers_.robot().dof()) + " joints");
-  if (fields_.empty()) throw Error(std::string(kWho) + ": no distance field given");
-  for (const auto& field : fields_)
+  if (fields_.fields().empty()) throw Error(std::string(kWho) + ": no distance field given");
+  for (const auto& field : fields_.fields())
     if (!field || field->dof() != dimension)
       throw Error(std::string(kWho) + ": every field must exist and have " +
                   std::to_string(dimension) + " joints");
@@ -45,9 +45,10 @@ double CdfMotionValidator::certifiedRadius(const Eigen::VectorXd& q) const {
         (q.array() <= joints_.upper().array() + eps).all()))
     return -kInf;
   double radius = kInf;
-  for (const auto& field : fields_) {
+  std::vector<FieldWorkspace>& workspaces = fields_.local();
+  for (std::size_t k = 0; k < workspaces.size(); ++k) {
     ++certificates_;
-    radius = std::min(radius, field->certifiedDistance(q));
+    radius = std::min(radius, fields_.fields()[k]->certifiedDistance(q, workspaces[k]));
     if (!(radius > 0)) break;  // nothing certified: the exact checker decides
   }
   return radius;

@@ -26,8 +26,8 @@ CdfStateValidityChecker::CdfStateValidityChecker(const ::ompl::base::SpaceInform
     throw Error(std::string(kWho) + ": the state space has " + std::to_string(dimension) +
                 " dimensions, robot '" + robot.name() + "' " + std::to_string(robot.dof()) +
                 " joints");
-  if (fields_.empty()) throw Error(std::string(kWho) + ": no distance field given");
-  for (const auto& field : fields_) {
+  if (fields_.fields().empty()) throw Error(std::string(kWho) + ": no distance field given");
+  for (const auto& field : fields_.fields()) {
     if (!field) throw Error(std::string(kWho) + ": a distance field is null");
     if (field->dof() != dimension)
       throw Error(std::string(kWho) + ": a distance field has " + std::to_string(field->dof()) +
@@ -48,10 +48,13 @@ bool CdfStateValidityChecker::finiteAndInBounds(const ::ompl::base::State* state
 bool CdfStateValidityChecker::isValid(const ::ompl::base::State* state) const {
   Eigen::VectorXd q;
   if (!finiteAndInBounds(state, q)) return false;
-  if (options_.certifiedShortcut &&
-      std::all_of(fields_.begin(), fields_.end(),
-                  [&](const auto& field) { return field->certifiedDistance(q) > 0; }))
-    return true;
+  if (options_.certifiedShortcut) {
+    std::vector<FieldWorkspace>& workspaces = fields_.local();
+    bool certified = true;
+    for (std::size_t k = 0; k < workspaces.size() && certified; ++k)
+      certified = fields()[k]->certifiedDistance(q, workspaces[k]) > 0;
+    if (certified) return true;
+  }
   ++exactChecks_;
   try {
     return !checkers_.local().inCollision(q);
@@ -66,9 +69,10 @@ double CdfStateValidityChecker::clearance(const ::ompl::base::State* state) cons
   Eigen::VectorXd q;
   if (!finiteAndInBounds(state, q)) return 0.0;
   double least = std::numeric_limits<double>::infinity();
+  std::vector<FieldWorkspace>& workspaces = fields_.local();
   FieldValue value;
-  for (const auto& field : fields_) {
-    field->nearest(q, value);
+  for (std::size_t k = 0; k < workspaces.size(); ++k) {
+    fields()[k]->nearest(q, workspaces[k], value);
     least = std::min(least, value.distance);
   }
   return least;

@@ -20,49 +20,6 @@ double wrapAngle(double a) {
 
 }  // namespace
 
-/// The nearest contact found for one term (a ball or a self pair).
-struct ContactLibraryCdf::Found {
-  double distance = kInf;  ///< signed; the lower bound when body < 0
-  int body = -1;           ///< body (ball) or -1 when no contact was reached
-  ContactSet::Vector contact;
-  /// Every body was searched (the caller's bound cut nothing short), so the
-  /// distance may be remembered as the term's value.
-  bool complete = true;
-};
-
-/// Per term: where its contact was at the last query, to warm-start from and
-/// to bound the field by the Lipschitz property.
-struct ContactLibraryCdf::Memory : FieldMemory {
-  struct Term {
-    bool valid = false;    // found is a complete search's value: it bounds others
-    bool contact = false;  // found holds a contact to warm-start from
-    Eigen::VectorXd q;
-    Found found;
-    int age = 0;      // warm-only searches since the last full one
-    long stored = 0;  // query at which it was stored
-  };
-  std::vector<Term> terms;
-  long queries = 0;
-};
-
-namespace {
-
-/// Per-thread buffers of a query.
-struct QueryBuffers {
-  ContactSet::Workspace ws;
-  std::vector<ContactSet::Vector> starts;
-  std::vector<double> clearances;  // balls x bodies, then one per self pair
-  std::vector<std::pair<double, int>> order;
-  std::vector<int> colliding;
-};
-
-QueryBuffers& buffers() {
-  thread_local QueryBuffers b;
-  return b;
-}
-
-}  // namespace
-
 ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
                                      std::shared_ptr<const ContactLibrary> library,
                                      std::vector<Sphere> obstacles, const Options& options)
@@ -112,19 +69,23 @@ ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
 
 ContactLibraryCdf::~ContactLibraryCdf() = default;
 
-std::unique_ptr<FieldMemory> ContactLibraryCdf::newMemory() const {
-  auto memory = std::make_unique<Memory>();
-  memory->terms.resize(obstacles().size() + contacts_.selfPairs().size());
-  return memory;
+void ContactLibraryCdf::prepare(FieldWorkspace& ws) const {
+  const std::size_t balls = obstacles().size(), pairs = contacts_.selfPairs().size();
+  ws.clearances.resize(balls * contacts_.bodyCount() + pairs);
+  ws.order.reserve(balls + pairs);
+  ws.colliding.reserve(balls);
+  ws.remembered.resize(balls + pairs);
+  // Both rounds' starts: q and up to 4 libraryStarts + 4 stored ones.
+  ws.starts.reserve(std::min(4 * options_.libraryStarts + 4, kMaxStarts) + 1);
 }
 
 void ContactLibraryCdf::starts(const Eigen::VectorXd& q, const Sphere& ball, int body,
-                               std::vector<ContactSet::Vector>& out) const {
-  starts(q, ball, body, options_.libraryStarts, out);
+                               FieldWorkspace& ws, std::vector<ContactSet::Vector>& out) const {
+  starts(q, ball, body, options_.libraryStarts, ws, out);
 }
 
 void ContactLibraryCdf::starts(const Eigen::VectorXd& q, const Sphere& ball, int body, int wanted,
-                               std::vector<ContactSet::Vector>& out) const {
+                               FieldWorkspace& ws, std::vector<ContactSet::Vector>& out) const {
   const int n = contacts_.dimension(body);
   out.clear();
   out.emplace_back(q.head(n));
@@ -133,10 +94,9 @@ void ContactLibraryCdf::starts(const Eigen::VectorXd& q, const Sphere& ball, int
   // surface point facing the body, so that point's cell is the one to read.
   Eigen::Vector3d target = ball.centre;
   if (ball.radius > 0) {
-    ContactSet::Workspace& ws = buffers().ws;
-    contacts_.place(q.data(), ws);
+    contacts_.place(q.data(), ws.robot);
     Eigen::Vector3d nearest;
-    contacts_.bodyClearance(ball, body, ws, nullptr, nullptr, &nearest);
+    contacts_.bodyClearance(ball, body, ws.robot, nullptr, nullptr, &nearest);
     const Eigen::Vector3d towards = nearest - ball.centre;
     if (towards.norm() > 1e-9) target += ball.radius * towards.normalized();
   }
@@ -167,24 +127,24 @@ void ContactLibraryCdf::starts(const Eigen::VectorXd& q, const Sphere& ball, int
   }
   for (int i = 0; i < found; ++i) {
     const float* c = stored + static_cast<std::size_t>(best[i]) * n;
-    ContactSet::Vector s(n);
+    out.emplace_back(n);
+    ContactSet::Vector& s = out.back();
     for (int j = 0; j < n; ++j)
       s[j] = c[j];
     s[0] = wrapAngle(c[0] + azimuth);
-    out.push_back(s);
   }
 }
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchBall(const Eigen::VectorXd& q, std::size_t i,
                                                        const double* clearances, double bound,
-                                                       const Found* warm) const {
-  QueryBuffers& buf = buffers();
+                                                       const Found* warm,
+                                                       FieldWorkspace& ws) const {
   const Sphere& ball = obstacles()[i];
   const int bodies = contacts_.bodyCount();
   Found best;
   const auto consider = [&](int b, const ContactSet::Vector& start, int iterations) {
     const ContactSet::Projection p = contacts_.project(q.head(contacts_.dimension(b)), start, ball,
-                                                       b, buf.ws, iterations, options_.tolerance);
+                                                       b, ws.robot, iterations, options_.tolerance);
     if (p.converged && p.distance < best.distance) best = {p.distance, b, p.q};
   };
   if (warm && warm->body >= 0) consider(warm->body, warm->contact, options_.iterations);
@@ -206,8 +166,8 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchBall(const Eigen::VectorXd& q,
         pruned = lowerBound >= bound;
         break;
       }
-      starts(q, ball, b, stored, buf.starts);
-      for (const ContactSet::Vector& start : buf.starts)
+      starts(q, ball, b, stored, ws, ws.starts);
+      for (const ContactSet::Vector& start : ws.starts)
         consider(b, start, iterations);
     }
     if (pruned) break;
@@ -223,8 +183,8 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchBall(const Eigen::VectorXd& q,
 }
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchInside(const Eigen::VectorXd& q, std::size_t i,
-                                                         const double* clearances) const {
-  QueryBuffers& buf = buffers();
+                                                         const double* clearances,
+                                                         FieldWorkspace& ws) const {
   const Sphere& ball = obstacles()[i];
   // Leaving the collision means leaving every body q is inside: the distance
   // to the contact set of the deepest is the honest bound.
@@ -234,12 +194,12 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchInside(const Eigen::VectorXd& 
     if (clearances[b] > 0) continue;
     const ContactSet::Vector query = q.head(contacts_.dimension(b));
     const ContactSet::Projection p =
-        contacts_.project(query, query, ball, b, buf.ws, options_.iterations, options_.tolerance);
+        contacts_.project(query, query, ball, b, ws.robot, options_.iterations, options_.tolerance);
     // Unconverged: the linearised depth |g| / |grad g| stands in.
     double depth = p.distance;
     if (!p.converged) {
       double gradient[ContactSet::kMax];
-      const double g = contacts_.clearance(query.data(), ball, b, buf.ws, gradient);
+      const double g = contacts_.clearance(query.data(), ball, b, ws.robot, gradient);
       const double norm = Eigen::Map<const Eigen::VectorXd>(gradient, query.size()).norm();
       depth = norm > 1e-12 ? std::abs(g) / norm : 0.0;
     }
@@ -249,14 +209,14 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchInside(const Eigen::VectorXd& 
 }
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchPair(const Eigen::VectorXd& q, std::size_t k,
-                                                       double clearance, const Found* warm) const {
-  QueryBuffers& buf = buffers();
+                                                       double clearance, const Found* warm,
+                                                       FieldWorkspace& ws) const {
   const ContactSet::Condition condition{nullptr, static_cast<int>(k)};
   const ContactSet::Vector query = q.head(contacts_.dimension(condition));
   Found best;
   const auto consider = [&](const ContactSet::Vector& start) {
-    const ContactSet::Projection p =
-        contacts_.project(query, start, condition, buf.ws, options_.iterations, options_.tolerance);
+    const ContactSet::Projection p = contacts_.project(query, start, condition, ws.robot,
+                                                       options_.iterations, options_.tolerance);
     if (p.converged && p.distance < std::abs(best.distance))
       best = {clearance > 0 ? p.distance : -p.distance, 0, p.q};
   };
@@ -268,7 +228,7 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchPair(const Eigen::VectorXd& q,
 }
 
 void ContactLibraryCdf::report(const Eigen::VectorXd& q, std::size_t term, const Found& found,
-                               FieldValue& out) const {
+                               FieldWorkspace& ws, FieldValue& out) const {
   const std::size_t balls = obstacles().size();
   out.obstacle = term < balls ? static_cast<int>(term) : -1;
   out.selfPair = term < balls ? -1 : static_cast<int>(term - balls);
@@ -281,129 +241,132 @@ void ContactLibraryCdf::report(const Eigen::VectorXd& q, std::size_t term, const
   if (length > 1e-12)
     out.gradient.head(n) = (found.distance > 0 ? 1.0 : -1.0) * (q.head(n) - found.contact) / length;
   // The link in contact, at the contact configuration.
-  ContactSet::Workspace& ws = buffers().ws;
   if (term < balls) {
-    contacts_.clearance(found.contact.data(), obstacles()[term], found.body, ws, nullptr,
+    contacts_.clearance(found.contact.data(), obstacles()[term], found.body, ws.robot, nullptr,
                         &out.link);
   } else {
     std::pair<int, int> links;
-    contacts_.chain().forward(found.contact.data(), n - 1, ws.frames);
-    contacts_.pairClearance(static_cast<int>(term - balls), ws, nullptr, &links);
+    contacts_.chain().forward(found.contact.data(), n - 1, ws.robot.frames);
+    contacts_.pairClearance(static_cast<int>(term - balls), ws.robot, nullptr, &links);
     out.link = links.second;
   }
 }
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchWarm(const Eigen::VectorXd& q, std::size_t term,
-                                                       const Found& warm) const {
-  QueryBuffers& buf = buffers();
+                                                       const Found& warm,
+                                                       FieldWorkspace& ws) const {
   const std::size_t balls = obstacles().size();
   const ContactSet::Condition condition =
       term < balls ? ContactSet::Condition{&obstacles()[term], warm.body}
                    : ContactSet::Condition{nullptr, static_cast<int>(term - balls)};
   const ContactSet::Projection p =
-      contacts_.project(q.head(warm.contact.size()), warm.contact, condition, buf.ws,
+      contacts_.project(q.head(warm.contact.size()), warm.contact, condition, ws.robot,
                         options_.iterations, options_.tolerance);
   Found found;
   if (p.converged) found = {p.distance, warm.body, p.q, false};
   return found;
 }
 
-double ContactLibraryCdf::placeAndBound(const Eigen::VectorXd& q) const {
-  QueryBuffers& buf = buffers();
+double ContactLibraryCdf::placeAndBound(const Eigen::VectorXd& q, FieldWorkspace& ws) const {
   const int bodies = contacts_.bodyCount();
   const std::size_t balls = obstacles().size(), pairs = contacts_.selfPairs().size();
-  buf.clearances.resize(balls * bodies + pairs);
-  buf.order.clear();
-  contacts_.place(q.data(), buf.ws);
+  ws.order.clear();
+  contacts_.place(q.data(), ws.robot);
   double least = kInf;
   for (std::size_t i = 0; i < balls; ++i) {
     double lowerBound = kInf;
     for (int b = 0; b < bodies; ++b) {
-      const double g = contacts_.bodyClearance(obstacles()[i], b, buf.ws);
-      buf.clearances[i * bodies + b] = g;
+      const double g = contacts_.bodyClearance(obstacles()[i], b, ws.robot);
+      ws.clearances[i * bodies + b] = g;
       lowerBound = std::min(lowerBound, g / contacts_.body(b).speedBound);
     }
-    buf.order.emplace_back(lowerBound, static_cast<int>(i));
+    ws.order.emplace_back(lowerBound, static_cast<int>(i));
     least = std::min(least, lowerBound);
   }
   for (std::size_t k = 0; k < pairs; ++k) {
-    const double g = contacts_.pairClearance(static_cast<int>(k), buf.ws);
-    buf.clearances[balls * bodies + k] = g;
+    const double g = contacts_.pairClearance(static_cast<int>(k), ws.robot);
+    ws.clearances[balls * bodies + k] = g;
     const double lowerBound = g / contacts_.body(contacts_.selfPairs()[k].distal).speedBound;
-    buf.order.emplace_back(lowerBound, static_cast<int>(balls + k));
+    ws.order.emplace_back(lowerBound, static_cast<int>(balls + k));
     least = std::min(least, lowerBound);
   }
   return least;
 }
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchTerm(const Eigen::VectorXd& q, std::size_t term,
-                                                       bool inside, double bound,
-                                                       const Found* warm) const {
-  const QueryBuffers& buf = buffers();
+                                                       bool inside, double bound, const Found* warm,
+                                                       FieldWorkspace& ws) const {
   const int bodies = contacts_.bodyCount();
   const std::size_t balls = obstacles().size();
   if (term >= balls)
-    return searchPair(q, term - balls, buf.clearances[balls * bodies + (term - balls)], warm);
-  const double* clearances = buf.clearances.data() + term * bodies;
-  return inside ? searchInside(q, term, clearances) : searchBall(q, term, clearances, bound, warm);
+    return searchPair(q, term - balls, ws.clearances[balls * bodies + (term - balls)], warm, ws);
+  const double* clearances = ws.clearances.data() + term * bodies;
+  return inside ? searchInside(q, term, clearances, ws)
+                : searchBall(q, term, clearances, bound, warm, ws);
 }
 
-void ContactLibraryCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle,
+void ContactLibraryCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldWorkspace& ws,
                                  FieldValue& out) const {
-  placeAndBound(q);
+  checkWorkspace(ws);
+  placeAndBound(q, ws);
   const int bodies = contacts_.bodyCount();
-  const double* clearances = buffers().clearances.data() + obstacle * bodies;
+  const double* clearances = ws.clearances.data() + obstacle * bodies;
   const bool inside = std::any_of(clearances, clearances + bodies, [](double g) { return g <= 0; });
-  report(q, obstacle, searchTerm(q, obstacle, inside, kInf, nullptr), out);
+  report(q, obstacle, searchTerm(q, obstacle, inside, kInf, nullptr, ws), ws, out);
 }
 
 void ContactLibraryCdf::evaluateSelfPair(const Eigen::VectorXd& q, std::size_t k,
-                                         FieldValue& out) const {
-  placeAndBound(q);
+                                         FieldWorkspace& ws, FieldValue& out) const {
+  checkWorkspace(ws);
+  placeAndBound(q, ws);
   const std::size_t term = obstacles().size() + k;
-  report(q, term, searchTerm(q, term, false, kInf, nullptr), out);
+  report(q, term, searchTerm(q, term, false, kInf, nullptr, ws), ws, out);
 }
 
-void ContactLibraryCdf::nearest(const Eigen::VectorXd& q, FieldValue& out) const {
-  nearest(q, nullptr, out);
-}
-
-void ContactLibraryCdf::nearest(const Eigen::VectorXd& q, FieldMemory* memoryBase,
+void ContactLibraryCdf::nearest(const Eigen::VectorXd& q, FieldWorkspace& ws,
                                 FieldValue& out) const {
-  QueryBuffers& buf = buffers();
-  Memory* memory = static_cast<Memory*>(memoryBase);
-  const bool inside = placeAndBound(q) <= 0;
+  search(q, ws, false, out);
+}
+
+void ContactLibraryCdf::track(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const {
+  search(q, ws, true, out);
+}
+
+void ContactLibraryCdf::search(const Eigen::VectorXd& q, FieldWorkspace& ws, bool remember,
+                               FieldValue& out) const {
+  checkWorkspace(ws);
+  const bool inside = placeAndBound(q, ws) <= 0;
   // A remembered distance d at q' bounds the field at q by d - |q - q'|, for
   // refreshSteps queries: a distance that missed a nearer basin would
   // otherwise keep its ball from ever being searched again.
-  if (memory) ++memory->queries;
-  if (memory && !inside)
-    for (auto& [lowerBound, term] : buf.order) {
-      const Memory::Term& m = memory->terms[term];
-      if (m.valid && memory->queries - m.stored <= options_.refreshSteps)
+  if (remember) ++ws.queries;
+  if (remember && !inside)
+    for (auto& [lowerBound, term] : ws.order) {
+      const FieldWorkspace::Remembered& m = ws.remembered[term];
+      if (m.valid && ws.queries - m.stored <= options_.refreshSteps)
         lowerBound = std::max(lowerBound, m.found.distance - (q - m.q).norm());
     }
-  std::sort(buf.order.begin(), buf.order.end());
+  std::sort(ws.order.begin(), ws.order.end());
   // The terms in order of their bound, until the bound passes the best value.
   // A term whose contact set no projection reached has only its lower bound
   // and no direction: it is the answer only if no term with a contact is.
   Found best, boundOnly;
   std::size_t bestTerm = 0, boundTerm = 0;
-  for (const auto& [lowerBound, term] : buf.order) {
+  for (const auto& [lowerBound, term] : ws.order) {
     if (inside ? lowerBound > 0 : lowerBound >= best.distance) break;
-    Memory::Term* m = memory ? &memory->terms[term] : nullptr;
+    FieldWorkspace::Remembered* m = remember ? &ws.remembered[term] : nullptr;
     const bool warmOnly = m && m->contact && !inside && m->age < options_.refreshSteps;
     Found found;
-    if (warmOnly) found = searchWarm(q, term, m->found);
+    if (warmOnly) found = searchWarm(q, term, m->found, ws);
     if (!warmOnly || found.body < 0)
-      found = searchTerm(q, term, inside, best.distance, m && m->contact ? &m->found : nullptr);
+      found = searchTerm(q, term, inside, best.distance, m && m->contact ? &m->found : nullptr, ws);
     if (m) {
       m->valid = !inside && found.body >= 0 && found.complete;
       m->contact = !inside && found.body >= 0;
       m->age = warmOnly && found.body >= 0 ? m->age + 1 : 0;
       m->q = q;
       m->found = found;
-      m->stored = memory->queries;
+      m->stored = ws.queries;
     }
     if (found.body < 0) {
       if (found.distance < boundOnly.distance) boundOnly = found, boundTerm = term;
@@ -412,44 +375,46 @@ void ContactLibraryCdf::nearest(const Eigen::VectorXd& q, FieldMemory* memoryBas
     }
   }
   if (best.body < 0 && boundOnly.distance < kInf) best = boundOnly, bestTerm = boundTerm;
-  report(q, bestTerm, best, out);
+  report(q, bestTerm, best, ws, out);
   if (best.distance == kInf) out.obstacle = out.selfPair = -1;
 }
 
-void ContactLibraryCdf::within(const Eigen::VectorXd& q, double radius,
+void ContactLibraryCdf::within(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
                                std::vector<FieldValue>& out) const {
+  checkWorkspace(ws);
   out.clear();
-  const bool inside = placeAndBound(q) <= 0;
-  QueryBuffers& buf = buffers();
-  std::sort(buf.order.begin(), buf.order.end());
-  for (const auto& [lowerBound, term] : buf.order) {
+  const bool inside = placeAndBound(q, ws) <= 0;
+  std::sort(ws.order.begin(), ws.order.end());
+  for (const auto& [lowerBound, term] : ws.order) {
     if (lowerBound >= radius) break;
     const bool termInside = inside && lowerBound <= 0;
-    const Found found = searchTerm(q, term, termInside, radius, nullptr);
+    const Found found = searchTerm(q, term, termInside, radius, nullptr, ws);
     if (found.body < 0 || !(found.distance < radius)) continue;
     out.emplace_back();
-    report(q, term, found, out.back());
+    report(q, term, found, ws, out.back());
   }
 }
 
-double ContactLibraryCdf::certifiedDistance(const Eigen::VectorXd& q) const {
-  return placeAndBound(q);
+double ContactLibraryCdf::certifiedDistance(const Eigen::VectorXd& q, FieldWorkspace& ws) const {
+  checkWorkspace(ws);
+  return placeAndBound(q, ws);
 }
 
-double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, double* certified) const {
-  QueryBuffers& buf = buffers();
+double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspace& ws,
+                                         double* certified) const {
+  checkWorkspace(ws);
   const int bodies = contacts_.bodyCount();
-  contacts_.place(q.data(), buf.ws);
+  contacts_.place(q.data(), ws.robot);
   // Broad phase: each body's bounding sphere against every ball (the balls'
   // coordinates in separate arrays, so the test vectorises); the exact
   // clearance only where the spheres meet.
   // The certified radius: least gap (sphere or exact) over the speed bound.
   const std::size_t balls = obstacles().size();
-  buf.colliding.clear();
+  ws.colliding.clear();
   double radius = kInf;
   Eigen::Vector3d centres[ContactSet::kMax];  // bodies' bounding spheres, world frame
   for (int b = 0; b < bodies; ++b)
-    centres[b] = buf.ws.frames[contacts_.body(b).joint] * bounds_[b].centre;
+    centres[b] = ws.robot.frames[contacts_.body(b).joint] * bounds_[b].centre;
   for (int b = 0; b < bodies; ++b) {
     const Eigen::Vector3d& c = centres[b];
     double gap = kInf;
@@ -461,22 +426,22 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, double* certi
         gap = std::min(gap, std::sqrt(d2) - reach);
         continue;
       }
-      const double g = contacts_.bodyClearance(obstacles()[i], b, buf.ws);
+      const double g = contacts_.bodyClearance(obstacles()[i], b, ws.robot);
       gap = std::min(gap, g);
-      if (g <= 0) buf.colliding.push_back(static_cast<int>(i));
+      if (g <= 0) ws.colliding.push_back(static_cast<int>(i));
     }
     radius = std::min(radius, gap / contacts_.body(b).speedBound);
   }
-  std::sort(buf.colliding.begin(), buf.colliding.end());
-  buf.colliding.erase(std::unique(buf.colliding.begin(), buf.colliding.end()), buf.colliding.end());
+  std::sort(ws.colliding.begin(), ws.colliding.end());
+  ws.colliding.erase(std::unique(ws.colliding.begin(), ws.colliding.end()), ws.colliding.end());
   // Searches move the frames: place the robot again after each.
   double clearances[ContactSet::kMax];
   double depth = 0.0;
-  for (int i : buf.colliding) {
+  for (int i : ws.colliding) {
     for (int b = 0; b < bodies; ++b)
-      clearances[b] = contacts_.bodyClearance(obstacles()[i], b, buf.ws);
-    depth = std::min(depth, searchInside(q, i, clearances).distance);
-    contacts_.place(q.data(), buf.ws);
+      clearances[b] = contacts_.bodyClearance(obstacles()[i], b, ws.robot);
+    depth = std::min(depth, searchInside(q, i, clearances, ws).distance);
+    contacts_.place(q.data(), ws.robot);
   }
   for (std::size_t k = 0; k < contacts_.selfPairs().size(); ++k) {
     const ContactSet::SelfPair& pair = contacts_.selfPairs()[k];
@@ -490,11 +455,11 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, double* certi
       radius = std::min(radius, sphereGap / speed);
       continue;
     }
-    const double g = contacts_.pairClearance(static_cast<int>(k), buf.ws);
+    const double g = contacts_.pairClearance(static_cast<int>(k), ws.robot);
     radius = std::min(radius, g / speed);
     if (g > 0) continue;
-    depth = std::min(depth, searchPair(q, k, g, nullptr).distance);
-    contacts_.place(q.data(), buf.ws);
+    depth = std::min(depth, searchPair(q, k, g, nullptr, ws).distance);
+    contacts_.place(q.data(), ws.robot);
   }
   if (certified) *certified = depth < 0 ? 0.0 : std::max(0.0, radius);
   return depth;

@@ -2,51 +2,81 @@
 
 #include <algorithm>
 
+#include "cdf_mppi/Error.h"
+
 namespace cdf_mppi {
 
-void DistanceField::nearest(const Eigen::VectorXd& q, FieldValue& out) const {
+void FieldWorkspace::forget() {
+  for (Remembered& r : remembered)
+    r = Remembered();
+  queries = 0;
+}
+
+FieldWorkspace DistanceField::makeWorkspace() const {
+  FieldWorkspace ws(*this);
+  ws.value.gradient.setZero(static_cast<Eigen::Index>(dof()));
+  ws.candidate.gradient.setZero(static_cast<Eigen::Index>(dof()));
+  prepare(ws);
+  return ws;
+}
+
+void DistanceField::checkWorkspace(const FieldWorkspace& ws) const {
+  if (!ws.madeBy(*this))
+    throw Error(
+        "DistanceField: a workspace made by another field (use this field's makeWorkspace)");
+}
+
+void DistanceField::nearest(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const {
+  checkWorkspace(ws);
   out.distance = std::numeric_limits<double>::infinity();
   out.obstacle = out.selfPair = out.link = -1;
-  FieldValue candidate;
+  FieldValue& candidate = ws.candidate;
   for (std::size_t i = 0; i < obstacles_.size(); ++i) {
-    evaluate(q, i, candidate);
+    evaluate(q, i, ws, candidate);
     if (candidate.distance < out.distance) std::swap(out, candidate);
   }
   if (out.obstacle < 0) out.gradient.setZero(q.size());
 }
 
-void DistanceField::within(const Eigen::VectorXd& q, double radius,
+void DistanceField::within(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
                            std::vector<FieldValue>& out) const {
+  checkWorkspace(ws);
   out.clear();
-  FieldValue value;
+  FieldValue& value = ws.candidate;
   for (std::size_t i = 0; i < obstacles_.size(); ++i) {
-    evaluate(q, i, value);
+    evaluate(q, i, ws, value);
     if (value.distance < radius) out.push_back(value);
   }
 }
 
-double DistanceField::collisionDepth(const Eigen::VectorXd& q) const {
-  thread_local FieldValue value;
-  nearest(q, value);
-  return std::min(0.0, value.distance);
-}
-
-double DistanceField::collisionDepth(const Eigen::VectorXd& q, double* certified) const {
-  const double depth = collisionDepth(q);
-  if (certified) *certified = depth < 0 ? 0.0 : std::max(0.0, certifiedDistance(q));
+double DistanceField::collisionDepth(const Eigen::VectorXd& q, FieldWorkspace& ws,
+                                     double* certified) const {
+  nearest(q, ws, ws.value);
+  const double depth = std::min(0.0, ws.value.distance);
+  if (certified) *certified = depth < 0 ? 0.0 : std::max(0.0, certifiedDistance(q, ws));
   return depth;
 }
 
 FieldValue DistanceField::evaluate(const Eigen::VectorXd& q, std::size_t obstacle) const {
+  FieldWorkspace ws = makeWorkspace();
   FieldValue value;
-  evaluate(q, obstacle, value);
+  evaluate(q, obstacle, ws, value);
   return value;
 }
 
 FieldValue DistanceField::nearest(const Eigen::VectorXd& q) const {
+  FieldWorkspace ws = makeWorkspace();
   FieldValue value;
-  nearest(q, value);
+  nearest(q, ws, value);
   return value;
+}
+
+std::vector<FieldWorkspace> makeWorkspaces(const DistanceFields& fields) {
+  std::vector<FieldWorkspace> workspaces;
+  workspaces.reserve(fields.size());
+  for (const auto& field : fields)
+    workspaces.push_back(field->makeWorkspace());
+  return workspaces;
 }
 
 }  // namespace cdf_mppi

@@ -65,17 +65,23 @@ Eigen::VectorXd GridCdf::nodePosition(int i, int j) const {
   return lower_ + Eigen::Vector2d(i * spacing_[0], j * spacing_[1]);
 }
 
-double GridCdf::clearance(const Eigen::VectorXd& q, const Sphere& ball, int* body) const {
-  thread_local ContactSet::Workspace ws;
+double GridCdf::clearance(const Eigen::VectorXd& q, const Sphere& ball, ContactSet::Workspace& ws,
+                          int* body) const {
   return contacts_.clearance(q.data(), ball, ws, body);
+}
+
+double GridCdf::clearance(const Eigen::VectorXd& q, const Sphere& ball, int* body) const {
+  ContactSet::Workspace ws;
+  return clearance(q, ball, ws, body);
 }
 
 GridCdf::Layer GridCdf::buildLayer(const Sphere& ball) const {
   const int n = n_;
+  ContactSet::Workspace ws;
   std::vector<double> g(static_cast<std::size_t>(n) * n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
-      g[i * n + j] = clearance(nodePosition(i, j), ball);
+      g[i * n + j] = clearance(nodePosition(i, j), ball, ws);
 
   Layer layer;
   const auto addCrossing = [&](int a, int b, const Eigen::VectorXd& qa, const Eigen::VectorXd& qb) {
@@ -85,7 +91,7 @@ GridCdf::Layer GridCdf::buildLayer(const Sphere& ball) const {
     double t = 0.5;
     for (int iter = 0; iter < 40 && tb - ta > 1e-12; ++iter) {
       t = (ta * gb - tb * ga) / (gb - ga);
-      const double gt = clearance(qa + t * (qb - qa), ball);
+      const double gt = clearance(qa + t * (qb - qa), ball, ws);
       if (std::abs(gt) < 1e-13) break;
       if ((gt > 0) == (ga > 0)) {
         ta = t, ga = gt;
@@ -98,9 +104,8 @@ GridCdf::Layer GridCdf::buildLayer(const Sphere& ball) const {
       }
     }
     const Eigen::Vector2d q = qa + t * (qb - qa);
-    thread_local ContactSet::Workspace ws;
     int body = 0, link = -1;
-    clearance(q, ball, &body);
+    clearance(q, ball, ws, &body);
     contacts_.clearance(q.data(), ball, body, ws, nullptr, &link);
     layer.crossings.push_back({q, t < 0.5 ? a : b, body, link});
   };
@@ -160,17 +165,14 @@ int GridCdf::nearestNodeIndex(const Eigen::VectorXd& q) const {
   return index(0) * n_ + index(1);
 }
 
-double GridCdf::certifiedDistance(const Eigen::VectorXd& q) const {
-  thread_local FieldValue value;
-  nearest(q, value);
-  return value.distance - spacing_.norm();
+double GridCdf::certifiedDistance(const Eigen::VectorXd& q, FieldWorkspace& ws) const {
+  nearest(q, ws, ws.value);
+  return ws.value.distance - spacing_.norm();
 }
 
-double GridCdf::collisionDepth(const Eigen::VectorXd& q) const {
-  return collisionDepth(q, nullptr);
-}
-
-double GridCdf::collisionDepth(const Eigen::VectorXd& q, double* certified) const {
+double GridCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspace& ws,
+                               double* certified) const {
+  checkWorkspace(ws);
   // The field is 1-Lipschitz: a node value above the node's distance from q
   // (plus the crossings' own error) proves q free without a query, and the
   // excess is a certified radius.
@@ -183,20 +185,21 @@ double GridCdf::collisionDepth(const Eigen::VectorXd& q, double* certified) cons
       radius = std::min(radius, layer.nodeDistance[node] - margin);
       continue;
     }
-    thread_local FieldValue value;
-    evaluate(q, i, value);
-    depth = std::min(depth, value.distance);
-    radius = std::min(radius, value.distance - spacing_.norm());  // as certifiedDistance
+    evaluate(q, i, ws, ws.value);
+    depth = std::min(depth, ws.value.distance);
+    radius = std::min(radius, ws.value.distance - spacing_.norm());  // as certifiedDistance
   }
   if (certified) *certified = depth < 0 ? 0.0 : std::max(0.0, radius);
   return depth;
 }
 
-void GridCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValue& out) const {
+void GridCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldWorkspace& ws,
+                       FieldValue& out) const {
+  checkWorkspace(ws);
   const Layer& layer = layers_[obstacle];
   const Sphere& ball = obstacles()[obstacle];
   int insideBody = 0;
-  const double g = clearance(q, ball, &insideBody);
+  const double g = clearance(q, ball, ws.robot, &insideBody);
   const double sign = g > 0 ? 1.0 : -1.0;
   out.obstacle = static_cast<int>(obstacle);
   out.gradient.setZero(2);
@@ -229,16 +232,15 @@ void GridCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValu
   // Polish: project q onto the curve from the nearest grid crossing, in the
   // coordinates that move the body in contact. The point reached must lie on
   // the boundary of the whole collision region.
-  thread_local ContactSet::Workspace ws;
   const int dims = contacts_.dimension(nearest->body);
   Eigen::Vector2d contact = nearest->q;
   const ContactSet::Projection polished =
-      contacts_.project(q.head(dims), nearest->q.head(dims), ball, nearest->body, ws, 12, 1e-7,
-                        2 * spacing_.maxCoeff());
+      contacts_.project(q.head(dims), nearest->q.head(dims), ball, nearest->body, ws.robot, 12,
+                        1e-7, 2 * spacing_.maxCoeff());
   if (polished.converged && polished.distance < best) {
     contact.head(dims) = polished.q;
     contact.tail(2 - dims) = q.tail(2 - dims);
-    if (clearance(contact, ball) > -1e-7)
+    if (contacts_.clearance(contact.data(), ball, ws.robot) > -1e-7)
       best = polished.distance;
     else
       contact = nearest->q;
@@ -249,7 +251,7 @@ void GridCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValu
     out.gradient = sign * (q - contact) / best;
   } else {
     // On the curve itself: the clearance's own gradient is the curve normal.
-    contacts_.clearance(q.data(), ball, nearest->body, ws, out.gradient.data());
+    contacts_.clearance(q.data(), ball, nearest->body, ws.robot, out.gradient.data());
     if (out.gradient.norm() > 0) out.gradient.normalize();
   }
 }

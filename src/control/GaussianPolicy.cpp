@@ -7,14 +7,34 @@ namespace cdf_mppi {
 GaussianPolicy::GaussianPolicy(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance)
     : mean_(mean), covariance_(covariance) {}
 
+void GaussianPolicy::restart(const Eigen::VectorXd& mean, double variance) {
+  mean_ = mean;
+  covariance_.setIdentity(mean.size(), mean.size());
+  covariance_ *= variance;
+}
+
+void GaussianPolicy::reserve(Eigen::Index samples) {
+  const Eigen::Index n = mean_.size();
+  factor_.resize(n, n);
+  weightedCovariance_.resize(n, n);
+  weightedMean_.resize(n);
+  draws_.resize(n, samples);
+  deviations_.resize(n, samples);
+  weightedDeviations_.resize(n, samples);
+}
+
 void GaussianPolicy::sample(NormalSampler& rng, double bound, Eigen::MatrixXd& samples) {
   factor_ = covariance_;
   const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> cholesky(factor_);
   const Eigen::Index n = mean_.size();
+  draws_.resize(n, samples.cols());
   for (Eigen::Index i = 0; i < samples.cols(); ++i)
     for (Eigen::Index k = 0; k < n; ++k)
-      samples(k, i) = rng();
-  samples = (cholesky.matrixL() * samples).colwise() + mean_;
+      draws_(k, i) = rng();
+  // Into samples directly: the product of an expression would be evaluated
+  // into a temporary, allocated at every call.
+  samples.noalias() = cholesky.matrixL() * draws_;
+  samples.colwise() += mean_;
   samples = samples.cwiseMax(-bound).cwiseMin(bound);
 }
 
@@ -30,7 +50,10 @@ const Eigen::VectorXd& GaussianPolicy::update(const Eigen::MatrixXd& samples,
                                               const PolicyUpdate& p) {
   weightedMean_.noalias() = samples * weights;
   deviations_ = samples.colwise() - mean_;
-  weightedCovariance_.noalias() = deviations_ * weights.asDiagonal() * deviations_.transpose();
+  // In two products: the first, nested in the second, would be evaluated
+  // into a temporary allocated at every call.
+  weightedDeviations_ = deviations_ * weights.asDiagonal();
+  weightedCovariance_.noalias() = weightedDeviations_ * deviations_.transpose();
   mean_ = (1.0 - p.meanFilter) * mean_ + p.meanFilter * weightedMean_;
   covariance_ = (1.0 - p.covarianceFilter) * covariance_ + p.covarianceFilter * weightedCovariance_;
   covariance_.diagonal().array() += p.covarianceFloor;

@@ -81,8 +81,19 @@ OneStepMppi::OneStepMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Ve
     if (field->dof() != static_cast<std::size_t>(lower_.size()))
       throw Error("OneStepMppi: a field has " + std::to_string(field->dof()) +
                   " joints, the limits " + std::to_string(lower_.size()));
-  samples_.resize(lower_.size(), parameters_.samples);
+  // Every buffer of step() sized once: the control loop allocates nothing.
+  const Eigen::Index n = lower_.size();
+  samples_.resize(n, parameters_.samples);
   costs_.resize(parameters_.samples);
+  weights_.resize(parameters_.samples);
+  control_.resize(n);
+  toGoal_.resize(n);
+  escapeDirection_.resize(n);
+  for (FieldValue& v : values_)
+    v.gradient.setZero(n);
+  workspaces_ = makeWorkspaces(fields_);
+  widenPolicy(Eigen::VectorXd::Zero(n));
+  policy_.reserve(parameters_.samples);
 }
 
 void OneStepMppi::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std::uint64_t seed) {
@@ -91,11 +102,10 @@ void OneStepMppi::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std
   escapeLeft_ = 0;
   progress_.restart();
   rng_.reseed(seed);
-  memories_.clear();
   safetyDistances_.clear();
-  for (const auto& field : fields_) {
-    memories_.push_back(field->newMemory());
-    safetyDistances_.push_back(goalSafetyDistance(*field));
+  for (std::size_t k = 0; k < fields_.size(); ++k) {
+    workspaces_[k].forget();
+    safetyDistances_.push_back(goalSafetyDistance(*fields_[k]));
   }
   widenPolicy(Eigen::VectorXd::Zero(lower_.size()));
 }
@@ -109,9 +119,7 @@ double OneStepMppi::goalSafetyDistance(const DistanceField& field) const {
 }
 
 void OneStepMppi::widenPolicy(const Eigen::VectorXd& mean) {
-  const Eigen::Index n = lower_.size();
-  policy_ =
-      GaussianPolicy(mean, Eigen::MatrixXd::Identity(n, n) * std::pow(parameters_.initialStd, 2));
+  policy_.restart(mean, std::pow(parameters_.initialStd, 2));
 }
 
 void OneStepMppi::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
@@ -129,7 +137,7 @@ void OneStepMppi::sampleControls() {
 
 void OneStepMppi::queryField(const Eigen::VectorXd& q) {
   for (std::size_t k = 0; k < fields_.size(); ++k)
-    fields_[k]->nearest(q, memories_[k].get(), values_[k]);
+    fields_[k]->track(q, workspaces_[k], values_[k]);
 }
 
 void OneStepMppi::setWaypoint(const Eigen::VectorXd& waypoint) {
@@ -165,7 +173,6 @@ void OneStepMppi::steer(const Eigen::VectorXd& q) {
 }
 
 void OneStepMppi::beginEscape() {
-  escapeDirection_.resize(toGoal_.size());
   for (Eigen::Index i = 0; i < escapeDirection_.size(); ++i)
     escapeDirection_[i] = rng_();
   escapeLeft_ = parameters_.escapeWindow;
@@ -220,7 +227,7 @@ void OneStepMppi::applyBarrier(const Eigen::VectorXd& q) {
   polyhedron_.normals.clear();
   polyhedron_.bounds.clear();
   for (std::size_t k = 0; k < fields_.size(); ++k) {
-    fields_[k]->within(q, parameters_.safetyMargin, within_);
+    fields_[k]->within(q, parameters_.safetyMargin, workspaces_[k], within_);
     for (const FieldValue& v : within_)
       if (std::isfinite(v.distance) && hasDirection(v, control_.size())) {
         polyhedron_.normals.push_back(v.gradient);

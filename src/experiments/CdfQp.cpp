@@ -125,7 +125,8 @@ CdfQp::CdfQp(std::shared_ptr<const DistanceField> field, Eigen::VectorXd lower,
       upper_(std::move(upper)),
       parameters_(parameters),
       problem_(std::make_unique<Problem>()),
-      solver_(std::make_unique<Solver>()) {
+      solver_(std::make_unique<Solver>()),
+      workspace_(distanceField_->makeWorkspace()) {
   const Eigen::Index n = lower_.size();
   if (parameters_.trackingWeights.size() != n || parameters_.effortWeights.size() != n)
     throw Error("QP: tracking and effort weights need one value per joint (" + std::to_string(n) +
@@ -178,7 +179,7 @@ void CdfQp::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
       1.1 * dt * parameters_.maxVelocity * std::sqrt(static_cast<double>(q.size()));
   p.gradients.setZero(static_cast<Eigen::Index>(m), q.size());
   p.rightHandSides.setConstant(static_cast<Eigen::Index>(m), reach);
-  distanceField_->within(q, std::exp(reach) - parameters_.safetyMargin, near_);
+  distanceField_->within(q, std::exp(reach) - parameters_.safetyMargin, workspace_, near_);
   for (const FieldValue& value : near_) {
     if (value.obstacle < 0) continue;  // a self pair: not the paper's constraint
     const auto j = static_cast<Eigen::Index>(value.obstacle);

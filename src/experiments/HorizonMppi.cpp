@@ -19,6 +19,7 @@ HorizonMppi::HorizonMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Ve
     throw Error("horizon MPPI: 'temperature' must be positive");
   samples_.assign(parameters_.horizon, Eigen::MatrixXd(lower_.size(), parameters_.samples));
   costs_.resize(parameters_.samples);
+  workspaces_ = makeWorkspaces(fields_);
 }
 
 void HorizonMppi::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std::uint64_t seed) {
@@ -43,7 +44,7 @@ double HorizonMppi::rolloutCost(const Eigen::VectorXd& q, int i) {
     for (std::size_t k = 0; k < fields_.size(); ++k) {
       certified_[k] -= step;
       if (certified_[k] > 0) continue;
-      collision -= discount * fields_[k]->collisionDepth(state_, &certified_[k]);
+      collision -= discount * fields_[k]->collisionDepth(state_, workspaces_[k], &certified_[k]);
     }
     joint += discount *
              ((lower_ - state_).cwiseMax(0.0) + (state_ - upper_).cwiseMax(0.0)).squaredNorm();

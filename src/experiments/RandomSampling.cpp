@@ -14,6 +14,7 @@ RandomSampling::RandomSampling(DistanceFields fields, Eigen::VectorXd lower, Eig
   if (parameters_.samples < 1) throw Error("random sampling: 'samples' must be at least 1");
   if (!(parameters_.timeStep > 0)) throw Error("random sampling: 'timeStep' must be positive");
   samples_.resize(lower_.size(), parameters_.samples);
+  workspaces_ = makeWorkspaces(fields_);
 }
 
 void RandomSampling::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal,
@@ -27,7 +28,7 @@ void RandomSampling::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
     samples_.data()[i] = std::clamp(parameters_.initialStd * rng_(), -parameters_.maxVelocity,
                                     parameters_.maxVelocity);
   for (std::size_t k = 0; k < fields_.size(); ++k)
-    fields_[k]->nearest(q, values_[k]);
+    fields_[k]->nearest(q, workspaces_[k], values_[k]);
   toGoal_ = goal_ - q;
   parameters_.cost.score(samples_, toGoal_, values_, costs_);
   Eigen::Index best = 0;

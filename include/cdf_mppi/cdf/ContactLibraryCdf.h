@@ -36,10 +36,10 @@ class ContactLibraryCdf : public DistanceField {
     /// (CollisionChecker::selfCollisionPairs): the robot as its own
     /// obstacle, as the paper asks. Each is projected from q itself.
     std::vector<std::pair<int, int>> selfPairs;
-    /// With a memory (nearest(q, memory, out)), a ball or pair whose contact
-    /// is remembered is first projected from that contact alone, and searched
-    /// afresh from every start once every refreshSteps queries (0: always).
-    /// Remembered distances also bound the others by the Lipschitz property.
+    /// In track(), a ball or pair whose contact the workspace remembers is
+    /// first projected from that contact alone, and searched afresh from
+    /// every start once every refreshSteps queries (0: always). Remembered
+    /// distances also bound the others by the Lipschitz property.
     int refreshSteps = 10;
   };
 
@@ -52,57 +52,64 @@ class ContactLibraryCdf : public DistanceField {
   ~ContactLibraryCdf() override;
 
   std::size_t dof() const override { return robot_->dof(); }
-  void evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValue& out) const override;
+  void evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldWorkspace& ws,
+                FieldValue& out) const override;
   using DistanceField::evaluate;
-  void nearest(const Eigen::VectorXd& q, FieldValue& out) const override;
-  void nearest(const Eigen::VectorXd& q, FieldMemory* memory, FieldValue& out) const override;
+  void nearest(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const override;
+  void track(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const override;
   using DistanceField::nearest;
-  std::unique_ptr<FieldMemory> newMemory() const override;
   /// Searches only the balls and pairs whose lower bound is below `radius`.
-  void within(const Eigen::VectorXd& q, double radius, std::vector<FieldValue>& out) const override;
-  double collisionDepth(const Eigen::VectorXd& q) const override {
-    return collisionDepth(q, nullptr);
-  }
+  void within(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
+              std::vector<FieldValue>& out) const override;
   /// The certified radius comes from the same bounding-sphere tests.
-  double collisionDepth(const Eigen::VectorXd& q, double* certified) const override;
+  double collisionDepth(const Eigen::VectorXd& q, FieldWorkspace& ws,
+                        double* certified = nullptr) const override;
   /// The workspace bound: least clearance / speedBound over every ball, body
   /// and self pair (negative when q is in collision).
-  double certifiedDistance(const Eigen::VectorXd& q) const override;
+  double certifiedDistance(const Eigen::VectorXd& q, FieldWorkspace& ws) const override;
 
   const ContactSet& contacts() const { return contacts_; }
   /// The field of self pair k alone (FieldValue::selfPair = k).
-  void evaluateSelfPair(const Eigen::VectorXd& q, std::size_t k, FieldValue& out) const;
+  void evaluateSelfPair(const Eigen::VectorXd& q, std::size_t k, FieldWorkspace& ws,
+                        FieldValue& out) const;
   /// The starts the field projects from first for (q, ball, body): q itself,
   /// then the nearest stored configurations. When none reaches the contact
   /// set (for any body), a second round uses 4 libraryStarts + 4 of them and
   /// three times the iterations. A reference must include them.
-  void starts(const Eigen::VectorXd& q, const Sphere& ball, int body,
+  void starts(const Eigen::VectorXd& q, const Sphere& ball, int body, FieldWorkspace& ws,
               std::vector<ContactSet::Vector>& out) const;
   /// q itself and the `stored` nearest stored configurations (at most 64).
   void starts(const Eigen::VectorXd& q, const Sphere& ball, int body, int stored,
-              std::vector<ContactSet::Vector>& out) const;
+              FieldWorkspace& ws, std::vector<ContactSet::Vector>& out) const;
+
+ protected:
+  void prepare(FieldWorkspace& ws) const override;
 
  private:
-  struct Found;
-  struct Memory;
+  using Found = FieldWorkspace::Contact;
   struct BoundingSphere {
     Eigen::Vector3d centre;  // in the body's frame
     double radius;
   };
+  /// nearest() and track(): the latter with `remember`.
+  void search(const Eigen::VectorXd& q, FieldWorkspace& ws, bool remember, FieldValue& out) const;
   /// Places the robot at q and computes every term's clearance and lower
-  /// bound (into the thread's buffers); returns the least bound.
-  double placeAndBound(const Eigen::VectorXd& q) const;
+  /// bound into ws (clearances, order); returns the least bound.
+  double placeAndBound(const Eigen::VectorXd& q, FieldWorkspace& ws) const;
   /// Term: a ball (index < obstacles().size()) or a self pair after them.
+  /// Reads the clearances placeAndBound left in ws.
   Found searchTerm(const Eigen::VectorXd& q, std::size_t term, bool inside, double bound,
-                   const Found* warm) const;
+                   const Found* warm, FieldWorkspace& ws) const;
   Found searchBall(const Eigen::VectorXd& q, std::size_t i, const double* clearances, double bound,
-                   const Found* warm) const;
-  Found searchInside(const Eigen::VectorXd& q, std::size_t i, const double* clearances) const;
-  Found searchPair(const Eigen::VectorXd& q, std::size_t k, double clearance,
-                   const Found* warm) const;
+                   const Found* warm, FieldWorkspace& ws) const;
+  Found searchInside(const Eigen::VectorXd& q, std::size_t i, const double* clearances,
+                     FieldWorkspace& ws) const;
+  Found searchPair(const Eigen::VectorXd& q, std::size_t k, double clearance, const Found* warm,
+                   FieldWorkspace& ws) const;
   /// The remembered contact alone, projected for q (free terms only).
-  Found searchWarm(const Eigen::VectorXd& q, std::size_t term, const Found& warm) const;
-  void report(const Eigen::VectorXd& q, std::size_t term, const Found& found,
+  Found searchWarm(const Eigen::VectorXd& q, std::size_t term, const Found& warm,
+                   FieldWorkspace& ws) const;
+  void report(const Eigen::VectorXd& q, std::size_t term, const Found& found, FieldWorkspace& ws,
               FieldValue& out) const;
 
   std::shared_ptr<const RobotModel> robot_;

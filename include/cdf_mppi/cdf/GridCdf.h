@@ -28,18 +28,22 @@ class GridCdf : public DistanceField {
           int resolution = 1024);
 
   std::size_t dof() const override { return 2; }
-  void evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldValue& out) const override;
+  void evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldWorkspace& ws,
+                FieldValue& out) const override;
   using DistanceField::evaluate;
-  double collisionDepth(const Eigen::VectorXd& q) const override;
   /// The certified radius from the nearest node's values where they prove q
   /// free, from the value where they do not: no query far from contact.
-  double collisionDepth(const Eigen::VectorXd& q, double* certified) const override;
+  double collisionDepth(const Eigen::VectorXd& q, FieldWorkspace& ws,
+                        double* certified = nullptr) const override;
   /// The value less a cell's diagonal, far above the value's own error.
-  double certifiedDistance(const Eigen::VectorXd& q) const override;
+  double certifiedDistance(const Eigen::VectorXd& q, FieldWorkspace& ws) const override;
 
   int resolution() const { return n_; }
   /// Workspace signed distance (m) between the robot's moving capsules and
   /// the ball: the function whose zero set is the contact set.
+  double clearance(const Eigen::VectorXd& q, const Sphere& ball, ContactSet::Workspace& ws,
+                   int* body = nullptr) const;
+  /// The same with a workspace of its own, for one-off calls.
   double clearance(const Eigen::VectorXd& q, const Sphere& ball, int* body = nullptr) const;
 
  private:

@@ -27,6 +27,11 @@ class GaussianPolicy {
   const Eigen::VectorXd& mean() const { return mean_; }
   const Eigen::MatrixXd& covariance() const { return covariance_; }
   void setMean(const Eigen::VectorXd& mean) { mean_ = mean; }
+  /// N(mean, variance I), keeping the buffers: no allocation once reserved.
+  void restart(const Eigen::VectorXd& mean, double variance);
+  /// Sizes the buffers of sample() and update() for `samples` draws of the
+  /// mean's dimension, so that neither allocates.
+  void reserve(Eigen::Index samples);
 
   /// Draws samples into the columns of `samples` (its column count), each
   /// coordinate clipped to [-bound, bound].
@@ -44,8 +49,8 @@ class GaussianPolicy {
 
  private:
   Eigen::VectorXd mean_, weightedMean_;
-  Eigen::MatrixXd covariance_, deviations_, weightedCovariance_;
-  Eigen::MatrixXd factor_;  // sample()'s scratch: the Cholesky factor, in place
+  Eigen::MatrixXd covariance_, deviations_, weightedDeviations_, weightedCovariance_;
+  Eigen::MatrixXd factor_, draws_;  // sample()'s scratch: the Cholesky factor, in place; N(0, I)
 };
 
 }  // namespace cdf_mppi

@@ -130,7 +130,7 @@ class OneStepMppi : public Controller {
   Eigen::VectorXd costs_, weights_, control_, toGoal_;
   const Eigen::VectorXd* executed_ = nullptr;
   std::vector<FieldValue> values_;
-  std::vector<std::unique_ptr<FieldMemory>> memories_;  // one per field, per episode
+  std::vector<FieldWorkspace> workspaces_;  // one per field; forgotten at each reset
   std::vector<FieldValue> within_;
   std::vector<double> safetyDistances_;  // per field, this episode's delta
   Polyhedron polyhedron_;                // the barrier's allowed controls

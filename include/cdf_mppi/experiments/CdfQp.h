@@ -50,6 +50,7 @@ class CdfQp : public Controller {
   Parameters parameters_;
   std::unique_ptr<Problem> problem_;
   std::unique_ptr<Solver> solver_;
+  FieldWorkspace workspace_;
   std::vector<FieldValue> near_;  // the balls whose constraints can bind
   int failedSolves_ = 0;
 };

@@ -56,6 +56,7 @@ class HorizonMppi : public Controller {
   void shiftPolicies();
 
   DistanceFields fields_;
+  std::vector<FieldWorkspace> workspaces_;  // one per field
   Eigen::VectorXd lower_, upper_, goal_;
   Parameters parameters_;
   std::vector<GaussianPolicy> policies_;  // one per horizon step

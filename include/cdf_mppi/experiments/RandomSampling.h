@@ -34,6 +34,7 @@ class RandomSampling : public Controller {
 
  private:
   DistanceFields fields_;
+  std::vector<FieldWorkspace> workspaces_;  // one per field
   Eigen::VectorXd lower_, upper_, goal_;
   Parameters parameters_;
   NormalSampler rng_;

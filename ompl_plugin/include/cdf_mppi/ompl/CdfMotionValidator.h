@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "cdf_mppi/cdf/DistanceField.h"
+#include "cdf_mppi/cdf/WorkspacesPerThread.h"
 #include "cdf_mppi/collision/CheckerPerThread.h"
 #include "cdf_mppi/collision/CollisionChecker.h"
 #include "cdf_mppi/ompl/JointStateMap.h"
@@ -73,7 +74,7 @@ class CdfMotionValidator : public ::ompl::base::MotionValidator {
   bool check(const ::ompl::base::State* s1, const ::ompl::base::State* s2, double& lastValid) const;
 
   CheckerPerThread checkers_;
-  DistanceFields fields_;
+  WorkspacesPerThread fields_;  // the fields, with each thread's workspaces
   double resolution_;
   JointStateMap joints_;
   mutable std::mutex countsMutex_;  // guards MotionValidator's valid_ and invalid_

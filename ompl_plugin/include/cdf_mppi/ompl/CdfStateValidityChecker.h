@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "cdf_mppi/cdf/DistanceField.h"
+#include "cdf_mppi/cdf/WorkspacesPerThread.h"
 #include "cdf_mppi/collision/CheckerPerThread.h"
 #include "cdf_mppi/collision/CollisionChecker.h"
 #include "cdf_mppi/ompl/JointStateMap.h"
@@ -60,7 +61,7 @@ class CdfStateValidityChecker : public ::ompl::base::StateValidityChecker {
   /// 0 for a state that is not finite or out of bounds (itself invalid).
   double clearance(const ::ompl::base::State* state) const override;
 
-  const DistanceFields& fields() const { return fields_; }
+  const DistanceFields& fields() const { return fields_.fields(); }
   const RobotModel& robot() const { return checkers_.robot(); }
   /// Exact (FCL) checks made by isValid since construction or the last reset.
   std::size_t exactChecks() const { return exactChecks_; }
@@ -71,7 +72,7 @@ class CdfStateValidityChecker : public ::ompl::base::StateValidityChecker {
   bool finiteAndInBounds(const ::ompl::base::State* state, Eigen::VectorXd& q) const;
 
   CheckerPerThread checkers_;
-  DistanceFields fields_;
+  WorkspacesPerThread fields_;  // the fields, with each thread's workspaces
   Options options_;
   JointStateMap joints_;
   mutable std::atomic<std::size_t> exactChecks_{0};

@@ -1,0 +1,84 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <utility>
+#include <vector>
+
+#include "cdf_mppi/cdf/ContactSet.h"
+
+namespace cdf_mppi {
+
+class DistanceField;
+
+/// A configuration space distance field evaluated at one configuration.
+struct FieldValue {
+  /// Joint-space distance (rad) to the nearest configuration in contact;
+  /// negative when q itself is in collision (then: distance to leave it).
+  double distance = std::numeric_limits<double>::infinity();
+  /// Unit vector (almost everywhere) pointing away from the contact set.
+  Eigen::VectorXd gradient;
+  int obstacle = -1;  ///< index of the ball in contact, into obstacles(), or -1
+  int selfPair = -1;  ///< self-collision pair in contact instead, or -1
+  int link = -1;      ///< robot link in contact
+};
+
+/// What one caller writes while it queries a DistanceField: the field is
+/// Pinocchio's Model (immutable, shared by threads), this is its Data.
+///
+/// A caller (a controller, one thread of a validator) asks the field for a
+/// workspace once, DistanceField::makeWorkspace(), and passes it to every
+/// query; one thread uses it at a time. It holds the scratch of one query
+/// (the robot placed at q, the projections' buffers, every term's clearances
+/// and bounds) and what DistanceField::track() remembers between the
+/// caller's successive queries (warm starts, Lipschitz bounds). The field
+/// sizes it when it makes it, so that queries allocate nothing.
+///
+/// The members are the fields' to read and write, as Pinocchio's Data is its
+/// algorithms'; a caller only makes, passes and forget()s it.
+class FieldWorkspace {
+ public:
+  /// The nearest contact a search found for one term (a ball or a self pair).
+  struct Contact {
+    double distance = std::numeric_limits<double>::infinity();  ///< signed; the
+                                                                ///< lower bound when body < 0
+    int body = -1;  ///< body (ball) or 0 (pair); -1 when no contact was reached
+    ContactSet::Vector contact;
+    /// Every body was searched (no caller's bound cut the search short), so
+    /// the distance may be remembered as the term's value.
+    bool complete = true;
+  };
+  /// What track() remembers of one term: where its contact was at the last
+  /// query that searched it, to warm-start from and to bound the field there
+  /// by the Lipschitz property.
+  struct Remembered {
+    bool valid = false;    ///< found is a complete search's value: it bounds others
+    bool contact = false;  ///< found holds a contact to warm-start from
+    ContactSet::Vector q;  ///< where it was found
+    Contact found;
+    int age = 0;      ///< warm-only searches since the last full one
+    long stored = 0;  ///< the query (count) at which it was stored
+  };
+
+  /// Forgets what track() remembered: the next query searches afresh, as at
+  /// the start of an episode.
+  void forget();
+  /// Whether `field` made this workspace (or the one it was copied from).
+  bool madeBy(const DistanceField& field) const { return field_ == &field; }
+
+  ContactSet::Workspace robot;                ///< the robot placed, projections' buffers
+  std::vector<ContactSet::Vector> starts;     ///< a search's starting configurations
+  std::vector<double> clearances;             ///< per term and body (m)
+  std::vector<std::pair<double, int>> order;  ///< (lower bound, term) of a query
+  std::vector<int> colliding;                 ///< terms q is inside
+  FieldValue value, candidate;                ///< a query's own values
+  std::vector<Remembered> remembered;         ///< per term, for track()
+  long queries = 0;                           ///< track() calls since forget()
+
+ private:
+  friend class DistanceField;
+  explicit FieldWorkspace(const DistanceField& field) : field_(&field) {}
+  const DistanceField* field_;
+};
+
+}  // namespace cdf_mppi
