@@ -272,25 +272,38 @@ ContactSet::Projection ContactSet::project(const Vector& query, const Vector& st
     // its weight must exceed the multiplier, which is 1.
     return (query - x).norm() + 2.0 * std::abs(gx) / scale;
   };
+  // A rejected trial leaves x, its gradient and the quasi-Newton model as
+  // they were, so the next iteration's step would be the same: it is kept
+  // (ws.direction) rather than computed again, with its merit and scale.
+  bool rejected = false;
+  double multiplier = 0.0, scale = 0.0, length = 0.0, meritHere = 0.0;
   for (int iter = 0; iter < iterations; ++iter) {
-    const double norm2 = ws.gradient.squaredNorm();
-    if (norm2 < 1e-18) break;  // no joint moves the body towards the ball
-    const double multiplier = ws.gradient.dot(query - ws.x) / norm2;
-    sqpStep(query, g, n, lower, upper, ws);
-    // The penalty's scale is |grad g| over the coordinates the step may move
-    // (sqpStep leaves that gradient in ws.change): with a joint held at its
-    // limit the set is farther than g / |grad g|, and the full gradient's
-    // norm would make the merit reject every step towards it.
-    const double scale = ws.change.norm();
-    if (scale < 1e-9) break;  // only held joints move the body towards the set
-    const double length = ws.step.norm();
-    if (std::abs(g) < tolerance && length < 1e-10) break;  // a local nearest point
+    if (rejected) {
+      ws.step = ws.direction;
+    } else {
+      const double norm2 = ws.gradient.squaredNorm();
+      if (norm2 < 1e-18) break;  // no joint moves the body towards the ball
+      multiplier = ws.gradient.dot(query - ws.x) / norm2;
+      sqpStep(query, g, n, lower, upper, ws);
+      // The penalty's scale is |grad g| over the coordinates the step may move
+      // (sqpStep leaves that gradient in ws.change): with a joint held at its
+      // limit the set is farther than g / |grad g|, and the full gradient's
+      // norm would make the merit reject every step towards it.
+      scale = ws.change.norm();
+      if (scale < 1e-9) break;  // only held joints move the body towards the set
+      length = ws.step.norm();
+      if (std::abs(g) < tolerance && length < 1e-10) break;  // a local nearest point
+      ws.direction = ws.step;
+      meritHere = merit(ws.x, g, scale);
+    }
+    rejected = false;
     if (length > radius) ws.step *= radius / length;
     ws.trial = (ws.x + ws.step).cwiseMax(lower).cwiseMin(upper);
     const double gTrial = clearance(condition, ws.trial.data(), ws, ws.trialGradient.data());
-    if (!(merit(ws.trial, gTrial, scale) <= merit(ws.x, g, scale) + 1e-12)) {
+    if (!(merit(ws.trial, gTrial, scale) <= meritHere + 1e-12)) {
       radius = std::min(radius, length) / 4;
       if (radius < 1e-12) break;
+      rejected = true;
       continue;
     }
     // BFGS on the inverse Hessian of the Lagrangian |q - x|^2 / 2 + multiplier g.

@@ -35,7 +35,7 @@ class ContactSet {
   struct Workspace {
     KinematicChain::Frame frames[kMax];
     double jacobian[3 * kMax];
-    Vector x, gradient, residual, w, v, step, trial, trialGradient, change;
+    Vector x, gradient, residual, w, v, step, direction, trial, trialGradient, change;
     Matrix inverseHessian;
   };
 
