@@ -11,6 +11,7 @@
 #include "cdf_mppi/cdf/ContactLibraryCdf.h"
 #include "cdf_mppi/cdf/GridCdf.h"
 #include "cdf_mppi/collision/CollisionChecker.h"
+#include "cdf_mppi/control/OneStepMppi.h"
 #include "cdf_mppi/experiments/Scenarios.h"
 
 using namespace cdf_mppi;
@@ -282,4 +283,70 @@ TEST(ContactLibrary, LoadOrBuildRebuildsAStaleCache) {
 
 TEST(ContactLibraryCdf, RejectsALibraryOfAnotherRobot) {
   EXPECT_THROW(ContactLibraryCdf(panda().robot, twoLink().library, {}), Error);
+}
+
+// The field is immutable and its callers' state is in their workspaces: a
+// cold query answers the same with a fresh workspace and with one that served
+// other queries and a tracked episode, and a workspace serves only its field.
+TEST(ContactLibraryCdf, AWorkspaceHoldsTheCallersStateAlone) {
+  const Arm& arm = panda();
+  std::mt19937 rng(11);
+  std::vector<Sphere> points;
+  for (int k = 0; k < 20; ++k)
+    points.push_back(pointNearTheArm(*arm.robot, rng, 0.15));
+  const ContactLibraryCdf field(arm.robot, arm.library, points);
+  FieldWorkspace used = field.makeWorkspace();
+  FieldValue reused, tracked;
+  for (int trial = 0; trial < 30; ++trial) {
+    const Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
+    field.track(q, used, tracked);
+    field.nearest(q, used, reused);
+    const FieldValue fresh = field.nearest(q);
+    EXPECT_EQ(reused.distance, fresh.distance) << q.transpose();
+    EXPECT_EQ(reused.obstacle, fresh.obstacle);
+    EXPECT_EQ((reused.gradient - fresh.gradient).norm(), 0.0) << q.transpose();
+  }
+  const ContactLibraryCdf other(arm.robot, arm.library, points);
+  EXPECT_THROW(other.nearest(Eigen::VectorXd::Zero(7), used, reused), Error);
+}
+
+// Two controllers on the same fields, stepped in turn on one thread: each
+// takes the trajectory it takes alone.
+TEST(ContactLibraryCdf, ControllersSharingAFieldRepeatTheirTrajectoriesInterleaved) {
+  const Arm& arm = panda();
+  std::vector<Sphere> bar;
+  for (int k = 0; k < 12; ++k)
+    bar.push_back({Eigen::Vector3d(0.45, -0.3 + 0.05 * k, 0.55), 0.0, 0});
+  const auto field = std::make_shared<ContactLibraryCdf>(arm.robot, arm.library, bar);
+  OneStepMppi::Parameters p;
+  p.update.temperature = 0.03;
+  p.cost.activationDistance = 1.0;
+  Eigen::VectorXd start(7), goal(7);
+  start << -0.8, 0.3, 0.0, -1.8, 0.0, 2.0, 0.78;
+  goal << 0.8, 0.3, 0.0, -1.8, 0.0, 2.0, 0.78;
+  const auto make = [&] {
+    return OneStepMppi(field, arm.robot->lowerLimits(), arm.robot->upperLimits(), p);
+  };
+  const int steps = 120;
+  std::vector<Eigen::VectorXd> alone;
+  {
+    OneStepMppi a = make();
+    a.reset(start, goal, 1);
+    Eigen::VectorXd q = start, next;
+    for (int t = 0; t < steps; ++t, q = next) {
+      a.step(q, next);
+      alone.push_back(next);
+    }
+  }
+  OneStepMppi a = make(), b = make();
+  a.reset(start, goal, 1);
+  b.reset(goal, start, 2);
+  Eigen::VectorXd qa = start, qb = goal, next;
+  for (int t = 0; t < steps; ++t) {
+    a.step(qa, next);
+    qa = next;
+    EXPECT_EQ((qa - alone[t]).norm(), 0.0) << "step " << t;
+    b.step(qb, next);
+    qb = next;
+  }
 }
