@@ -31,7 +31,8 @@ class ContactSet {
   using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1>;
   using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMax, kMax>;
 
-  /// Buffers of one query; one per thread. Fixed capacity: no allocation.
+  /// Buffers of one query, one per caller (FieldWorkspace::robot). Fixed
+  /// capacity: no allocation.
   struct Workspace {
     KinematicChain::Frame frames[kMax];
     double jacobian[3 * kMax];
