@@ -66,6 +66,7 @@ add_library(cdf_mppi
   src/scene/MoveItScene.cpp
   src/scene/PointCloudFile.cpp
   src/cdf/DistanceField.cpp
+  src/cdf/WorkspacesPerThread.cpp
   src/cdf/CapsuleModel.cpp
   src/cdf/ContactSet.cpp
   src/cdf/GridCdf.cpp
