@@ -104,6 +104,22 @@ TEST(CollisionChecker, BadInputIsReported) {
   }
 }
 
+/// A point within 6 cm (per axis) of a random vertex of a random link's
+/// collision mesh, at the link poses `poses`: balls there land where two
+/// models of the robot could disagree.
+Eigen::Vector3d nearAMeshVertex(const RobotModel& robot,
+                                const std::vector<Eigen::Isometry3d>& poses, std::mt19937& rng) {
+  int link;
+  do
+    link = static_cast<int>(rng() % robot.links().size());
+  while (robot.links()[link].collision.empty());
+  const PlacedShape& mesh = robot.links()[link].collision[0];
+  const auto& vertices = mesh.shape.mesh->vertices;
+  const Eigen::Vector3d vertex = poses[link] * mesh.pose * vertices[rng() % vertices.size()];
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  return vertex + 0.06 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+}
+
 /// Generalised winding number of the mesh (placed by `pose`) around p: 1
 /// inside a closed surface, 0 outside, in between near the holes of an open one.
 double windingNumber(const Mesh& mesh, const Eigen::Isometry3d& pose, const Eigen::Vector3d& p) {
@@ -130,7 +146,7 @@ TEST(CollisionChecker, ProjectMeshesCoverTheReferenceAndAgreeWithIt) {
   CollisionChecker::Options noSelf;
   noSelf.selfCollision = false;
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0), radius(0.005, 0.08);
+  std::uniform_real_distribution<double> radius(0.005, 0.08);
   int agree = 0, oursOnly = 0, referenceOnly = 0, withinCut = 0, bothHit = 0, trials = 0;
   for (const double opening : {0.0, 0.02, 0.04}) {
     const auto ours = shared(test::panda(opening));
@@ -139,15 +155,7 @@ TEST(CollisionChecker, ProjectMeshesCoverTheReferenceAndAgreeWithIt) {
     for (int trial = 0; trial < 6000; ++trial, ++trials) {
       const Eigen::VectorXd q = test::randomConfiguration(*ours, rng);
       const auto poses = reference->forwardKinematics(q);
-      int link;
-      do
-        link = static_cast<int>(rng() % reference->links().size());
-      while (reference->links()[link].collision.empty());
-      const PlacedShape& mesh = reference->links()[link].collision[0];
-      const auto& vertices = mesh.shape.mesh->vertices;
-      const Eigen::Vector3d vertex = poses[link] * mesh.pose * vertices[rng() % vertices.size()];
-      const Eigen::Vector3d centre =
-          vertex + 0.06 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+      const Eigen::Vector3d centre = nearAMeshVertex(*reference, poses, rng);
       const double r = radius(rng);
       const auto referenceHits = [&](double shrink) {
         referenceChecker.setObstacles({ball(centre, r - shrink, "ball")});
@@ -190,7 +198,7 @@ TEST(CollisionChecker, FieldBodiesCoverTheJudgesMeshesTightly) {
   const std::size_t from = urdf.rfind("<collision>", mesh), to = urdf.find("</collision>", mesh);
   urdf.erase(from, to + std::strlen("</collision>") - from);
   std::mt19937 rng(5);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0), radius(0.005, 0.08);
+  std::uniform_real_distribution<double> radius(0.005, 0.08);
   int agree = 0, bodiesOnly = 0, meshOnly = 0, bothHit = 0, trials = 0;
   for (const double opening : {0.0, 0.04}) {
     RobotModel::LoadOptions options;
@@ -202,14 +210,7 @@ TEST(CollisionChecker, FieldBodiesCoverTheJudgesMeshesTightly) {
     for (int trial = 0; trial < 50000; ++trial, ++trials) {
       const Eigen::VectorXd q = test::randomConfiguration(*robot, rng);
       const auto poses = robot->forwardKinematics(q);
-      int link;
-      do
-        link = static_cast<int>(rng() % robot->links().size());
-      while (robot->links()[link].collision.empty());
-      const auto& vertices = robot->links()[link].collision[0].shape.mesh->vertices;
-      const Eigen::Vector3d vertex = poses[link] * vertices[rng() % vertices.size()];
-      const Eigen::Vector3d centre =
-          vertex + 0.06 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+      const Eigen::Vector3d centre = nearAMeshVertex(*robot, poses, rng);
       const double r = radius(rng);
       judge.setObstacles({ball(centre, r, "ball")});
       const bool byMesh = judge.inCollision(q);
