@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <iostream>
 #include <random>
 #include <string>
@@ -270,44 +271,25 @@ void BarrierProjection(benchmark::State& state, const Setup& s) {
 }
 
 void registerBenchmarks() {
-  const auto p1 = [] { return std::cref(panda(1)); };
-  const auto p2 = [] { return std::cref(panda(2)); };
-  benchmark::RegisterBenchmark("FieldQueryCold/panda_s1", [=](benchmark::State& st) {
-    FieldQueryCold(st, p1());
-  })->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("FieldQueryCold/panda_s2", [=](benchmark::State& st) {
-    FieldQueryCold(st, p2());
-  })->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("FieldQueryWarm/panda_s1", [=](benchmark::State& st) {
-    FieldQueryWarm(st, p1());
-  })->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("FieldQueryWarm/panda_s2", [=](benchmark::State& st) {
-    FieldQueryWarm(st, p2());
-  })->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("Step/panda_s1", [=](benchmark::State& st) {
-    Step(st, p1(), 0.0);
-  })->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("Step/panda_s2", [=](benchmark::State& st) {
-    Step(st, p2(), 0.0);
-  })->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("StepBarrier/panda_s2", [=](benchmark::State& st) {
-    Step(st, p2(), co::withExtensions({}).safetyRate);
-  })->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("Step/two_link", [](benchmark::State& st) {
-    Step(st, twoLink(), 0.0);
-  })->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("Sampling/panda_s2", [=](benchmark::State& st) {
-    Sampling(st, p2());
-  })->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("Cost/panda_s2", [=](benchmark::State& st) {
-    Cost(st, p2());
-  })->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("Update/panda_s2", [=](benchmark::State& st) {
-    Update(st, p2());
-  })->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("BarrierProjection/panda_s2", [=](benchmark::State& st) {
-    BarrierProjection(st, p2());
-  })->Unit(benchmark::kMicrosecond);
+  // Each problem is built on first use, by the benchmarks that ask for it.
+  using Run = std::function<void(benchmark::State&)>;
+  const std::pair<const char*, Run> runs[] = {
+      {"FieldQueryCold/panda_s1", [](benchmark::State& st) { FieldQueryCold(st, panda(1)); }},
+      {"FieldQueryCold/panda_s2", [](benchmark::State& st) { FieldQueryCold(st, panda(2)); }},
+      {"FieldQueryWarm/panda_s1", [](benchmark::State& st) { FieldQueryWarm(st, panda(1)); }},
+      {"FieldQueryWarm/panda_s2", [](benchmark::State& st) { FieldQueryWarm(st, panda(2)); }},
+      {"Step/panda_s1", [](benchmark::State& st) { Step(st, panda(1), 0.0); }},
+      {"Step/panda_s2", [](benchmark::State& st) { Step(st, panda(2), 0.0); }},
+      {"StepBarrier/panda_s2",
+       [](benchmark::State& st) { Step(st, panda(2), co::withExtensions({}).safetyRate); }},
+      {"Step/two_link", [](benchmark::State& st) { Step(st, twoLink(), 0.0); }},
+      {"Sampling/panda_s2", [](benchmark::State& st) { Sampling(st, panda(2)); }},
+      {"Cost/panda_s2", [](benchmark::State& st) { Cost(st, panda(2)); }},
+      {"Update/panda_s2", [](benchmark::State& st) { Update(st, panda(2)); }},
+      {"BarrierProjection/panda_s2", [](benchmark::State& st) { BarrierProjection(st, panda(2)); }},
+  };
+  for (const auto& [name, run] : runs)
+    benchmark::RegisterBenchmark(name, run)->Unit(benchmark::kMicrosecond);
 }
 
 // ---- The scaling table -------------------------------------------------
