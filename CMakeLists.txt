@@ -122,9 +122,10 @@ add_library(cdf_mppi_experiments STATIC
   src/experiments/HorizonMppi.cpp
   src/experiments/CdfQp.cpp
   src/experiments/ProblemFactory.cpp
+  src/experiments/ProblemSet.cpp
   src/experiments/ValidatorComparison.cpp
 )
-target_link_libraries(cdf_mppi_experiments PUBLIC cdf_mppi_ompl PRIVATE PkgConfig::IPOPT)
+target_link_libraries(cdf_mppi_experiments PUBLIC cdf_mppi_ompl PRIVATE PkgConfig::IPOPT yaml-cpp)
 
 # libFuzzer targets for the readers of outside data (clang; cmake/Fuzz.cmake).
 option(CDF_MPPI_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
