@@ -1,10 +1,15 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <fstream>
 #include <random>
 
+#include "TestRobots.h"
 #include "cdf_mppi/DataPath.h"
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/CapsuleModel.h"
 #include "cdf_mppi/experiments/Scenarios.h"
 #include "cdf_mppi/scene/MoveItScene.h"
 #include "cdf_mppi/scene/PointCloudFile.h"
@@ -187,4 +192,88 @@ TEST(PointClouds, PcdAndPlyLoadAndThin) {
         << e.what();
   }
   EXPECT_THROW(voxelDownsample(table, 0.0), Error);
+}
+
+namespace {
+
+/// The balls of `scene` at `spacing` that touch `reach`, filtered from all of them.
+std::vector<Sphere> touchingFromAll(const Scene& scene, double spacing, const Reach& reach) {
+  std::vector<Sphere> kept;
+  for (const Sphere& s : scene.spheres(spacing))
+    if (reach.touches(s.centre, s.radius)) kept.push_back(s);
+  return kept;
+}
+
+std::vector<std::array<double, 4>> sorted(const std::vector<Sphere>& balls) {
+  std::vector<std::array<double, 4>> out;
+  for (const Sphere& s : balls)
+    out.push_back({s.centre.x(), s.centre.y(), s.centre.z(), s.radius});
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+TEST(Scene, SpheresInAReachAreThoseOfTheWholeSurfaceThatTouchIt) {
+  const Scene scene = Scene::parse(R"({"obstacles": [
+    {"id": "wall", "type": "box", "center": [0.3, 0.6, 0.4], "size": [1.5, 0.05, 0.8], "rpy": [0.2, 0.1, 0.3]},
+    {"id": "pole", "type": "cylinder", "center": [-0.4, 0.1, 0.5], "radius": 0.2, "length": 1.4,
+     "rpy": [0.5, 0, 0]},
+    {"id": "tray", "type": "mesh", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
+     "triangles": [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]], "center": [0.2, -0.5, 0.1]},
+    {"id": "ball", "type": "sphere", "center": [0.5, 0, 0.3], "radius": 0.05},
+    {"id": "far", "type": "sphere", "center": [5, 0, 0.3], "radius": 0.05}
+  ]})",
+                                   "inline");
+  const Reach reach{Eigen::Vector3d(0.1, 0.2, 0.3), 0.6};
+  const std::vector<Sphere> clipped = scene.spheres(0.02, Scene::kMaxSpheres, reach);
+  const std::vector<Sphere> expected = touchingFromAll(scene, 0.02, reach);
+  ASSERT_GT(expected.size(), 1000u);
+  EXPECT_LT(expected.size(), scene.spheres(0.02).size());
+  EXPECT_EQ(sorted(clipped), sorted(expected));
+}
+
+TEST(Scene, AFloorOfAnySizeCostsTheFieldTheDiscItsRobotReaches) {
+  const Reach reach = fieldReach(test::panda());
+  std::vector<std::size_t> counts;
+  for (double side : {1.0, 4.0, 100.0, 1e5}) {
+    Obstacle floor;
+    floor.id = "floor";
+    floor.type = Obstacle::Type::Box;
+    floor.size = Eigen::Vector3d(side, side, 0.02);
+    floor.pose.translation() = Eigen::Vector3d(0, 0, -0.011);
+    const Scene scene({floor});
+    const std::vector<Sphere> balls = scene.spheres(0.02, Scene::kMaxSpheres, reach);
+    for (const Sphere& s : balls)
+      ASSERT_TRUE(reach.touches(s.centre, s.radius));
+    counts.push_back(balls.size());
+  }
+  // Two faces' discs of radius R + 2 cm at 2 cm, at most: the bound Scene.h states.
+  const double bound = 2 * std::pow(2 * (reach.radius + 0.02) / 0.02 + 2, 2);
+  EXPECT_LT(counts[0], counts[1]);  // the 1 m floor lies inside the reach
+  EXPECT_EQ(counts[1], counts[2]);  // beyond the reach, size changes nothing
+  EXPECT_EQ(counts[2], counts[3]);
+  EXPECT_LT(static_cast<double>(counts[3]), bound);
+}
+
+TEST(Scene, TheFieldReachHoldsEveryFieldBodyInEveryConfiguration) {
+  const RobotModel robot = test::panda();
+  const Reach reach = fieldReach(robot);
+  std::mt19937 rng(7);
+  double furthest = 0.0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const std::vector<Eigen::Isometry3d> poses =
+        robot.forwardKinematics(test::randomConfiguration(robot, rng));
+    for (std::size_t link = 0; link < robot.links().size(); ++link) {
+      if (robot.lastMovingJoint(static_cast<int>(link)) < 0) continue;
+      for (const Capsule& c : linkCapsules(robot, static_cast<int>(link)))
+        for (const Eigen::Vector3d& end : {c.a, c.b}) {
+          const double d = (poses[link] * end - reach.centre).norm() + c.radius;
+          ASSERT_LE(d, reach.radius + 1e-9) << robot.links()[link].name;
+          furthest = std::max(furthest, d);
+        }
+    }
+  }
+  // Not a vacuous bound: sampled configurations come within 15 % of it.
+  EXPECT_GT(furthest, 0.85 * reach.radius) << "reach " << reach.radius << " m";
 }

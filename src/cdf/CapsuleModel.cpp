@@ -98,6 +98,7 @@ CapsuleModel::CapsuleModel(const RobotModel& robot, const KinematicChain& chain)
     }
     perJoint[joint].insert(perJoint[joint].end(), kept.begin(), kept.end());
   }
+  double reachRadius = 0.0;
   for (int j = 0; j < chain.dof(); ++j) {
     if (perJoint[j].empty()) continue;
     CapsuleBody body;
@@ -116,7 +117,17 @@ CapsuleModel::CapsuleModel(const RobotModel& robot, const KinematicChain& chain)
     }
     body.speedBound = std::sqrt(sum);
     bodies_.push_back(std::move(body));
+    // The loop's last step added joint 0's offset from the base, which does
+    // not separate the body from joint 0's origin.
+    reachRadius = std::max(reachRadius, reach - chain.linkLength(0));
   }
+  reach_.centre = chain.firstJointFrame().translation();
+  reach_.radius = reachRadius;
+}
+
+Reach fieldReach(const RobotModel& robot) {
+  const KinematicChain chain(robot);
+  return CapsuleModel(robot, chain).reach();
 }
 
 }  // namespace cdf_mppi

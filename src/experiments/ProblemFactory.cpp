@@ -9,6 +9,7 @@
 
 #include "cdf_mppi/DataPath.h"
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/CapsuleModel.h"
 #include "cdf_mppi/cdf/ContactLibraryCdf.h"
 #include "cdf_mppi/cdf/GridCdf.h"
 #include "cdf_mppi/experiments/Scenarios.h"
@@ -71,12 +72,16 @@ DistanceFields fieldsFor(const Problem& p, const ProblemOptions& options) {
     throw Error("problem '" + p.name + "': robot '" + p.robot->name() + "' (" +
                 std::to_string(p.robot->dof()) +
                 " joints) needs a contact library (ProblemOptions::library)");
+  // Only surfaces within the robot's reach get balls: a floor of any size
+  // costs the field the disc the arm can touch.
+  std::vector<Sphere> balls =
+      p.scene.spheres(Scene::kSpacing, Scene::kMaxSpheres, fieldReach(*p.robot));
   DistanceFields fields;
   if (p.robot->dof() == 2)
-    fields.push_back(std::make_shared<GridCdf>(p.robot, p.scene.spheres(), options.gridResolution));
+    fields.push_back(std::make_shared<GridCdf>(p.robot, std::move(balls), options.gridResolution));
   else
     fields.push_back(
-        std::make_shared<ContactLibraryCdf>(p.robot, options.library, p.scene.spheres()));
+        std::make_shared<ContactLibraryCdf>(p.robot, options.library, std::move(balls)));
   if (!selfPairs.empty()) {
     ContactLibraryCdf::Options self;
     self.selfPairs = selfPairs;

@@ -419,59 +419,145 @@ double around(double radius, double spacing) {
   return std::max(3.0, std::ceil(2 * M_PI * radius / spacing));
 }
 
-/// Points of rectangleGrid(a, b, spacing).
-double gridPoints(double a, double b, double spacing) {
-  return (divisions(2 * a, spacing) + 1) * (divisions(2 * b, spacing) + 1);
-}
+/// The first and last of the grid nodes lo + (hi - lo) i / n (i = 0..n)
+/// that lie in [from, to] (either may be infinite).
+struct NodeRange {
+  double first = 0, last = -1;
+  double count() const { return last >= first ? last - first + 1 : 0; }
+};
 
-/// Grid points over a rectangle [-a, a] x [-b, b] with at most `spacing` between neighbours.
-std::vector<Eigen::Vector2d> rectangleGrid(double a, double b, double spacing) {
-  const int na = static_cast<int>(divisions(2 * a, spacing));
-  const int nb = static_cast<int>(divisions(2 * b, spacing));
-  std::vector<Eigen::Vector2d> points;
-  for (int i = 0; i <= na; ++i)
-    for (int j = 0; j <= nb; ++j)
-      points.emplace_back(-a + 2 * a * i / na, -b + 2 * b * j / nb);
-  return points;
+NodeRange nodesWithin(double lo, double hi, double n, double from, double to) {
+  const double step = (hi - lo) / n;
+  return {std::max(0.0, std::ceil((from - lo) / step)), std::min(n, std::floor((to - lo) / step))};
 }
 
 /// Pieces each edge of the triangle is cut into, so that no piece is longer
 /// than `spacing`: every point of it is then within spacing / sqrt(3) of a
 /// corner of a piece.
-double triangleDivisions(const Mesh& mesh, const Eigen::Vector3i& t, double spacing) {
-  const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]],
-                        &c = mesh.vertices[t[2]];
+double triangleDivisions(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                         const Eigen::Vector3d& c, double spacing) {
   return divisions(std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()}), spacing);
 }
 
-/// The balls Scene::spheres makes for `o`; for a cylinder's caps, those of
-/// the square grid around them, of which it keeps the ones on the disc.
-double sphereCount(const Obstacle& o, double spacing) {
+/// The balls of one obstacle's surface (radius `spacing`) that touch the
+/// reach. Without an output it only counts the grid nodes it would test,
+/// with no loop over them: what the limit is checked on before any is made.
+class SurfaceBalls {
+ public:
+  SurfaceBalls(double spacing, const Reach& reach, int obstacle, std::vector<Sphere>* out)
+      : spacing_(spacing), reach_(reach), obstacle_(obstacle), out_(out) {}
+
+  double count() const { return count_; }
+
+  void ball(const Eigen::Vector3d& centre, double radius) {
+    count_ += 1;
+    emit(centre, radius);
+  }
+
+  /// The grid over [-a, a] x [-b, b] in the plane z = 0 of `frame` (on the
+  /// disc of radius a only, when `disc`), cut to the part whose balls may
+  /// touch the reach: the disc where the plane meets the reach's ball grown
+  /// by the spacing.
+  void plane(const Eigen::Isometry3d& frame, double a, double b, bool disc) {
+    const Eigen::Vector3d c = frame.inverse() * reach_.centre;
+    const double r = reach_.radius + spacing_;
+    if (std::abs(c.z()) > r) return;
+    const double rho = std::sqrt(r * r - c.z() * c.z());
+    const double na = divisions(2 * a, spacing_), nb = divisions(2 * b, spacing_);
+    const NodeRange u = nodesWithin(-a, a, na, c.x() - rho, c.x() + rho);
+    const NodeRange v = nodesWithin(-b, b, nb, c.y() - rho, c.y() + rho);
+    count_ += u.count() * v.count();
+    if (!out_) return;
+    for (double i = u.first; i <= u.last; ++i)
+      for (double j = v.first; j <= v.last; ++j) {
+        const Eigen::Vector2d g(-a + 2 * a * i / na, -b + 2 * b * j / nb);
+        if (!disc || g.norm() <= a) emit(frame * Eigen::Vector3d(g.x(), g.y(), 0), spacing_);
+      }
+  }
+
+  /// Rings of balls around the side of a cylinder along `pose`'s z, cut to
+  /// the heights the reach's ball spans.
+  void side(const Eigen::Isometry3d& pose, double radius, double length) {
+    const Eigen::Vector3d c = pose.inverse() * reach_.centre;
+    const double r = reach_.radius + spacing_;
+    const double rings = divisions(length, spacing_), balls = around(radius, spacing_);
+    const NodeRange z = nodesWithin(-length / 2, length / 2, rings, c.z() - r, c.z() + r);
+    count_ += z.count() * balls;
+    if (!out_) return;
+    for (double i = z.first; i <= z.last; ++i)
+      for (double k = 0; k < balls; ++k) {
+        const double a = 2 * M_PI * k / balls;
+        emit(pose * Eigen::Vector3d(radius * std::cos(a), radius * std::sin(a),
+                                    -length / 2 + length * i / rings),
+             spacing_);
+      }
+  }
+
+  /// A triangle's grid, unless its bounding ball is out of the reach.
+  void triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+    const Eigen::Vector3d middle = (a + b + c) / 3;
+    const double extent = std::max({(a - middle).norm(), (b - middle).norm(), (c - middle).norm()});
+    if (!reach_.touches(middle, extent + spacing_)) return;
+    const double n = triangleDivisions(a, b, c, spacing_);
+    count_ += (n + 1) * (n + 2) / 2;
+    if (!out_) return;
+    for (double i = 0; i <= n; ++i)
+      for (double j = 0; i + j <= n; ++j)
+        emit(a + (b - a) * i / n + (c - a) * j / n, spacing_);
+  }
+
+ private:
+  void emit(const Eigen::Vector3d& centre, double radius) {
+    if (out_ && reach_.touches(centre, radius)) out_->push_back({centre, radius, obstacle_});
+  }
+
+  double spacing_;
+  Reach reach_;
+  int obstacle_;
+  std::vector<Sphere>* out_;
+  double count_ = 0;
+};
+
+/// Every ball spheres() makes for `o` into `balls`: spheres and cloud points
+/// as they are, the surfaces of the others on grids.
+void addObstacle(const Obstacle& o, SurfaceBalls& balls) {
   switch (o.type) {
     case Obstacle::Type::Sphere:
-      return 1;
+      balls.ball(o.pose.translation(), o.radius);
+      return;
     case Obstacle::Type::PointCloud:
-      return static_cast<double>(o.points.size());
+      for (const Eigen::Vector3d& p : o.points)
+        balls.ball(p, o.radius);
+      return;
     case Obstacle::Type::Box: {
+      // Face `axis` = +-h: its grid's x and y along the next two axes, a
+      // cyclic permutation and so a rotation.
       const Eigen::Vector3d h = o.size / 2;
-      double count = 0;
-      for (int axis = 0; axis < 3; ++axis)
-        count += 2 * gridPoints(h[(axis + 1) % 3], h[(axis + 2) % 3], spacing);
-      return count;
+      for (int axis = 0; axis < 3; ++axis) {
+        const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+        Eigen::Isometry3d face = Eigen::Isometry3d::Identity();
+        face.linear().col(0) = Eigen::Vector3d::Unit(u);
+        face.linear().col(1) = Eigen::Vector3d::Unit(v);
+        face.linear().col(2) = Eigen::Vector3d::Unit(axis);
+        for (double side : {-1.0, 1.0}) {
+          face.translation() = side * h[axis] * Eigen::Vector3d::Unit(axis);
+          balls.plane(o.pose * face, h[u], h[v], false);
+        }
+      }
+      return;
     }
     case Obstacle::Type::Cylinder:
-      return (divisions(o.length, spacing) + 1) * around(o.radius, spacing) +
-             2 * gridPoints(o.radius, o.radius, spacing);
-    case Obstacle::Type::Mesh: {
-      double count = 0;
-      for (const Eigen::Vector3i& t : o.mesh->triangles) {
-        const double n = triangleDivisions(*o.mesh, t, spacing);
-        count += (n + 1) * (n + 2) / 2;
-      }
-      return count;
-    }
+      balls.side(o.pose, o.radius, o.length);
+      for (double side : {-1.0, 1.0})
+        balls.plane(o.pose * Eigen::Translation3d(0, 0, side * o.length / 2), o.radius, o.radius,
+                    true);
+      return;
+    case Obstacle::Type::Mesh:
+      for (const Eigen::Vector3i& t : o.mesh->triangles)
+        balls.triangle(o.pose * o.mesh->vertices[t[0]], o.pose * o.mesh->vertices[t[1]],
+                       o.pose * o.mesh->vertices[t[2]]);
+      return;
   }
-  return 0;
 }
 
 std::string dimensions(const Obstacle& o) {
@@ -496,61 +582,25 @@ std::string dimensions(const Obstacle& o) {
   return text.str();
 }
 
-void addMeshSurface(const Obstacle& o, double spacing, int index, std::vector<Sphere>& out) {
-  const Mesh& mesh = *o.mesh;
-  for (const Eigen::Vector3i& t : mesh.triangles) {
-    const int n = static_cast<int>(triangleDivisions(mesh, t, spacing));
-    const Eigen::Vector3d a = o.pose * mesh.vertices[t[0]], b = o.pose * mesh.vertices[t[1]],
-                          c = o.pose * mesh.vertices[t[2]];
-    for (int i = 0; i <= n; ++i)
-      for (int j = 0; i + j <= n; ++j)
-        out.push_back({a + (b - a) * i / n + (c - a) * j / n, spacing, index});
-  }
-}
-
-void addBoxSurface(const Obstacle& o, double spacing, int index, std::vector<Sphere>& out) {
-  const Eigen::Vector3d h = o.size / 2;
-  for (int axis = 0; axis < 3; ++axis) {
-    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-    for (const Eigen::Vector2d& g : rectangleGrid(h[u], h[v], spacing)) {
-      for (double side : {-1.0, 1.0}) {
-        Eigen::Vector3d local;
-        local[axis] = side * h[axis];
-        local[u] = g.x();
-        local[v] = g.y();
-        out.push_back({o.pose * local, spacing, index});
-      }
-    }
-  }
-}
-
-void addCylinderSurface(const Obstacle& o, double spacing, int index, std::vector<Sphere>& out) {
-  const int rings = static_cast<int>(divisions(o.length, spacing));
-  const int balls = static_cast<int>(around(o.radius, spacing));
-  for (int i = 0; i <= rings; ++i) {
-    const double z = -o.length / 2 + o.length * i / rings;
-    for (int k = 0; k < balls; ++k) {
-      const double a = 2 * M_PI * k / balls;
-      out.push_back({o.pose * Eigen::Vector3d(o.radius * std::cos(a), o.radius * std::sin(a), z),
-                     spacing, index});
-    }
-  }
-  for (const Eigen::Vector2d& g : rectangleGrid(o.radius, o.radius, spacing))
-    if (g.norm() <= o.radius)
-      for (double side : {-1.0, 1.0})
-        out.push_back(
-            {o.pose * Eigen::Vector3d(g.x(), g.y(), side * o.length / 2), spacing, index});
-}
-
 }  // namespace
 
 std::vector<Sphere> Scene::spheres(double spacing, std::size_t maxSpheres) const {
+  return spheres(spacing, maxSpheres, Reach());
+}
+
+std::vector<Sphere> Scene::spheres(double spacing, std::size_t maxSpheres,
+                                   const Reach& reach) const {
   if (!(spacing > 0.0 && std::isfinite(spacing)))
     throw Error("Scene::spheres: spacing must be positive and finite, got " +
                 std::to_string(spacing));
+  if (!reach.centre.allFinite() || !(reach.radius > 0))
+    throw Error("Scene::spheres: the reach needs a finite centre and a positive radius");
   double total = 0;
-  for (const Obstacle& o : obstacles_) {
-    const double count = sphereCount(o, spacing);
+  for (std::size_t i = 0; i < obstacles_.size(); ++i) {
+    const Obstacle& o = obstacles_[i];
+    SurfaceBalls counter(spacing, reach, static_cast<int>(i), nullptr);
+    addObstacle(o, counter);
+    const double count = counter.count();
     if (total + count > static_cast<double>(maxSpheres)) {
       std::ostringstream msg;
       msg << std::setprecision(15) << "Scene::spheres: obstacle '" << o.id << "' (" << dimensions(o)
@@ -564,26 +614,8 @@ std::vector<Sphere> Scene::spheres(double spacing, std::size_t maxSpheres) const
   std::vector<Sphere> out;
   out.reserve(static_cast<std::size_t>(total));
   for (std::size_t i = 0; i < obstacles_.size(); ++i) {
-    const Obstacle& o = obstacles_[i];
-    const int index = static_cast<int>(i);
-    switch (o.type) {
-      case Obstacle::Type::Sphere:
-        out.push_back({o.pose.translation(), o.radius, index});
-        break;
-      case Obstacle::Type::PointCloud:
-        for (const Eigen::Vector3d& p : o.points)
-          out.push_back({p, o.radius, index});
-        break;
-      case Obstacle::Type::Box:
-        addBoxSurface(o, spacing, index, out);
-        break;
-      case Obstacle::Type::Cylinder:
-        addCylinderSurface(o, spacing, index, out);
-        break;
-      case Obstacle::Type::Mesh:
-        addMeshSurface(o, spacing, index, out);
-        break;
-    }
+    SurfaceBalls balls(spacing, reach, static_cast<int>(i), &out);
+    addObstacle(obstacles_[i], balls);
   }
   return out;
 }

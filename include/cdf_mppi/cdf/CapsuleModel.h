@@ -5,6 +5,7 @@
 
 #include "cdf_mppi/robot/KinematicChain.h"
 #include "cdf_mppi/robot/RobotModel.h"
+#include "cdf_mppi/scene/Scene.h"
 
 namespace cdf_mppi {
 
@@ -45,9 +46,19 @@ class CapsuleModel {
 
   /// Bodies in joint order; joints that carry no geometry have none.
   const std::vector<CapsuleBody>& bodies() const { return bodies_; }
+  /// A ball that holds every body in every configuration: around joint 0's
+  /// origin (on its axis, so it never moves), each body's extent from its
+  /// frame plus the link lengths down to joint 0. Obstacles beyond it are
+  /// out of the field's concern (Scene::spheres).
+  const Reach& reach() const { return reach_; }
 
  private:
   std::vector<CapsuleBody> bodies_;
+  Reach reach_;
 };
+
+/// CapsuleModel(robot, KinematicChain(robot)).reach(): where the fields of
+/// the robot need obstacle balls (Scene::spheres).
+Reach fieldReach(const RobotModel& robot);
 
 }  // namespace cdf_mppi

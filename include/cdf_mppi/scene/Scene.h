@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <unordered_set>
@@ -33,6 +34,19 @@ struct Sphere {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   double radius = 0.0;
   int obstacle = -1;  ///< index of the scene obstacle it stands for
+};
+
+/// A ball of space that holds every point a robot's field bodies can reach
+/// (CapsuleModel::reach): an obstacle ball outside it can never be touched,
+/// so its field is infinite and the field needs no ball there.
+struct Reach {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double radius = std::numeric_limits<double>::infinity();  ///< m; unbounded by default
+
+  /// Whether a ball of radius `r` at `c` may touch the reach.
+  bool touches(const Eigen::Vector3d& c, double r) const {
+    return (c - centre).norm() <= radius + r;
+  }
 };
 
 /// The obstacles around a robot, read from and written to JSON files.
@@ -80,6 +94,8 @@ class Scene {
   /// them, and 10^6 cover some 400 m^2 of surface at the default spacing (a
   /// 2 m cube takes 61206).
   static constexpr std::size_t kMaxSpheres = 1000000;
+  /// The default spacing (m) of the balls on a surface.
+  static constexpr double kSpacing = 0.02;
 
   /// Reads a scene file; throws Error naming the file, the obstacle and the
   /// field, or, before reading it, the file's size when it is over `maxBytes`.
@@ -109,7 +125,15 @@ class Scene {
   /// from the obstacles' dimensions before any is made (for a cylinder's caps,
   /// the square grid around them): past `maxSpheres` in all it throws Error
   /// naming the obstacle that passes the limit, its size and its count.
-  std::vector<Sphere> spheres(double spacing = 0.02, std::size_t maxSpheres = kMaxSpheres) const;
+  std::vector<Sphere> spheres(double spacing = kSpacing,
+                              std::size_t maxSpheres = kMaxSpheres) const;
+  /// The balls of spheres() that touch `reach`, made and counted only there:
+  /// each plane face, cylinder side or cap and triangle is cut to the part
+  /// the reach's ball meets before its grid is laid, so that a face costs at
+  /// most (2 (R + spacing) / spacing + 2)^2 balls however large it is (R the
+  /// reach's radius; a Panda's 1.2 m reach and 2 cm: 15 600). The balls kept
+  /// are those spheres() makes at the same places.
+  std::vector<Sphere> spheres(double spacing, std::size_t maxSpheres, const Reach& reach) const;
 
  private:
   std::vector<Obstacle> obstacles_;
