@@ -11,7 +11,8 @@
 // the two-link robot, and the step's pieces (sampling, cost, update, the
 // barrier's projection). The second writes the scaling table instead: rows
 // {points, us_per_step, field_us} for 10^3 .. max-points obstacle points on
-// the surfaces of scenario 2's balls and of a table. The Panda uses
+// the surfaces of scenario 2's balls and of a table, and a table "floors":
+// scenario 2 on a floor of 1, 4 and 100 m a side. The Panda uses
 // cache/panda_full.cdflib (built there when missing), as bench_panda does.
 #include <benchmark/benchmark.h>
 
@@ -22,12 +23,14 @@
 #include <cstring>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "ProgramSupport.h"
 #include "TrialRunner.h"
+#include "cdf_mppi/cdf/CapsuleModel.h"
 #include "cdf_mppi/cdf/ContactLibraryCdf.h"
 #include "cdf_mppi/control/OneStepMppi.h"
 #include "cdf_mppi/experiments/ProblemFactory.h"
@@ -57,11 +60,14 @@ struct Setup {
   OneStepMppi::Parameters parameters;
 };
 
-DistanceFields pandaFields(const co::Problem& problem, std::vector<Sphere> points) {
+/// `cellSize`: ContactLibraryCdf::Options's (infinite: every ball at every query).
+DistanceFields pandaFields(const co::Problem& problem, std::vector<Sphere> points,
+                           double cellSize = ContactLibraryCdf::Options().cellSize) {
   const std::shared_ptr<const ContactLibrary>& library = pandaLibrary();
-  ContactLibraryCdf::Options self;
+  ContactLibraryCdf::Options self, obstacles;
   self.selfPairs = problem.makeChecker()->selfCollisionPairs();
-  return {std::make_shared<ContactLibraryCdf>(problem.robot, library, std::move(points)),
+  obstacles.cellSize = cellSize;
+  return {std::make_shared<ContactLibraryCdf>(problem.robot, library, std::move(points), obstacles),
           std::make_shared<ContactLibraryCdf>(problem.robot, library, std::vector<Sphere>{}, self)};
 }
 
@@ -339,9 +345,68 @@ double medianMicroseconds(int repetitions, F&& f) {
   return times[times.size() / 2];
 }
 
-/// One row per decade of points: the mean step over the first steps of
-/// scenario 2's trial 0 (at least 20 steps and 1 s), and the median cold
-/// field query at its start.
+/// The mean step over the first steps of the setup's episode (at least 20
+/// steps and 1 s) and the median cold field query at its start (us).
+std::pair<double, double> stepAndQuery(const Setup& s) {
+  SteppedEpisode episode(s, s.parameters);
+  int steps = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  double elapsed = 0.0;
+  while (steps < 20 || (elapsed < 1e6 && steps < 300)) {
+    episode.step();
+    ++steps;
+    elapsed =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  }
+  const DistanceField& field = *s.fields.front();
+  FieldWorkspace ws = field.makeWorkspace();
+  FieldValue value;
+  const double fieldUs = medianMicroseconds(5, [&] { field.nearest(s.problem.start, ws, value); });
+  return {elapsed / steps, fieldUs};
+}
+
+/// Scenario 2's trial 0 on a floor (a 2 cm slab whose top is 1 mm below the
+/// base) of 1 m, 4 m and 100 m a side, its balls made as the problems make
+/// them (Scene::spheres within the robot's reach, 2 cm); beside each, the
+/// same with every ball's clearance at every query (one cell): what the
+/// cells save, in the same run.
+nlohmann::json floorTable() {
+  const Setup& s = panda(2);
+  nlohmann::json rows = nlohmann::json::array();
+  std::printf("\n%10s %10s %14s %12s %18s %16s\n", "floor_m", "balls", "us_per_step", "field_us",
+              "every_ball_step", "every_ball_field");
+  for (double side : {1.0, 4.0, 100.0}) {
+    Obstacle floor;
+    floor.id = "floor";
+    floor.type = Obstacle::Type::Box;
+    floor.size = Eigen::Vector3d(side, side, 0.02);
+    floor.pose.translation() = Eigen::Vector3d(0, 0, -0.011);
+    std::vector<Sphere> points =
+        Scene({floor}).spheres(Scene::kSpacing, Scene::kMaxSpheres, fieldReach(*s.problem.robot));
+    const std::vector<Sphere> balls = centres(s.problem.scene);
+    points.insert(points.end(), balls.begin(), balls.end());
+    const Setup floored{s.problem, pandaFields(s.problem, points), s.parameters};
+    const Setup plain{s.problem,
+                      pandaFields(s.problem, points, std::numeric_limits<double>::infinity()),
+                      s.parameters};
+    const long count = static_cast<long>(points.size());
+    const auto [perStep, fieldUs] = stepAndQuery(floored);
+    const auto [plainStep, plainField] = stepAndQuery(plain);
+    std::printf("%10.0f %10ld %14.1f %12.1f %18.1f %16.1f\n", side, count, perStep, fieldUs,
+                plainStep, plainField);
+    std::fflush(stdout);
+    rows.push_back({{"floor_m", side},
+                    {"balls", count},
+                    {"us_per_step", perStep},
+                    {"field_us", fieldUs},
+                    {"every_ball_us_per_step", plainStep},
+                    {"every_ball_field_us", plainField}});
+  }
+  return rows;
+}
+
+/// One row per decade of points on scenario 2's trial 0 (stepAndQuery), and
+/// the floor table.
 int writeScalingTable(const std::string& path, long maxPoints) {
   const Setup& s = panda(2);
   nlohmann::json rows = nlohmann::json::array();
@@ -350,30 +415,15 @@ int writeScalingTable(const std::string& path, long maxPoints) {
     Setup scaled{s.problem, pandaFields(s.problem, scalingPoints(s.problem.scene, points)),
                  s.parameters};
     const long actual = static_cast<long>(scaled.fields.front()->obstacles().size());
-    SteppedEpisode episode(scaled, scaled.parameters);
-    int steps = 0;
-    const auto t0 = std::chrono::steady_clock::now();
-    double elapsed = 0.0;
-    while (steps < 20 || (elapsed < 1e6 && steps < 300)) {
-      episode.step();
-      ++steps;
-      elapsed =
-          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    }
-    const double perStep = elapsed / steps;
-    const DistanceField& field = *scaled.fields.front();
-    FieldWorkspace ws = field.makeWorkspace();
-    FieldValue value;
-    const double fieldUs =
-        medianMicroseconds(5, [&] { field.nearest(s.problem.start, ws, value); });
+    const auto [perStep, fieldUs] = stepAndQuery(scaled);
     std::printf("%10ld %14.1f %12.1f\n", actual, perStep, fieldUs);
     std::fflush(stdout);
-    rows.push_back(
-        {{"points", actual}, {"us_per_step", perStep}, {"field_us", fieldUs}, {"steps", steps}});
+    rows.push_back({{"points", actual}, {"us_per_step", perStep}, {"field_us", fieldUs}});
   }
   bench::writeJson(path, {{"benchmark", "micro_bench scaling"},
                           {"scene", "panda scenario 2 trial 0: ball surfaces and a table"},
-                          {"rows", rows}});
+                          {"rows", rows},
+                          {"floors", floorTable()}});
   return 0;
 }
 

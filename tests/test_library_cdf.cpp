@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -366,4 +367,65 @@ TEST(ContactLibraryCdf, ControllersSharingAFieldRepeatTheirTrajectoriesInterleav
     b.step(qb, next);
     qb = next;
   }
+}
+
+// The cells are a shortcut only: a field that visits every ball at every
+// query (one cell) answers every query the same, and a controller on either
+// takes the same trajectory.
+TEST(ContactLibraryCdf, CellsGiveTheAnswersOfVisitingEveryBall) {
+  const Arm& arm = panda();
+  std::mt19937 rng(5);
+  Scene scene = Scene::parse(R"({"obstacles": [
+    {"id": "floor", "type": "box", "center": [0, 0, -0.02], "size": [3, 3, 0.02]},
+    {"id": "board", "type": "box", "center": [0.55, 0, 0.4], "size": [0.3, 0.8, 0.02]},
+    {"id": "post", "type": "cylinder", "center": [0.4, 0.4, 0.5], "radius": 0.04, "length": 1}
+  ]})",
+                             "inline");
+  std::vector<Sphere> balls = scene.spheres(0.04, Scene::kMaxSpheres, fieldReach(*arm.robot));
+  for (int k = 0; k < 20; ++k)
+    balls.push_back(pointNearTheArm(*arm.robot, rng, 0.15));
+  ContactLibraryCdf::Options every;
+  every.cellSize = std::numeric_limits<double>::infinity();
+  const auto cells = std::make_shared<ContactLibraryCdf>(arm.robot, arm.library, balls);
+  const auto plain = std::make_shared<ContactLibraryCdf>(arm.robot, arm.library, balls, every);
+  FieldWorkspace wc = cells->makeWorkspace(), wp = plain->makeWorkspace();
+  FieldValue a, b;
+  std::vector<FieldValue> nearA, nearB;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
+    cells->nearest(q, wc, a);
+    plain->nearest(q, wp, b);
+    EXPECT_EQ(a.distance, b.distance) << q.transpose();
+    EXPECT_EQ(a.obstacle, b.obstacle);
+    EXPECT_LE((a.gradient - b.gradient).norm(), 1e-12);
+    EXPECT_EQ(cells->certifiedDistance(q, wc), plain->certifiedDistance(q, wp));
+    double certifiedA = 0, certifiedB = 0;
+    EXPECT_EQ(cells->collisionDepth(q, wc, &certifiedA), plain->collisionDepth(q, wp, &certifiedB));
+    EXPECT_EQ(certifiedA, certifiedB);
+    cells->within(q, 0.2, wc, nearA);
+    plain->within(q, 0.2, wp, nearB);
+    ASSERT_EQ(nearA.size(), nearB.size());
+    for (std::size_t k = 0; k < nearA.size(); ++k) {
+      EXPECT_EQ(nearA[k].obstacle, nearB[k].obstacle);
+      EXPECT_EQ(nearA[k].distance, nearB[k].distance);
+    }
+  }
+  OneStepMppi::Parameters p;
+  p.cost.activationDistance = 1.0;
+  Eigen::VectorXd start(7), goal(7);
+  start << -0.8, 0.3, 0.0, -1.8, 0.0, 2.0, 0.78;
+  goal << 0.8, 0.5, 0.0, -1.6, 0.0, 2.0, 0.78;
+  OneStepMppi ca(cells, arm.robot->lowerLimits(), arm.robot->upperLimits(), p);
+  OneStepMppi pa(plain, arm.robot->lowerLimits(), arm.robot->upperLimits(), p);
+  ca.reset(start, goal, 3);
+  pa.reset(start, goal, 3);
+  Eigen::VectorXd qc = start, qp = start, next;
+  for (int t = 0; t < 150; ++t) {
+    ca.step(qc, next);
+    qc = next;
+    pa.step(qp, next);
+    qp = next;
+    ASSERT_EQ((qc - qp).norm(), 0.0) << "step " << t;
+  }
+  EXPECT_GT(balls.size(), 3000u);
 }

@@ -1,8 +1,11 @@
 #include "cdf_mppi/cdf/ContactLibraryCdf.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <numeric>
 
 #include "cdf_mppi/Error.h"
 
@@ -32,10 +35,10 @@ ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
     throw Error("ContactLibraryCdf: the contact library was built for another robot than '" +
                 robot_->name() + "'");
   if (options_.libraryStarts < 0 || options_.iterations < 1 || !(options_.tolerance > 0) ||
-      options_.refreshSteps < 0)
+      options_.refreshSteps < 0 || !(options_.cellSize > 0))
     throw Error(
-        "ContactLibraryCdf: libraryStarts >= 0, iterations >= 1, tolerance > 0 and "
-        "refreshSteps >= 0 needed");
+        "ContactLibraryCdf: libraryStarts >= 0, iterations >= 1, tolerance > 0, "
+        "refreshSteps >= 0 and cellSize > 0 needed");
   for (const Sphere& s : this->obstacles())
     if (!s.centre.allFinite() || !(s.radius >= 0))
       throw Error("ContactLibraryCdf: an obstacle ball has a non-finite centre or negative radius");
@@ -59,11 +62,40 @@ ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
       staticBound_.radius = std::max({staticBound_.radius, (c.a - box.center()).norm() + c.radius,
                                       (c.b - box.center()).norm() + c.radius});
   }
-  for (const Sphere& s : this->obstacles()) {
-    ballX_.push_back(s.centre.x());
-    ballY_.push_back(s.centre.y());
-    ballZ_.push_back(s.centre.z());
-    ballR_.push_back(s.radius);
+  makeCells();
+}
+
+void ContactLibraryCdf::makeCells() {
+  const std::vector<Sphere>& balls = obstacles();
+  // Cube coordinates, clamped so that a far-flung (finite) ball cannot
+  // overflow them; clamped balls share an outer cube, which stays sound.
+  const double size = options_.cellSize;
+  const auto cube = [size](double x) {
+    return static_cast<long long>(std::clamp(std::floor(x / size), -1e15, 1e15));
+  };
+  std::vector<std::array<long long, 3>> keys;
+  for (const Sphere& s : balls)
+    keys.push_back({cube(s.centre.x()), cube(s.centre.y()), cube(s.centre.z())});
+  cellBalls_.resize(balls.size());
+  std::iota(cellBalls_.begin(), cellBalls_.end(), 0);
+  std::stable_sort(cellBalls_.begin(), cellBalls_.end(),
+                   [&](int a, int b) { return keys[a] < keys[b]; });
+  for (std::size_t k = 0; k < cellBalls_.size();) {
+    std::size_t end = k;
+    Eigen::AlignedBox3d box;
+    while (end < cellBalls_.size() && keys[cellBalls_[end]] == keys[cellBalls_[k]])
+      box.extend(balls[cellBalls_[end++]].centre);
+    Cell cell{box.center(), 0.0, static_cast<int>(k), static_cast<int>(end - k)};
+    for (std::size_t m = k; m < end; ++m) {
+      const Sphere& s = balls[cellBalls_[m]];
+      cell.radius = std::max(cell.radius, (s.centre - cell.centre).norm() + s.radius);
+      ballX_.push_back(s.centre.x());
+      ballY_.push_back(s.centre.y());
+      ballZ_.push_back(s.centre.z());
+      ballR_.push_back(s.radius);
+    }
+    cells_.push_back(cell);
+    k = end;
   }
 }
 
@@ -73,6 +105,7 @@ void ContactLibraryCdf::prepare(FieldWorkspace& ws) const {
   const std::size_t balls = obstacles().size(), pairs = contacts_.selfPairs().size();
   ws.clearances.resize(balls * contacts_.bodyCount() + pairs);
   ws.order.reserve(balls + pairs);
+  ws.cells.reserve(cells_.size());
   ws.colliding.reserve(balls);
   ws.remembered.resize(balls + pairs);
   // Both rounds' starts: q and up to 4 libraryStarts + 4 stored ones.
@@ -267,30 +300,72 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchWarm(const Eigen::VectorXd& q,
   return found;
 }
 
-double ContactLibraryCdf::placeAndBound(const Eigen::VectorXd& q, FieldWorkspace& ws) const {
+double ContactLibraryCdf::ballBound(std::size_t i, FieldWorkspace& ws) const {
   const int bodies = contacts_.bodyCount();
+  double lowerBound = kInf;
+  for (int b = 0; b < bodies; ++b) {
+    const double g = contacts_.bodyClearance(obstacles()[i], b, ws.placed);
+    ws.clearances[i * bodies + b] = g;
+    lowerBound = std::min(lowerBound, g / contacts_.body(b).speedBound);
+  }
+  return lowerBound;
+}
+
+double ContactLibraryCdf::cellBound(const Cell& cell, const FieldWorkspace& ws) const {
+  double lowerBound = kInf;
+  for (int b = 0; b < contacts_.bodyCount(); ++b)
+    lowerBound = std::min(
+        lowerBound, ((cell.centre - ws.bodyCentres[b]).norm() - cell.radius - bounds_[b].radius) /
+                        contacts_.body(b).speedBound);
+  return lowerBound;
+}
+
+void ContactLibraryCdf::placeCells(const Eigen::VectorXd& q, FieldWorkspace& ws) const {
+  contacts_.place(q.data(), ws.placed);
+  for (int b = 0; b < contacts_.bodyCount(); ++b)
+    ws.bodyCentres[b] = ws.placed.frames[contacts_.body(b).joint] * bounds_[b].centre;
+  ws.cells.clear();
+  for (std::size_t c = 0; c < cells_.size(); ++c)
+    ws.cells.emplace_back(cellBound(cells_[c], ws), static_cast<int>(c));
+  std::make_heap(ws.cells.begin(), ws.cells.end(), std::greater<>());
+}
+
+void ContactLibraryCdf::queueTerms(const Eigen::VectorXd& q, FieldWorkspace& ws) const {
   const std::size_t balls = obstacles().size(), pairs = contacts_.selfPairs().size();
+  placeCells(q, ws);
   ws.order.clear();
-  contacts_.place(q.data(), ws.robot);
-  double least = kInf;
-  for (std::size_t i = 0; i < balls; ++i) {
-    double lowerBound = kInf;
-    for (int b = 0; b < bodies; ++b) {
-      const double g = contacts_.bodyClearance(obstacles()[i], b, ws.robot);
-      ws.clearances[i * bodies + b] = g;
-      lowerBound = std::min(lowerBound, g / contacts_.body(b).speedBound);
-    }
-    ws.order.emplace_back(lowerBound, static_cast<int>(i));
-    least = std::min(least, lowerBound);
-  }
   for (std::size_t k = 0; k < pairs; ++k) {
-    const double g = contacts_.pairClearance(static_cast<int>(k), ws.robot);
-    ws.clearances[balls * bodies + k] = g;
-    const double lowerBound = g / contacts_.body(contacts_.selfPairs()[k].distal).speedBound;
-    ws.order.emplace_back(lowerBound, static_cast<int>(balls + k));
-    least = std::min(least, lowerBound);
+    const double g = contacts_.pairClearance(static_cast<int>(k), ws.placed);
+    ws.clearances[balls * contacts_.bodyCount() + k] = g;
+    ws.order.emplace_back(g / contacts_.body(contacts_.selfPairs()[k].distal).speedBound,
+                          static_cast<int>(balls + k));
   }
-  return least;
+  std::make_heap(ws.order.begin(), ws.order.end(), std::greater<>());
+}
+
+double ContactLibraryCdf::leastBound(FieldWorkspace& ws) const {
+  // A cell whose bound is not above the least queued term may hold a term
+  // that comes first (or ties): open it before answering.
+  while (!ws.cells.empty() &&
+         (ws.order.empty() || ws.cells.front().first <= ws.order.front().first)) {
+    const Cell& cell = cells_[ws.cells.front().second];
+    std::pop_heap(ws.cells.begin(), ws.cells.end(), std::greater<>());
+    ws.cells.pop_back();
+    for (int k = cell.first; k < cell.first + cell.count; ++k) {
+      ws.order.emplace_back(ballBound(cellBalls_[k], ws), cellBalls_[k]);
+      std::push_heap(ws.order.begin(), ws.order.end(), std::greater<>());
+    }
+  }
+  return ws.order.empty() ? kInf : ws.order.front().first;
+}
+
+bool ContactLibraryCdf::takeTerm(FieldWorkspace& ws, std::pair<double, int>& term) const {
+  leastBound(ws);
+  if (ws.order.empty()) return false;
+  std::pop_heap(ws.order.begin(), ws.order.end(), std::greater<>());
+  term = ws.order.back();
+  ws.order.pop_back();
+  return true;
 }
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchTerm(const Eigen::VectorXd& q, std::size_t term,
@@ -308,7 +383,8 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchTerm(const Eigen::VectorXd& q,
 void ContactLibraryCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldWorkspace& ws,
                                  FieldValue& out) const {
   checkWorkspace(ws);
-  placeAndBound(q, ws);
+  contacts_.place(q.data(), ws.placed);
+  ballBound(obstacle, ws);
   const int bodies = contacts_.bodyCount();
   const double* clearances = ws.clearances.data() + obstacle * bodies;
   const bool inside = std::any_of(clearances, clearances + bodies, [](double g) { return g <= 0; });
@@ -318,8 +394,10 @@ void ContactLibraryCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle,
 void ContactLibraryCdf::evaluateSelfPair(const Eigen::VectorXd& q, std::size_t k,
                                          FieldWorkspace& ws, FieldValue& out) const {
   checkWorkspace(ws);
-  placeAndBound(q, ws);
+  contacts_.place(q.data(), ws.placed);
   const std::size_t term = obstacles().size() + k;
+  ws.clearances[obstacles().size() * contacts_.bodyCount() + k] =
+      contacts_.pairClearance(static_cast<int>(k), ws.placed);
   report(q, term, searchTerm(q, term, false, kInf, nullptr, ws), ws, out);
 }
 
@@ -335,24 +413,32 @@ void ContactLibraryCdf::track(const Eigen::VectorXd& q, FieldWorkspace& ws, Fiel
 void ContactLibraryCdf::search(const Eigen::VectorXd& q, FieldWorkspace& ws, bool remember,
                                FieldValue& out) const {
   checkWorkspace(ws);
-  const bool inside = placeAndBound(q, ws) <= 0;
-  // A remembered distance d at q' bounds the field at q by d - |q - q'|, for
-  // refreshSteps queries: a distance that missed a nearer basin would
-  // otherwise keep its ball from ever being searched again.
+  queueTerms(q, ws);
+  const bool inside = leastBound(ws) <= 0;
   if (remember) ++ws.queries;
-  if (remember && !inside)
-    for (auto& [lowerBound, term] : ws.order) {
-      const FieldWorkspace::Remembered& m = ws.remembered[term];
-      if (m.valid && ws.queries - m.stored <= options_.refreshSteps)
-        lowerBound = std::max(lowerBound, m.found.distance - (q - m.q).norm());
-    }
-  std::sort(ws.order.begin(), ws.order.end());
   // The terms in order of their bound, until the bound passes the best value.
   // A term whose contact set no projection reached has only its lower bound
   // and no direction: it is the answer only if no term with a contact is.
   Found best, boundOnly;
   std::size_t bestTerm = 0, boundTerm = 0;
-  for (const auto& [lowerBound, term] : ws.order) {
+  std::pair<double, int> next;
+  while (takeTerm(ws, next)) {
+    const auto [lowerBound, term] = next;
+    // A remembered distance d at q' bounds the field at q by d - |q - q'|,
+    // for refreshSteps queries (a distance that missed a nearer basin would
+    // otherwise keep its ball from ever being searched again): a term it
+    // raises goes back in the queue at the raised bound.
+    if (remember && !inside) {
+      const FieldWorkspace::Remembered& m = ws.remembered[term];
+      if (m.valid && ws.queries - m.stored <= options_.refreshSteps) {
+        const double raised = m.found.distance - (q - m.q).norm();
+        if (raised > lowerBound) {
+          ws.order.emplace_back(raised, term);
+          std::push_heap(ws.order.begin(), ws.order.end(), std::greater<>());
+          continue;
+        }
+      }
+    }
     if (inside ? lowerBound > 0 : lowerBound >= best.distance) break;
     FieldWorkspace::Remembered* m = remember ? &ws.remembered[term] : nullptr;
     const bool warmOnly = m && m->contact && !inside && m->age < options_.refreshSteps;
@@ -383,9 +469,11 @@ void ContactLibraryCdf::within(const Eigen::VectorXd& q, double radius, FieldWor
                                std::vector<FieldValue>& out) const {
   checkWorkspace(ws);
   out.clear();
-  const bool inside = placeAndBound(q, ws) <= 0;
-  std::sort(ws.order.begin(), ws.order.end());
-  for (const auto& [lowerBound, term] : ws.order) {
+  queueTerms(q, ws);
+  const bool inside = leastBound(ws) <= 0;
+  std::pair<double, int> next;
+  while (takeTerm(ws, next)) {
+    const auto [lowerBound, term] = next;
     if (lowerBound >= radius) break;
     const bool termInside = inside && lowerBound <= 0;
     const Found found = searchTerm(q, term, termInside, radius, nullptr, ws);
@@ -397,69 +485,74 @@ void ContactLibraryCdf::within(const Eigen::VectorXd& q, double radius, FieldWor
 
 double ContactLibraryCdf::certifiedDistance(const Eigen::VectorXd& q, FieldWorkspace& ws) const {
   checkWorkspace(ws);
-  return placeAndBound(q, ws);
+  queueTerms(q, ws);
+  return leastBound(ws);
 }
 
 double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspace& ws,
                                          double* certified) const {
   checkWorkspace(ws);
   const int bodies = contacts_.bodyCount();
-  contacts_.place(q.data(), ws.robot);
-  // Broad phase: each body's bounding sphere against every ball (the balls'
-  // coordinates in separate arrays, so the test vectorises); the exact
-  // clearance only where the spheres meet.
-  // The certified radius: least gap (sphere or exact) over the speed bound.
-  const std::size_t balls = obstacles().size();
+  // Broad phase: the cells in order of their bound, each body's bounding
+  // sphere against the balls of a cell whose sphere is near enough (the
+  // balls' coordinates in separate arrays, so the test vectorises); the
+  // exact clearance only where the spheres meet. The certified radius: least
+  // gap (sphere or exact) over the speed bound; a cell whose gap over the
+  // speed bound is past it can neither lower it nor hold a collision.
+  placeCells(q, ws);
   ws.colliding.clear();
   double radius = kInf;
-  Eigen::Vector3d centres[ContactSet::kMax];  // bodies' bounding spheres, world frame
-  for (int b = 0; b < bodies; ++b)
-    centres[b] = ws.robot.frames[contacts_.body(b).joint] * bounds_[b].centre;
-  for (int b = 0; b < bodies; ++b) {
-    const Eigen::Vector3d& c = centres[b];
-    double gap = kInf;
-    for (std::size_t i = 0; i < balls; ++i) {
-      const double dx = ballX_[i] - c.x(), dy = ballY_[i] - c.y(), dz = ballZ_[i] - c.z();
-      const double reach = bounds_[b].radius + ballR_[i];
-      const double d2 = dx * dx + dy * dy + dz * dz;
-      if (d2 > reach * reach) {
-        gap = std::min(gap, std::sqrt(d2) - reach);
-        continue;
+  while (!ws.cells.empty() && (ws.cells.front().first <= 0 || ws.cells.front().first < radius)) {
+    const Cell& cell = cells_[ws.cells.front().second];
+    std::pop_heap(ws.cells.begin(), ws.cells.end(), std::greater<>());
+    ws.cells.pop_back();
+    for (int b = 0; b < bodies; ++b) {
+      const Eigen::Vector3d& c = ws.bodyCentres[b];
+      const double speed = contacts_.body(b).speedBound;
+      const double cellGap = (cell.centre - c).norm() - cell.radius - bounds_[b].radius;
+      if (cellGap > 0 && cellGap / speed >= radius) continue;
+      double gap = kInf;
+      for (int k = cell.first; k < cell.first + cell.count; ++k) {
+        const double dx = ballX_[k] - c.x(), dy = ballY_[k] - c.y(), dz = ballZ_[k] - c.z();
+        const double reach = bounds_[b].radius + ballR_[k];
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 > reach * reach) {
+          gap = std::min(gap, std::sqrt(d2) - reach);
+          continue;
+        }
+        const double g = contacts_.bodyClearance(obstacles()[cellBalls_[k]], b, ws.placed);
+        gap = std::min(gap, g);
+        if (g <= 0) ws.colliding.push_back(cellBalls_[k]);
       }
-      const double g = contacts_.bodyClearance(obstacles()[i], b, ws.robot);
-      gap = std::min(gap, g);
-      if (g <= 0) ws.colliding.push_back(static_cast<int>(i));
+      radius = std::min(radius, gap / speed);
     }
-    radius = std::min(radius, gap / contacts_.body(b).speedBound);
   }
   std::sort(ws.colliding.begin(), ws.colliding.end());
   ws.colliding.erase(std::unique(ws.colliding.begin(), ws.colliding.end()), ws.colliding.end());
-  // Searches move the frames: place the robot again after each.
   double clearances[ContactSet::kMax];
   double depth = 0.0;
   for (int i : ws.colliding) {
     for (int b = 0; b < bodies; ++b)
-      clearances[b] = contacts_.bodyClearance(obstacles()[i], b, ws.robot);
+      clearances[b] = contacts_.bodyClearance(obstacles()[i], b, ws.placed);
     depth = std::min(depth, searchInside(q, i, clearances, ws).distance);
-    contacts_.place(q.data(), ws.robot);
   }
   for (std::size_t k = 0; k < contacts_.selfPairs().size(); ++k) {
     const ContactSet::SelfPair& pair = contacts_.selfPairs()[k];
     const double speed = contacts_.body(pair.distal).speedBound;
     const bool fixedPart = pair.proximal < 0;
-    const double sphereGap =
-        ((fixedPart ? staticBound_.centre : centres[pair.proximal]) - centres[pair.distal]).norm() -
-        (fixedPart ? staticBound_.radius : bounds_[pair.proximal].radius) -
-        bounds_[pair.distal].radius;
+    const double sphereGap = ((fixedPart ? staticBound_.centre : ws.bodyCentres[pair.proximal]) -
+                              ws.bodyCentres[pair.distal])
+                                 .norm() -
+                             (fixedPart ? staticBound_.radius : bounds_[pair.proximal].radius) -
+                             bounds_[pair.distal].radius;
     if (sphereGap > 0) {
       radius = std::min(radius, sphereGap / speed);
       continue;
     }
-    const double g = contacts_.pairClearance(static_cast<int>(k), ws.robot);
+    const double g = contacts_.pairClearance(static_cast<int>(k), ws.placed);
     radius = std::min(radius, g / speed);
     if (g > 0) continue;
     depth = std::min(depth, searchPair(q, k, g, nullptr, ws).distance);
-    contacts_.place(q.data(), ws.robot);
   }
   if (certified) *certified = depth < 0 ? 0.0 : std::max(0.0, radius);
   return depth;

@@ -26,6 +26,13 @@ namespace cdf_mppi {
 /// answers with it only when nothing with a contact is nearer. A q in
 /// collision gets minus the distance to leave the deepest body it is in. Balls of radius r are
 /// handled exactly (the paper uses points; its future work asks for balls).
+///
+/// A query's cost does not grow with the balls far from the robot: the balls
+/// are grouped into cubes (Options::cellSize), and a cube's balls get their
+/// clearances only when the bound from the spheres around the cube and each
+/// body comes up in the order of bounds; the terms are taken in the same
+/// order as a sort of every term would give, so the answers are those of
+/// visiting every ball.
 class ContactLibraryCdf : public DistanceField {
  public:
   struct Options {
@@ -41,6 +48,10 @@ class ContactLibraryCdf : public DistanceField {
     /// every start once every refreshSteps queries (0: always). Remembered
     /// distances also bound the others by the Lipschitz property.
     int refreshSteps = 10;
+    /// Edge (m) of the cubes the balls are grouped in: some 25 balls of a
+    /// surface at the default 2 cm spacing. Infinite: one cube, every
+    /// ball's clearance at every query (the plain path the tests compare with).
+    double cellSize = 0.1;
   };
 
   ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
@@ -93,9 +104,31 @@ class ContactLibraryCdf : public DistanceField {
   };
   /// nearest() and track(): the latter with `remember`.
   void search(const Eigen::VectorXd& q, FieldWorkspace& ws, bool remember, FieldValue& out) const;
-  /// Places the robot at q and computes every term's clearance and lower
-  /// bound into ws (clearances, order); returns the least bound.
-  double placeAndBound(const Eigen::VectorXd& q, FieldWorkspace& ws) const;
+  /// Balls of one cube: cellBalls_[first, first + count), in the sphere
+  /// (centre, radius) that holds them.
+  struct Cell {
+    Eigen::Vector3d centre;
+    double radius;
+    int first, count;
+  };
+  /// Groups the balls into cells (constructor).
+  void makeCells();
+  /// Places the robot at q into ws.placed (and the bodies' spheres), and
+  /// queues every cell by its bound in ws.cells.
+  void placeCells(const Eigen::VectorXd& q, FieldWorkspace& ws) const;
+  /// Places the robot at q and queues the terms by lower bound: self pairs
+  /// at once, balls a cell at a time (ws.cells), opened by leastBound().
+  void queueTerms(const Eigen::VectorXd& q, FieldWorkspace& ws) const;
+  /// The least lower bound of the terms not yet taken (infinite when none):
+  /// opens every cell whose own bound is not above it.
+  double leastBound(FieldWorkspace& ws) const;
+  /// Takes the term of leastBound() out of the queue; false when none is left.
+  bool takeTerm(FieldWorkspace& ws, std::pair<double, int>& term) const;
+  /// Every body's clearance of ball i into ws.clearances; their least bound.
+  double ballBound(std::size_t i, FieldWorkspace& ws) const;
+  /// The least over bodies of the gap between the spheres of a cell and a
+  /// body, over its speed bound (a lower bound of its balls' bounds).
+  double cellBound(const Cell& cell, const FieldWorkspace& ws) const;
   /// Term: a ball (index < obstacles().size()) or a self pair after them.
   /// Reads the clearances placeAndBound left in ws.
   Found searchTerm(const Eigen::VectorXd& q, std::size_t term, bool inside, double bound,
@@ -118,7 +151,9 @@ class ContactLibraryCdf : public DistanceField {
   Options options_;
   std::vector<BoundingSphere> bounds_;  // per body
   BoundingSphere staticBound_;          // of the links no joint moves, base frame
-  std::vector<double> ballX_, ballY_, ballZ_, ballR_;
+  std::vector<Cell> cells_;
+  std::vector<int> cellBalls_;                         // ball indices, cell by cell
+  std::vector<double> ballX_, ballY_, ballZ_, ballR_;  // in cellBalls_ order
 };
 
 }  // namespace cdf_mppi

@@ -66,14 +66,17 @@ class FieldWorkspace {
   /// Whether `field` made this workspace (or the one it was copied from).
   bool madeBy(const DistanceField& field) const { return field_ == &field; }
 
-  ContactSet::Workspace robot;                ///< the robot placed, projections' buffers
+  ContactSet::Workspace robot;                ///< projections' buffers
+  ContactSet::Workspace placed;               ///< the robot placed at the query, for its clearances
   std::vector<ContactSet::Vector> starts;     ///< a search's starting configurations
   std::vector<double> clearances;             ///< per term and body (m)
-  std::vector<std::pair<double, int>> order;  ///< (lower bound, term) of a query
-  std::vector<int> colliding;                 ///< terms q is inside
-  FieldValue value, candidate;                ///< a query's own values
-  std::vector<Remembered> remembered;         ///< per term, for track()
-  long queries = 0;                           ///< track() calls since forget()
+  std::vector<std::pair<double, int>> order;  ///< (lower bound, term) queue of a query
+  std::vector<std::pair<double, int>> cells;  ///< (lower bound, cell) not yet opened
+  Eigen::Vector3d bodyCentres[ContactSet::kMax];  ///< bodies' bounding spheres, placed
+  std::vector<int> colliding;                     ///< terms q is inside
+  FieldValue value, candidate;                    ///< a query's own values
+  std::vector<Remembered> remembered;             ///< per term, for track()
+  long queries = 0;                               ///< track() calls since forget()
 
  private:
   friend class DistanceField;
