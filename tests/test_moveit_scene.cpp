@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 
@@ -282,4 +283,98 @@ TEST(MoveItScene, AConeIsAConvexMeshAroundIt) {
   EXPECT_GE(widest, 0.1);
   EXPECT_LE(widest, 0.1 * 1.005);
   EXPECT_NEAR(shape.pose.translation().x(), 0.5, 1e-12);
+}
+
+// toMoveItYaml writes what parseMoveItScene reads: every obstacle comes back
+// with its id, type, pose (to 1e-12), dimensions and mesh, and the joints.
+TEST(MoveItSceneWriter, RoundTripsEveryObstacle) {
+  const auto placed = [](double x, double y, double z, double angle, const Eigen::Vector3d& axis) {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translation() = Eigen::Vector3d(x, y, z);
+    pose.linear() = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+    return pose;
+  };
+  Scene scene;
+  scene.add(Obstacle::sphere("ball", Eigen::Vector3d(0.4, -0.1, 0.3), 0.05));
+  Obstacle box;
+  box.id = "table top";  // a space, and a quote below: ids are quoted
+  box.type = Obstacle::Type::Box;
+  box.size = Eigen::Vector3d(1.0, 0.8, 0.04);
+  box.pose = placed(0.6, 0.1, 0.18, 0.3, Eigen::Vector3d(0.1, 0.2, 1.0));
+  scene.add(box);
+  Obstacle can;
+  can.id = "can \"6 cm\"";
+  can.type = Obstacle::Type::Cylinder;
+  can.radius = 0.03;
+  can.length = 0.12;
+  can.pose = placed(0.5, 0.0, 0.26, 2.9, Eigen::Vector3d(1.0, -0.4, 0.2));
+  scene.add(can);
+  Obstacle tray;
+  tray.id = "tray";
+  tray.type = Obstacle::Type::Mesh;
+  auto mesh = std::make_shared<Mesh>();
+  mesh->vertices = {{0, 0, 0}, {0.2, 0, 0}, {0, 0.2, 0}, {0, 0, 0.2 / 3.0}};
+  mesh->triangles = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}};
+  tray.mesh = mesh;
+  tray.pose = placed(-0.3, 0.7, 0.1, -1.1, Eigen::Vector3d(0.0, 1.0, 1.0));
+  scene.add(tray);
+  scene.setJointValue("panda_finger_joint1", 0.04);
+  scene.setJointValue("panda_finger_joint2", 0.1 / 3.0);
+
+  const std::string yaml = toMoveItYaml(scene);
+  const Scene back = parseMoveItScene(yaml, "written.yaml");
+  ASSERT_EQ(back.obstacles().size(), scene.obstacles().size()) << yaml;
+  for (std::size_t i = 0; i < scene.obstacles().size(); ++i) {
+    const Obstacle &a = scene.obstacles()[i], &b = back.obstacles()[i];
+    EXPECT_EQ(b.id, a.id);
+    EXPECT_EQ(b.type, a.type) << a.id;
+    EXPECT_LT((b.pose.translation() - a.pose.translation()).norm(), 1e-12) << a.id;
+    EXPECT_LT((b.pose.linear() - a.pose.linear()).norm(), 1e-12) << a.id;
+    EXPECT_EQ(b.radius, a.radius) << a.id;
+    EXPECT_EQ(b.length, a.length) << a.id;
+    EXPECT_EQ(b.size, a.size) << a.id;
+    if (a.type == Obstacle::Type::Mesh) {
+      ASSERT_TRUE(b.mesh);
+      EXPECT_EQ(b.mesh->vertices, a.mesh->vertices);
+      EXPECT_EQ(b.mesh->triangles, a.mesh->triangles);
+    }
+  }
+  EXPECT_EQ(back.jointValues(), scene.jointValues());
+  // The same scene gives the same text; the file holds that text and reads
+  // back as loadSceneFile finds it, by the extension.
+  EXPECT_EQ(toMoveItYaml(scene), yaml);
+  const std::string path = testing::TempDir() + "/written.yaml";
+  saveMoveItScene(scene, path);
+  std::ifstream file(path, std::ios::binary);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(file), {}), yaml);
+  EXPECT_EQ(loadSceneFile(path).obstacles().size(), scene.obstacles().size());
+
+  // An empty scene is a scene of no objects.
+  EXPECT_TRUE(parseMoveItScene(toMoveItYaml(Scene()), "empty.yaml").empty());
+}
+
+// A cloud with a radius becomes spheres of that radius at its points; bare
+// points have no MoveIt shape and are refused, naming the obstacle.
+TEST(MoveItSceneWriter, WritesACloudAsSpheresAndRefusesBarePoints) {
+  Obstacle cloud;
+  cloud.id = "scan";
+  cloud.type = Obstacle::Type::PointCloud;
+  cloud.radius = 0.01;
+  cloud.points = {{0.5, 0.0, 0.2}, {0.5, 0.1, 0.2}, {0.1 / 3.0, -0.7, 1.3}};
+  const Scene back = parseMoveItScene(toMoveItYaml(Scene({cloud})), "cloud.yaml");
+  ASSERT_EQ(back.obstacles().size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    const Obstacle& ball = back.obstacles()[k];
+    EXPECT_EQ(ball.id, "scan/" + std::to_string(k));
+    EXPECT_EQ(ball.type, Obstacle::Type::Sphere);
+    EXPECT_EQ(ball.radius, 0.01);
+    EXPECT_LT((ball.pose.translation() - cloud.points[k]).norm(), 1e-12);
+  }
+  cloud.radius = 0.0;
+  try {
+    toMoveItYaml(Scene({cloud}));
+    ADD_FAILURE() << "a cloud of bare points was written";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'scan'"), std::string::npos) << e.what();
+  }
 }

@@ -1,7 +1,9 @@
 #include "cdf_mppi/scene/MoveItScene.h"
 
 #include <yaml-cpp/yaml.h>
+#include <charconv>
 #include <cmath>
+#include <fstream>
 #include <sstream>
 
 #include "cdf_mppi/Error.h"
@@ -270,6 +272,147 @@ Scene loadSceneFile(const std::string& path) {
   throw Error(path +
               ": unknown scene format (.json: the project's scene; .yaml / .yml: a MoveIt "
               "PlanningScene)");
+}
+
+namespace {
+
+/// A number in its shortest form that reads back exactly.
+std::string yamlNumber(double value) {
+  char text[32];
+  const std::to_chars_result end = std::to_chars(text, text + sizeof text, value);
+  return std::string(text, end.ptr);
+}
+
+/// A YAML double-quoted string: ids may hold any character.
+std::string yamlString(const std::string& text) {
+  std::string quoted = "\"";
+  for (const char c : text) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      quoted += '\\';
+      quoted += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      static const char* const kHex = "0123456789abcdef";
+      quoted += "\\x";
+      quoted += kHex[u >> 4];
+      quoted += kHex[u & 0xf];
+    } else {
+      quoted += c;
+    }
+  }
+  return quoted + "\"";
+}
+
+std::string yamlPoint(const Eigen::Vector3d& p) {
+  return "{x: " + yamlNumber(p.x()) + ", y: " + yamlNumber(p.y()) + ", z: " + yamlNumber(p.z()) +
+         "}";
+}
+
+/// A geometry_msgs/Pose in flow style; the quaternion's w is made non-negative.
+std::string yamlPose(const Eigen::Isometry3d& pose) {
+  Eigen::Quaterniond q(pose.linear());
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  return "{position: " + yamlPoint(pose.translation()) + ", orientation: {x: " + yamlNumber(q.x()) +
+         ", y: " + yamlNumber(q.y()) + ", z: " + yamlNumber(q.z()) + ", w: " + yamlNumber(q.w()) +
+         "}}";
+}
+
+std::string yamlPrimitive(int type, const std::vector<double>& dimensions) {
+  std::string text = "{type: " + std::to_string(type) + ", dimensions: [";
+  for (std::size_t i = 0; i < dimensions.size(); ++i)
+    text += (i ? ", " : "") + yamlNumber(dimensions[i]);
+  return text + "]}";
+}
+
+void writeObject(const Obstacle& o, std::ostringstream& out) {
+  const std::string indent = "      ";
+  const Eigen::Isometry3d identity = Eigen::Isometry3d::Identity();
+  out << "    - id: " << yamlString(o.id) << "\n"
+      << indent << "header: {frame_id: world}\n"
+      << indent << "pose: " << yamlPose(o.type == Obstacle::Type::PointCloud ? identity : o.pose)
+      << "\n";
+  std::vector<std::pair<std::string, Eigen::Isometry3d>> primitives;
+  switch (o.type) {
+    case Obstacle::Type::Sphere:
+      primitives.emplace_back(yamlPrimitive(kSphere, {o.radius}), identity);
+      break;
+    case Obstacle::Type::Box:
+      primitives.emplace_back(yamlPrimitive(kBox, {o.size.x(), o.size.y(), o.size.z()}), identity);
+      break;
+    case Obstacle::Type::Cylinder:
+      primitives.emplace_back(yamlPrimitive(kCylinder, {o.length, o.radius}), identity);
+      break;
+    case Obstacle::Type::PointCloud:
+      if (!(o.radius > 0))
+        throw Error("obstacle '" + o.id +
+                    "': a point cloud of bare points (radius 0) has no MoveIt shape; give the "
+                    "cloud a radius to write its points as spheres");
+      for (const Eigen::Vector3d& p : o.points) {
+        Eigen::Isometry3d at = identity;
+        at.translation() = p;
+        primitives.emplace_back(yamlPrimitive(kSphere, {o.radius}), at);
+      }
+      break;
+    case Obstacle::Type::Mesh:
+      break;
+  }
+  if (!primitives.empty()) {
+    out << indent << "primitives:\n";
+    for (const auto& p : primitives)
+      out << indent << "  - " << p.first << "\n";
+    out << indent << "primitive_poses:\n";
+    for (const auto& p : primitives)
+      out << indent << "  - " << yamlPose(p.second) << "\n";
+  }
+  if (o.type == Obstacle::Type::Mesh) {
+    if (!o.mesh) throw Error("obstacle '" + o.id + "': a mesh obstacle without its mesh");
+    out << indent << "meshes:\n" << indent << "  - vertices:\n";
+    for (const Eigen::Vector3d& v : o.mesh->vertices)
+      out << indent << "      - " << yamlPoint(v) << "\n";
+    out << indent << "    triangles:\n";
+    for (const Eigen::Vector3i& t : o.mesh->triangles)
+      out << indent << "      - {vertex_indices: [" << t[0] << ", " << t[1] << ", " << t[2]
+          << "]}\n";
+    out << indent << "mesh_poses:\n" << indent << "  - " << yamlPose(identity) << "\n";
+  }
+  out << indent << "operation: 0\n";
+}
+
+}  // namespace
+
+std::string toMoveItYaml(const Scene& scene) {
+  std::ostringstream out;
+  out << "# moveit_msgs/PlanningScene written by cdf_mppi; poses in the robot's base frame\n"
+      << "name: cdf_mppi_scene\n"
+      << "robot_state:\n"
+      << "  joint_state:\n";
+  std::string names, positions;
+  for (const auto& [joint, value] : scene.jointValues()) {
+    names += (names.empty() ? "" : ", ") + yamlString(joint);
+    positions += (positions.empty() ? "" : ", ") + yamlNumber(value);
+  }
+  out << "    name: [" << names << "]\n"
+      << "    position: [" << positions << "]\n"
+      << "world:\n";
+  if (scene.empty()) {
+    out << "  collision_objects: []\n";
+  } else {
+    out << "  collision_objects:\n";
+    for (const Obstacle& o : scene.obstacles())
+      writeObject(o, out);
+  }
+  out << "is_diff: false\n";
+  return out.str();
+}
+
+void saveMoveItScene(const Scene& scene, const std::string& path) {
+  const std::string text = toMoveItYaml(scene);
+  std::ofstream file(path, std::ios::binary);
+  if (!file) throw Error(path + ": cannot write the scene");
+  file << text;
+  file.close();
+  if (!file) throw Error(path + ": writing the scene failed");
 }
 
 }  // namespace cdf_mppi

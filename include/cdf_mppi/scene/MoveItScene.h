@@ -37,4 +37,24 @@ Scene loadMoveItScene(const std::string& path);
 /// (loadMoveItScene). Throws Error naming the file otherwise.
 Scene loadSceneFile(const std::string& path);
 
+/// The scene as the YAML of a moveit_msgs/PlanningScene, what
+/// parseMoveItScene reads back (and MoveIt loads): `name` "cdf_mppi_scene",
+/// `robot_state.joint_state` from Scene::jointValues, and one collision
+/// object per obstacle (operation 0, ADD) so that ids survive a round trip.
+/// An object's `pose` is the obstacle's pose, in the robot's base frame:
+/// `header.frame_id` is the placeholder "world", which a user whose planning
+/// frame is not the base frame must rename. Spheres, boxes and cylinders
+/// are one primitive (SPHERE [radius], BOX [x, y, z], CYLINDER [height,
+/// radius]) at the identity `primitive_poses`; a mesh is one shape_msgs/Mesh
+/// at the identity `mesh_poses`. A point cloud whose radius is positive is
+/// one object of SPHERE primitives of that radius, one per point (read back
+/// as the spheres `<id>/<k>`, or `<id>` for a single point); a cloud of bare
+/// points (radius 0) has no MoveIt shape and is refused with an Error naming
+/// the obstacle. Numbers are written in their shortest form that reads back
+/// exactly (std::to_chars), so equal scenes give byte-identical text.
+std::string toMoveItYaml(const Scene& scene);
+/// Writes toMoveItYaml(scene) to `path`; throws Error naming the file when
+/// it cannot be written.
+void saveMoveItScene(const Scene& scene, const std::string& path);
+
 }  // namespace cdf_mppi
