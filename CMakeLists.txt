@@ -123,6 +123,7 @@ add_library(cdf_mppi_experiments STATIC
   src/experiments/CdfQp.cpp
   src/experiments/ProblemFactory.cpp
   src/experiments/ProblemSet.cpp
+  src/experiments/ProblemFamilies.cpp
   src/experiments/ValidatorComparison.cpp
 )
 target_link_libraries(cdf_mppi_experiments PUBLIC cdf_mppi_ompl PRIVATE PkgConfig::IPOPT yaml-cpp)

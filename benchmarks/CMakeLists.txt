@@ -33,9 +33,10 @@ cdf_mppi_benchmark(plot_scene)
 cdf_mppi_benchmark(ompl_bench)
 cdf_mppi_benchmark(soak)
 cdf_mppi_benchmark(cdf_plan)
-# The planning command is installed with the package (the experiments are
-# linked into it statically).
-install(TARGETS cdf_plan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+cdf_mppi_benchmark(make_problems)
+# The planning command and the problem generator are installed with the
+# package (the experiments are linked into them statically).
+install(TARGETS cdf_plan make_problems RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Google Benchmark programs: timings, never asserted in tests.
 find_package(benchmark REQUIRED)

@@ -23,6 +23,7 @@ cdf_mppi_test(test_ompl_citizen)
 cdf_mppi_test(test_threads)
 cdf_mppi_test(test_moveit_scene)
 cdf_mppi_test(test_input_bounds)
+cdf_mppi_test(test_problem_families)
 
 # OneStepMppi::step allocates nothing: the library compiled once more for
 # this test alone, with Eigen's run-time allocation check compiled in
