@@ -26,6 +26,10 @@ constexpr double kFingerLength = 0.0538;    // m along the finger's z, finger.ob
 constexpr double kPastPads = 0.003;         // m, a held can's centre beyond the pad midpoint
 constexpr double kCanRadius = 0.03;         // m, the grasp target: 6 cm across
 constexpr double kStartPerturbation = 0.1;  // rad a joint about the ready pose
+// m: what starts and goals clear, so that no goal grazes a table for the
+// field's bodies (without it a few came within 0.01 mm); the held can
+// clears the field's finger capsules by 1.0 mm.
+constexpr double kClearance = 5e-4;
 constexpr int kIkStarts = 8;
 constexpr int kStartDraws = 20;
 constexpr std::size_t kMaxCandidates = 10000;
@@ -144,11 +148,12 @@ class FamilyDrawer {
                   std::to_string(robot_.dof()));
   }
 
-  /// Whether q is free for both checkers among `shapes`.
+  /// Whether q clears `shapes` and itself by kClearance for both checkers.
   bool freeForBoth(const std::vector<PlacedShape>& shapes, const Eigen::VectorXd& q) {
     judge_.setObstacles(shapes);
     bodies_.setObstacles(shapes);
-    return !judge_.inCollision(q) && !bodies_.inCollision(q);
+    return !judge_.inCollision(q) && !bodies_.inCollision(q) &&
+           judge_.signedDistance(q) >= kClearance && bodies_.signedDistance(q) >= kClearance;
   }
 
   FamilyProblem run(std::uint64_t seed, std::size_t index, const DrawCandidate& drawCandidate,

@@ -38,7 +38,8 @@ namespace cdf_mppi {
 /// Every problem starts at the ready pose perturbed by up to 0.1 rad a joint
 /// and ends at a goal found by solveHandPose (of 8 starts, the free goal
 /// nearest to the ready pose); start and goal are within the limits and
-/// free for the exact checker (the judge) and for the field's bodies
+/// clear every obstacle and the robot itself by 0.5 mm or more for the
+/// exact checker (the judge) and for the field's bodies
 /// (RobotModel::withFieldBodiesAsCollision), and the straight joint-space
 /// line between them collides for the judge (checked every 0.01 rad); a
 /// draw that misses any of this is redrawn. No floor: the field's capsules
