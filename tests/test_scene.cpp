@@ -10,6 +10,10 @@
 #include "cdf_mppi/DataPath.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/cdf/CapsuleModel.h"
+#include "cdf_mppi/cdf/ContactLibrary.h"
+#include "cdf_mppi/collision/CollisionChecker.h"
+#include "cdf_mppi/experiments/ProblemFactory.h"
+#include "cdf_mppi/experiments/ProblemFamilies.h"
 #include "cdf_mppi/experiments/Scenarios.h"
 #include "cdf_mppi/scene/MoveItScene.h"
 #include "cdf_mppi/scene/PointCloudFile.h"
@@ -276,4 +280,41 @@ TEST(Scene, TheFieldReachHoldsEveryFieldBodyInEveryConfiguration) {
   }
   // Not a vacuous bound: sampled configurations come within 15 % of it.
   EXPECT_GT(furthest, 0.85 * reach.radius) << "reach " << reach.radius << " m";
+}
+
+// A user's depth camera: a tabletop problem of the generator seen as a cloud
+// of 50 000 points on its surfaces, written as binary PCD, thinned to 1 cm
+// by the scene file, planned through and judged against that cloud.
+TEST(PointClouds, ATabletopCloudLoadsThinsAndPlans) {
+  CollisionChecker::Options checkerOptions;
+  checkerOptions.srdfPath = dataPath("robots/panda/panda.srdf");
+  const auto robot = std::make_shared<const RobotModel>(test::panda());
+  CollisionChecker judge(robot, checkerOptions);
+  const std::unique_ptr<CollisionChecker> bodies = fieldBodiesChecker(judge);
+  const FamilyProblem made = tableProblem(judge, *bodies, 1, 0);
+  std::vector<Eigen::Vector3d> surface;
+  for (const Sphere& s : made.trial.scene.spheres(0.004))
+    surface.push_back(s.centre);
+  ASSERT_GE(surface.size(), 50000u);
+  std::mt19937 rng(3);
+  std::shuffle(surface.begin(), surface.end(), rng);
+  surface.resize(50000);
+  const std::string dir = testing::TempDir();
+  writePcd(dir + "/tabletop.pcd", surface, true);
+  std::ofstream(dir + "/tabletop_cloud.json")
+      << R"({"obstacles": [{"id": "camera", "type": "points", "file": "tabletop.pcd", "voxel": 0.01}]})";
+  planning::ProblemOptions options;
+  options.library = std::make_shared<const ContactLibrary>(
+      ContactLibrary::build(*robot, ContactLibrary::Options::small()));
+  const planning::Problem problem = planning::sceneProblem(
+      dataPath("robots/panda/panda.urdf"), checkerOptions.srdfPath, dir + "/tabletop_cloud.json",
+      made.trial.start, made.trial.goal, options);
+  const std::size_t kept = problem.scene.obstacles().at(0).points.size();
+  EXPECT_LT(kept, 50000u / 2);
+  EXPECT_GT(kept, 2000u);
+  problem.setup->setPlanner(planning::makePlanner("RRTConnect", problem));
+  ASSERT_TRUE(problem.setup->solve(30.0)) << "no path through the cloud";
+  ASSERT_TRUE(problem.setup->haveExactSolutionPath());
+  EXPECT_TRUE(
+      planning::judgedFree(problem.setup->getSolutionPath(), *problem.makeChecker(), 0.001));
 }
