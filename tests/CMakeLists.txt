@@ -23,6 +23,7 @@ cdf_mppi_test(test_ompl_citizen)
 cdf_mppi_test(test_threads)
 cdf_mppi_test(test_moveit_scene)
 cdf_mppi_test(test_input_bounds)
+cdf_mppi_test(test_problem_set)
 
 # OneStepMppi::step allocates nothing: the library compiled once more for
 # this test alone, with Eigen's run-time allocation check compiled in
@@ -79,4 +80,8 @@ if(CDF_MPPI_BUILD_BENCHMARKS)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_cdf_plan.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
             ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cdf_plan)
   set_tests_properties(CdfPlan.TwoLinkMoveItScene PROPERTIES TIMEOUT 600)
+  add_test(NAME OmplBench.ProblemSet
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_problem_set.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/problem_set)
+  set_tests_properties(OmplBench.ProblemSet PROPERTIES TIMEOUT 600)
 endif()

@@ -64,10 +64,13 @@ namespace {
 /// The obstacle field (the scene's balls with their radii: a field of the
 /// centres alone would certify configurations that touch a ball) and, when
 /// the checker judges self-collision, the robot's own field.
+bool needsLibrary(const RobotModel& robot, const std::vector<std::pair<int, int>>& selfPairs) {
+  return robot.dof() != 2 || !selfPairs.empty();
+}
+
 DistanceFields fieldsFor(const Problem& p, const ProblemOptions& options) {
   const std::vector<std::pair<int, int>> selfPairs = p.makeChecker()->selfCollisionPairs();
-  const bool needLibrary = p.robot->dof() != 2 || !selfPairs.empty();
-  if (needLibrary && !options.library)
+  if (needsLibrary(*p.robot, selfPairs) && !options.library)
     throw Error("problem '" + p.name + "': robot '" + p.robot->name() + "' (" +
                 std::to_string(p.robot->dof()) +
                 " joints) needs a contact library (ProblemOptions::library)");
@@ -103,11 +106,10 @@ void registerWorkingProjection(ob::RealVectorStateSpace& space) {
       &space, cellSizes, Eigen::MatrixXd::Identity(n, n)));
 }
 
-/// The SimpleSetup every planner of the problem shares.
-void makeSetup(Problem& p) {
-  const RobotModel& robot = *p.robot;
-  robot.validateConfiguration(p.start, "problem '" + p.name + "' start");
-  robot.validateConfiguration(p.goal, "problem '" + p.name + "' goal");
+/// The start and goal fit the robot (joint count, limits) and are free.
+void checkEnds(const Problem& p) {
+  p.robot->validateConfiguration(p.start, "problem '" + p.name + "' start");
+  p.robot->validateConfiguration(p.goal, "problem '" + p.name + "' goal");
   const std::unique_ptr<CollisionChecker> checker = p.makeChecker();
   for (const auto& [what, q] : {std::pair{"start", &p.start}, {"goal", &p.goal}}) {
     Contact contact;
@@ -115,6 +117,11 @@ void makeSetup(Problem& p) {
       throw Error("problem '" + p.name + "' " + what +
                   " is in collision: " + checker->describe(contact));
   }
+}
+
+/// The SimpleSetup every planner of the problem shares (its ends checked).
+void makeSetup(Problem& p) {
+  const RobotModel& robot = *p.robot;
   const unsigned int n = static_cast<unsigned int>(robot.dof());
   const auto space = jointSpace(robot.lowerLimits(), robot.upperLimits());
   const std::vector<std::string> names = robot.activeJointNames();
@@ -158,6 +165,7 @@ Problem twoLinkProblem(int trial, const ProblemOptions& options) {
       if ((p.goal - p.start).norm() > p.goalTolerance) ++drawn;
     }
   }
+  checkEnds(p);
   p.fields = fieldsFor(p, options);
   makeSetup(p);
   return p;
@@ -180,6 +188,7 @@ Problem pandaProblem(int scenario, std::size_t trial, const ProblemOptions& opti
   }
   p.parameters = pandaParameters();
   p.goalTolerance = 0.03;
+  checkEnds(p);
   p.fields = fieldsFor(p, options);
   makeSetup(p);
   return p;
@@ -205,16 +214,41 @@ RobotModel sceneRobot(const std::string& urdfPath, const Scene& scene,
   return more ? RobotModel::loadUrdf(urdfPath, options) : robot;
 }
 
-Problem sceneProblem(const std::string& urdfPath, const std::string& srdfPath,
-                     const std::string& scenePath, const Eigen::VectorXd& start,
-                     const Eigen::VectorXd& goal, const ProblemOptions& options) {
+namespace {
+
+/// sceneProblem as far as it goes without a field: robot, scene, the
+/// judge's options, and the ends checked.
+Problem checkedSceneProblem(const std::string& urdfPath, const std::string& srdfPath,
+                            const std::string& scenePath, const Eigen::VectorXd& start,
+                            const Eigen::VectorXd& goal, const ProblemOptions& options) {
   Problem p;
   p.scene = loadSceneFile(scenePath);
   p.robot = std::make_shared<const RobotModel>(sceneRobot(urdfPath, p.scene, options.heldJoints));
-  p.name = p.robot->name() + " in " + scenePath;
+  p.name = options.name.empty() ? p.robot->name() + " in " + scenePath : options.name;
   p.checkerOptions.srdfPath = srdfPath;
   p.start = start;
   p.goal = goal;
+  checkEnds(p);
+  return p;
+}
+
+}  // namespace
+
+RobotModel checkSceneProblem(const std::string& urdfPath, const std::string& srdfPath,
+                             const std::string& scenePath, const Eigen::VectorXd& start,
+                             const Eigen::VectorXd& goal, const ProblemOptions& options) {
+  return *checkedSceneProblem(urdfPath, srdfPath, scenePath, start, goal, options).robot;
+}
+
+bool needsContactLibrary(const std::shared_ptr<const RobotModel>& robot,
+                         const CollisionChecker::Options& checkerOptions) {
+  return needsLibrary(*robot, CollisionChecker(robot, checkerOptions).selfCollisionPairs());
+}
+
+Problem sceneProblem(const std::string& urdfPath, const std::string& srdfPath,
+                     const std::string& scenePath, const Eigen::VectorXd& start,
+                     const Eigen::VectorXd& goal, const ProblemOptions& options) {
+  Problem p = checkedSceneProblem(urdfPath, srdfPath, scenePath, start, goal, options);
   const bool planar = p.robot->dof() == 2;
   p.parameters = planar ? twoLinkParameters() : pandaParameters();
   p.goalTolerance = planar ? 0.1 : 0.03;

@@ -123,10 +123,10 @@ ProblemSet ProblemSet::parse(const std::string& yaml, const std::string& source,
     const YAML::Node node = list[i];
     std::string where = source + ": problem " + std::to_string(i);
     if (!node.IsMap()) throw Error(where + " is not a map");
-    checkKeys(node, {"name", "scene", "start", "goal", "joints", "urdf", "srdf"}, where);
     ProblemSpec p;
     p.name = text(node, "name", where);
     where += " ('" + p.name + "')";
+    checkKeys(node, {"name", "scene", "start", "goal", "joints", "urdf", "srdf"}, where);
     p.urdf = node["urdf"] ? text(node, "urdf", where) : urdf;
     if (p.urdf.empty()) throw Error(where + ": no 'urdf', and the set's 'robot' names none");
     p.srdf = node["srdf"] ? text(node, "srdf", where) : node["urdf"] ? "" : srdf;

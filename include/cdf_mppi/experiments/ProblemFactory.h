@@ -57,6 +57,8 @@ struct ProblemOptions {
   /// Joints held at these positions (the command line's --joints); they win
   /// over the scene's joint values and the URDF's defaults.
   std::map<std::string, double> heldJoints;
+  /// sceneProblem's Problem::name, in its messages too; "" for "<robot> in <scene file>".
+  std::string name;
 };
 
 /// Table `tab:hyper2d` ("Ours") with the covariance floor and temperature of
@@ -95,6 +97,22 @@ RobotModel sceneRobot(const std::string& urdfPath, const Scene& scene,
 Problem sceneProblem(const std::string& urdfPath, const std::string& srdfPath,
                      const std::string& scenePath, const Eigen::VectorXd& start,
                      const Eigen::VectorXd& goal, const ProblemOptions& options);
+
+/// What sceneProblem checks before it builds a field (for which a robot of
+/// more than 2 joints needs the contact library): the robot and the scene
+/// load, the start and goal have the robot's joints, lie within its limits
+/// and are free. Throws the Error sceneProblem would; returns the robot as
+/// the problem holds it, so that a caller of many problems (ompl_bench
+/// --problems) checks them all before it loads a library or runs one.
+RobotModel checkSceneProblem(const std::string& urdfPath, const std::string& srdfPath,
+                             const std::string& scenePath, const Eigen::VectorXd& start,
+                             const Eigen::VectorXd& goal, const ProblemOptions& options);
+
+/// Whether problems of `robot` judged with `checkerOptions` need
+/// ProblemOptions::library: all but those of 2-joint robots without
+/// self-collision pairs to judge.
+bool needsContactLibrary(const std::shared_ptr<const RobotModel>& robot,
+                         const CollisionChecker::Options& checkerOptions);
 
 /// "two_link", "panda_s1" or "panda_s2" with trial `trial` (-1: two_link's
 /// paper pair, 0 for the Panda). Throws Error on another name.
