@@ -6,7 +6,8 @@
 //            --start "q1 ... qn" --goal "q1 ... qn" [--planner CDF-MPPI+guided]
 //            [--time 5] [--out path]      (writes path.json and path.csv)
 //
-// Scenes: the project's JSON or a MoveIt PlanningScene YAML (loadSceneFile).
+// Scenes: the project's JSON, a MoveIt PlanningScene YAML or MoveIt's .scene text
+// (loadSceneFile).
 // Robots of more than 2 joints need a contact library (--library, built and
 // cached there when missing); 2-joint robots get the exact grid field.
 #include <ompl/util/Console.h>
@@ -101,7 +102,8 @@ int main(int argc, char** argv) {
   po::options_description desc("cdf_plan options");
   desc.add_options()("help", "show this help")("urdf", po::value(&urdf), "robot URDF (required)")(
       "srdf", po::value(&srdf), "its SRDF (disable_collisions pairs)")(
-      "scene", po::value(&scenePath), "obstacles: .json or MoveIt PlanningScene .yaml (required)")(
+      "scene", po::value(&scenePath),
+      "obstacles: .json, MoveIt PlanningScene .yaml or MoveIt .scene (required)")(
       "start", po::value(&start), "start joint values, e.g. \"0.1 -0.2 ...\" (rad, required)")(
       "goal", po::value(&goal), "goal joint values (rad, required)")(
       "joints", po::value(&joints)->multitoken(),

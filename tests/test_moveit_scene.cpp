@@ -283,3 +283,301 @@ TEST(MoveItScene, AConeIsAConvexMeshAroundIt) {
   EXPECT_LE(widest, 0.1 * 1.005);
   EXPECT_NEAR(shape.pose.translation().x(), 0.5, 1e-12);
 }
+
+// ------------------------------------------------- MoveIt's .scene text
+
+namespace {
+
+/// A table (object pose rotated 90 degrees about z) of five shapes, every
+/// type, as MoveIt >= 1.1 writes it, and a can of one shape.
+const char* kNewScene = R"(table scene
+* table
+0.5 0 0
+0 0 0.7071068 0.7071068
+5
+box
+0.8 0.4 0.02
+0 0 0.4
+0 0 0 1
+0.5 0.5 0.5 1
+cylinder
+0.02 0.4
+0.3 0 0.2
+0 0 0 1
+0 0 0 0
+sphere
+0.05
+-0.3 0 0.5
+0 0 0 1
+0 0 0 0
+cone
+0.1 0.2
+0 0.1 0.5
+0 0 0 1
+0 0 0 0
+mesh
+4 4
+0 0 0
+0.2 0 0
+0 0.2 0
+0 0 0.2
+0 2 1
+0 1 3
+1 2 3
+0 3 2
+0 -0.1 0.45
+0 0 0 1
+0 0 0 0
+1
+grasp
+0 0 0.45
+0 0 0 1
+* can
+0.4 0.1 0.45
+0 0 0 1
+1
+sphere
+0.03
+0 0 0
+0 0 0 1
+0 0 0 0
+0
+.
+)";
+
+/// The same scene as MoveIt 1.0 writes it: no object poses (the shapes'
+/// poses are in the base frame), no subframes.
+const char* kOldScene = R"(table scene
+* table
+5
+box
+0.8 0.4 0.02
+0.5 0 0.4
+0 0 0.7071068 0.7071068
+0.5 0.5 0.5 1
+cylinder
+0.02 0.4
+0.5 0.3 0.2
+0 0 0.7071068 0.7071068
+0 0 0 0
+sphere
+0.05
+0.5 -0.3 0.5
+0 0 0.7071068 0.7071068
+0 0 0 0
+cone
+0.1 0.2
+0.4 0 0.5
+0 0 0.7071068 0.7071068
+0 0 0 0
+mesh
+4 4
+0 0 0
+0.2 0 0
+0 0.2 0
+0 0 0.2
+0 2 1
+0 1 3
+1 2 3
+0 3 2
+0.6 0 0.45
+0 0 0.7071068 0.7071068
+0 0 0 0
+* can
+1
+sphere
+0.03
+0.4 0.1 0.45
+0 0 0 1
+0 0 0 0
+.
+)";
+
+/// The same scene as a moveit_msgs/PlanningScene in YAML.
+const char* kYamlScene = R"(name: table scene
+world:
+  collision_objects:
+    - id: table
+      pose:
+        position: {x: 0.5, y: 0, z: 0}
+        orientation: {x: 0, y: 0, z: 0.7071068, w: 0.7071068}
+      primitives:
+        - {type: 1, dimensions: [0.8, 0.4, 0.02]}
+        - {type: 3, dimensions: [0.4, 0.02]}
+        - {type: 2, dimensions: [0.05]}
+        - {type: 4, dimensions: [0.2, 0.1]}
+      primitive_poses:
+        - position: {x: 0, y: 0, z: 0.4}
+        - position: {x: 0.3, y: 0, z: 0.2}
+        - position: {x: -0.3, y: 0, z: 0.5}
+        - position: {x: 0, y: 0.1, z: 0.5}
+      meshes:
+        - vertices: [{x: 0, y: 0, z: 0}, {x: 0.2, y: 0, z: 0}, {x: 0, y: 0.2, z: 0}, {x: 0, y: 0, z: 0.2}]
+          triangles: [{vertex_indices: [0, 2, 1]}, {vertex_indices: [0, 1, 3]},
+                      {vertex_indices: [1, 2, 3]}, {vertex_indices: [0, 3, 2]}]
+      mesh_poses:
+        - position: {x: 0, y: -0.1, z: 0.45}
+    - id: can
+      pose: {position: {x: 0.4, y: 0.1, z: 0.45}}
+      primitives: [{type: 2, dimensions: [0.03]}]
+      primitive_poses: [{}]
+)";
+
+/// Expects the same obstacles in both scenes: ids, types, dimensions,
+/// poses (to `tolerance`) and mesh geometry.
+void expectSameObstacles(const Scene& a, const Scene& b, double tolerance) {
+  ASSERT_EQ(a.obstacles().size(), b.obstacles().size());
+  for (std::size_t i = 0; i < a.obstacles().size(); ++i) {
+    const Obstacle &x = a.obstacles()[i], &y = b.obstacles()[i];
+    EXPECT_EQ(x.id, y.id);
+    EXPECT_EQ(x.type, y.type) << x.id;
+    EXPECT_NEAR(x.radius, y.radius, 1e-12) << x.id;
+    EXPECT_NEAR(x.length, y.length, 1e-12) << x.id;
+    EXPECT_LT((x.size - y.size).norm(), 1e-12) << x.id;
+    EXPECT_LE((x.pose.matrix() - y.pose.matrix()).norm(), tolerance) << x.id;
+    ASSERT_EQ(x.mesh == nullptr, y.mesh == nullptr) << x.id;
+    if (!x.mesh) continue;
+    ASSERT_EQ(x.mesh->vertices.size(), y.mesh->vertices.size()) << x.id;
+    for (std::size_t v = 0; v < x.mesh->vertices.size(); ++v)
+      EXPECT_LT((x.mesh->vertices[v] - y.mesh->vertices[v]).norm(), 1e-12) << x.id;
+    EXPECT_EQ(x.mesh->triangles, y.mesh->triangles) << x.id;
+  }
+}
+
+/// One object of one shape, new format; its lines: 1 name, 2 `* thing`,
+/// 3-4 object pose, 5 count, 6 type, 7 dimensions, 8-9 pose, 10 colour,
+/// 11 subframes, 12 `.`.
+std::string oneShape(const std::string& shape, const std::string& quaternion = "0 0 0 1") {
+  return "scene\n* thing\n1 0 0\n0 0 0 1\n1\n" + shape + "\n0 0.5 0\n" + quaternion +
+         "\n0 0 0 0\n0\n.\n";
+}
+
+std::string textRefusal(const std::string& text) {
+  try {
+    parseMoveItSceneText(text, "scene.scene");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+}  // namespace
+
+TEST(MoveItSceneText, ReadsEveryShapeWithItsPoseInTheNewFormat) {
+  const Scene scene = parseMoveItSceneText(kNewScene, "table.scene");
+  ASSERT_EQ(scene.obstacles().size(), 6u);
+  const std::vector<Obstacle>& o = scene.obstacles();
+  for (int k = 0; k < 5; ++k)
+    EXPECT_EQ(o[k].id, "table/" + std::to_string(k));
+  EXPECT_EQ(o[5].id, "can");  // one shape keeps the object's id
+
+  EXPECT_EQ(o[0].type, Obstacle::Type::Box);
+  EXPECT_TRUE(o[0].size.isApprox(Eigen::Vector3d(0.8, 0.4, 0.02)));
+  EXPECT_TRUE(o[0].pose.translation().isApprox(Eigen::Vector3d(0.5, 0.0, 0.4), 1e-6));
+  // The object's rotation turns the box's local x onto the base's y.
+  EXPECT_TRUE(
+      (o[0].pose.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-6));
+  // Radius first, then length, as .scene writes a cylinder.
+  EXPECT_EQ(o[1].type, Obstacle::Type::Cylinder);
+  EXPECT_DOUBLE_EQ(o[1].radius, 0.02);
+  EXPECT_DOUBLE_EQ(o[1].length, 0.4);
+  EXPECT_TRUE(o[1].pose.translation().isApprox(Eigen::Vector3d(0.5, 0.3, 0.2), 1e-6));
+  EXPECT_EQ(o[2].type, Obstacle::Type::Sphere);
+  EXPECT_DOUBLE_EQ(o[2].radius, 0.05);
+  EXPECT_TRUE(o[2].pose.translation().isApprox(Eigen::Vector3d(0.5, -0.3, 0.5), 1e-6));
+  // The cone (radius 0.1, length 0.2) as the YAML reader's convex mesh.
+  ASSERT_EQ(o[3].type, Obstacle::Type::Mesh);
+  double lowest = 1e9, highest = -1e9, widest = 0;
+  for (const Eigen::Vector3d& v : o[3].mesh->vertices) {
+    lowest = std::min(lowest, v.z()), highest = std::max(highest, v.z());
+    widest = std::max(widest, v.head<2>().norm());
+  }
+  EXPECT_DOUBLE_EQ(lowest, -0.1);
+  EXPECT_DOUBLE_EQ(highest, 0.1);
+  EXPECT_GE(widest, 0.1);
+  EXPECT_LE(widest, 0.1 * 1.005);
+  EXPECT_TRUE(o[3].pose.translation().isApprox(Eigen::Vector3d(0.4, 0.0, 0.5), 1e-6));
+  ASSERT_EQ(o[4].type, Obstacle::Type::Mesh);
+  EXPECT_EQ(o[4].mesh->vertices.size(), 4u);
+  ASSERT_EQ(o[4].mesh->triangles.size(), 4u);
+  EXPECT_EQ(o[4].mesh->triangles[0], Eigen::Vector3i(0, 2, 1));
+  EXPECT_TRUE(o[4].mesh->vertices[1].isApprox(Eigen::Vector3d(0.2, 0, 0)));
+  EXPECT_TRUE(o[4].pose.translation().isApprox(Eigen::Vector3d(0.6, 0.0, 0.45), 1e-6));
+  EXPECT_DOUBLE_EQ(o[5].radius, 0.03);
+  EXPECT_TRUE(o[5].pose.translation().isApprox(Eigen::Vector3d(0.4, 0.1, 0.45)));
+  // Every shape reaches the exact checker.
+  EXPECT_EQ(scene.collisionShapes().size(), 6u);
+}
+
+TEST(MoveItSceneText, TheOldFormatTheNewAndTheYamlGiveTheSameObstacles) {
+  const Scene fresh = parseMoveItSceneText(kNewScene, "new.scene");
+  // The old format's poses were composed to 7 digits, as MoveIt prints them.
+  expectSameObstacles(parseMoveItSceneText(kOldScene, "old.scene"), fresh, 1e-6);
+  expectSameObstacles(parseMoveItScene(kYamlScene, "scene.yaml"), fresh, 1e-12);
+  // loadSceneFile picks the reader by the extension.
+  const std::string path = testing::TempDir() + "/table.scene";
+  std::ofstream(path) << kNewScene;
+  expectSameObstacles(loadSceneFile(path), fresh, 0.0);
+  // An empty scene, with and without a name; the text after the '.' is not read.
+  EXPECT_TRUE(parseMoveItSceneText("empty\n.\n", "empty.scene").empty());
+  EXPECT_TRUE(parseMoveItSceneText("\n.\nanything", "unnamed.scene").empty());
+  // An object of no shapes adds none; tokens may run across lines, as MoveIt reads them.
+  EXPECT_TRUE(parseMoveItSceneText("s\n* nothing\n0\n.\n", "old.scene").empty());
+  EXPECT_EQ(parseMoveItSceneText("s\n* b\n1\nbox 0.1 0.2 0.3\n0 0 0 0 0 0 1 0 0 0 0\n.", "b.scene")
+                .obstacles()[0]
+                .size,
+            Eigen::Vector3d(0.1, 0.2, 0.3));
+}
+
+TEST(MoveItSceneText, RefusesMalformedInputNamingTheLineAndTheObject) {
+  ASSERT_EQ(textRefusal(oneShape("sphere\n0.1")), "(accepted)");
+  const auto expectRefusal = [](const std::string& text, const std::string& part) {
+    const std::string message = textRefusal(text);
+    EXPECT_EQ(message.rfind("scene.scene: line ", 0), 0u) << message << "\nexpected: " << part;
+    EXPECT_NE(message.find(part), std::string::npos) << message << "\nexpected: " << part;
+  };
+  expectRefusal(oneShape("torus\n0.1 0.2"),
+                "line 6: object 'thing': shape 0: unknown shape type 'torus'");
+  expectRefusal(oneShape("plane\n0 0 1 0"), "shape 0 (plane): a plane is infinite");
+  expectRefusal(oneShape("sphere\n-0.1"),
+                "line 7: object 'thing': shape 0 (sphere): dimension 0 must be positive");
+  expectRefusal(oneShape("cylinder\n0.1 0"),
+                "line 7: object 'thing': shape 0 (cylinder): dimension 1 must be positive");
+  // A box of two dimensions takes the pose's x, 0, as its third.
+  expectRefusal(oneShape("box\n0.1 0.2"), "shape 0 (box): dimension 2 must be positive");
+  expectRefusal(oneShape("box\n0.1 abc 0.3"),
+                "line 7: object 'thing': shape 0 (box): dimension 1: "
+                "'abc' is not a number");
+  expectRefusal(oneShape("sphere\n1e999"), "dimension 0: '1e999' is not finite");
+  expectRefusal(oneShape("sphere\n0.1", "0 0 0 2"),
+                "line 9: object 'thing': shape 0: pose: the quaternion's norm is 2, not 1");
+  expectRefusal("s\n* thing\n1 0 0\n0 0 1 1\n0\n0\n.\n",
+                "line 4: object 'thing': pose: the quaternion's norm is 1.41");
+  expectRefusal(oneShape("mesh\n3 1\n0 0 0\n1 0 0\n0 1 0\n0 1 7"),
+                "shape 0 (mesh): triangle 0: vertex index 7 is not one of the 3 vertices");
+  expectRefusal(oneShape("mesh\n3 1\n0 0 0\n1 0 0\n0 1 0\n0 1 -1"),
+                "vertex index -1 is not one of the 3 vertices");
+  expectRefusal(oneShape("mesh\n3 1\n0 0 0\n1 0 0\n0 1 0\n0 1 1.5"), "'1.5' is not an integer");
+  expectRefusal(oneShape("mesh\n3 0\n0 0 0\n1 0 0\n0 1 0"), "mesh has no triangles");
+  // Truncated: no closing '.', or the end inside a shape.
+  std::string open = kNewScene;
+  open.resize(open.rfind('.'));
+  expectRefusal(open, "truncated: the file ends without the '.' that closes the scene");
+  expectRefusal(
+      "s\n* thing\n1\nbox\n0.1 0.2",
+      "line 5: object 'thing': shape 0 (box): truncated: the file ends before dimension 2");
+  expectRefusal("s\n", "line 2: truncated: the file ends without the '.' that closes the scene");
+  expectRefusal("s\n* thing\nsome\n",
+                "object 'thing': the number of shapes: 'some' is not an integer");
+  expectRefusal("s\n* thing\n-2\n", "the number of shapes: -2 is negative");
+  expectRefusal("s\n# a comment\n.\n",
+                "line 2: expected '* <object id>' or the closing '.', not '#'");
+  expectRefusal("s\n*\n0\n.\n", "line 2: an object without an id");
+  std::string twice = kNewScene;
+  expectRefusal(twice.replace(twice.find("* can"), 5, "* table"),
+                "line 43: object 'table' appears twice");
+  // Ids are unique among obstacles too: an object named as another's shape.
+  twice = kNewScene;
+  expectRefusal(twice.replace(twice.find("* can"), 5, "* table/4"),
+                "obstacle id 'table/4' is used twice");
+}

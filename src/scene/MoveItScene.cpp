@@ -1,7 +1,12 @@
 #include "cdf_mppi/scene/MoveItScene.h"
 
 #include <yaml-cpp/yaml.h>
+#include <cctype>
+#include <charconv>
 #include <cmath>
+#include <cstdlib>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "cdf_mppi/Error.h"
@@ -39,6 +44,18 @@ double number(const YAML::Node& node, const char* key, const Context& at) {
   }
 }
 
+/// The rotation of a quaternion whose norm is 1 but for an export's
+/// rounding (off by at most 1e-3, normalised); any other is refused.
+Eigen::Matrix3d unitRotation(const Eigen::Quaterniond& q, const Context& at) {
+  const double norm = q.norm();
+  if (std::abs(norm - 1.0) > 1e-3) {
+    std::ostringstream message;
+    message << "the quaternion's norm is " << norm << ", not 1";
+    at.fail(message.str());
+  }
+  return q.normalized().toRotationMatrix();
+}
+
 /// A geometry_msgs/Pose; an absent pose is the identity.
 Eigen::Isometry3d pose(const YAML::Node& node, const Context& at) {
   Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
@@ -49,17 +66,19 @@ Eigen::Isometry3d pose(const YAML::Node& node, const Context& at) {
                                       number(position, "z", at / "position"));
   if (const YAML::Node orientation = node["orientation"]) {
     const Context o = at / "orientation";
-    Eigen::Quaterniond q(number(orientation, "w", o), number(orientation, "x", o),
-                         number(orientation, "y", o), number(orientation, "z", o));
-    const double norm = q.norm();
-    if (std::abs(norm - 1.0) > 1e-3) {
-      std::ostringstream message;
-      message << "the quaternion's norm is " << norm << ", not 1";
-      o.fail(message.str());
-    }
-    p.linear() = q.normalized().toRotationMatrix();
+    p.linear() =
+        unitRotation(Eigen::Quaterniond(number(orientation, "w", o), number(orientation, "x", o),
+                                        number(orientation, "y", o), number(orientation, "z", o)),
+                     o);
   }
   return p;
+}
+
+/// Dimension `index` of a shape, refused unless positive and finite.
+double positiveDimension(double value, std::size_t index, const Context& at) {
+  if (!(value > 0) || !std::isfinite(value))
+    at.fail("dimension " + std::to_string(index) + " must be positive and finite");
+  return value;
 }
 
 std::vector<double> dimensions(const YAML::Node& primitive, std::size_t count, const Context& at) {
@@ -74,9 +93,7 @@ std::vector<double> dimensions(const YAML::Node& primitive, std::size_t count, c
     } catch (const YAML::Exception&) {
       at.fail("dimension " + std::to_string(i) + " is not a number");
     }
-    if (!(v > 0) || !std::isfinite(v))
-      at.fail("dimension " + std::to_string(i) + " must be positive and finite");
-    d.push_back(v);
+    d.push_back(v);  // solidObstacle checks it
   }
   return d;
 }
@@ -104,45 +121,84 @@ std::shared_ptr<const Mesh> coneMesh(double height, double radius, const std::st
   return mesh;
 }
 
-Obstacle primitiveObstacle(const YAML::Node& primitive, const Eigen::Isometry3d& placement,
-                           std::string id, const Context& at) {
+/// The solids both of MoveIt's formats have.
+enum class Solid { Box, Sphere, Cylinder, Cone };
+
+/// How many dimensions a solid has.
+std::size_t dimensionCount(Solid solid) {
+  return solid == Solid::Box ? 3 : solid == Solid::Sphere ? 1 : 2;
+}
+
+/// A solid obstacle from its dimensions (dimensionCount of them, each
+/// checked), in shape_msgs/SolidPrimitive's order: box x y z; sphere radius;
+/// cylinder and cone height, radius.
+Obstacle solidObstacle(Solid solid, const std::vector<double>& d,
+                       const Eigen::Isometry3d& placement, std::string id, const Context& at) {
+  for (std::size_t i = 0; i < dimensionCount(solid); ++i)
+    positiveDimension(d[i], i, at);
   Obstacle o;
   o.id = std::move(id);
   o.pose = placement;
+  switch (solid) {
+    case Solid::Box:
+      o.type = Obstacle::Type::Box;
+      o.size = Eigen::Vector3d(d[0], d[1], d[2]);
+      break;
+    case Solid::Sphere:
+      o.type = Obstacle::Type::Sphere;
+      o.radius = d[0];
+      break;
+    case Solid::Cylinder:
+      o.type = Obstacle::Type::Cylinder;
+      o.length = d[0];
+      o.radius = d[1];
+      break;
+    case Solid::Cone:
+      o.type = Obstacle::Type::Mesh;
+      o.mesh = coneMesh(d[0], d[1], at.where());
+      break;
+  }
+  return o;
+}
+
+Obstacle primitiveObstacle(const YAML::Node& primitive, const Eigen::Isometry3d& placement,
+                           std::string id, const Context& at) {
   int type = 0;
   try {
     type = primitive["type"].as<int>();
   } catch (const YAML::Exception&) {
     at.fail("no integer 'type' (1 BOX, 2 SPHERE, 3 CYLINDER, 4 CONE)");
   }
+  Solid solid = Solid::Box;
   switch (type) {
-    case kBox: {
-      const std::vector<double> d = dimensions(primitive, 3, at);
-      o.type = Obstacle::Type::Box;
-      o.size = Eigen::Vector3d(d[0], d[1], d[2]);
-      return o;
-    }
+    case kBox:
+      solid = Solid::Box;
+      break;
     case kSphere:
-      o.type = Obstacle::Type::Sphere;
-      o.radius = dimensions(primitive, 1, at)[0];
-      return o;
-    case kCylinder: {
-      const std::vector<double> d = dimensions(primitive, 2, at);
-      o.type = Obstacle::Type::Cylinder;
-      o.length = d[0];
-      o.radius = d[1];
-      return o;
-    }
-    case kCone: {
-      const std::vector<double> d = dimensions(primitive, 2, at);
-      o.type = Obstacle::Type::Mesh;
-      o.mesh = coneMesh(d[0], d[1], at.where());
-      return o;
-    }
+      solid = Solid::Sphere;
+      break;
+    case kCylinder:
+      solid = Solid::Cylinder;
+      break;
+    case kCone:
+      solid = Solid::Cone;
+      break;
     default:
       at.fail("unknown primitive type " + std::to_string(type) +
               " (1 BOX, 2 SPHERE, 3 CYLINDER, 4 CONE)");
   }
+  return solidObstacle(solid, dimensions(primitive, dimensionCount(solid), at), placement,
+                       std::move(id), at);
+}
+
+/// Checks a triangle's corner `index` (as the file wrote it: `text`)
+/// against the mesh's `vertexCount` vertices.
+int vertexIndex(long long index, const std::string& text, std::size_t vertexCount,
+                const Context& at) {
+  if (index < 0 || index >= static_cast<long long>(vertexCount))
+    at.fail("vertex index " + text + " is not one of the " + std::to_string(vertexCount) +
+            " vertices");
+  return static_cast<int>(index);
 }
 
 /// A shape_msgs/Mesh: vertices {x, y, z}, triangles {vertex_indices: [i, j, k]}.
@@ -168,13 +224,9 @@ Obstacle meshObstacle(const YAML::Node& node, const Eigen::Isometry3d& placement
     if (!corners || !corners.IsSequence() || corners.size() != 3)
       t.fail("needs 3 'vertex_indices'");
     Eigen::Vector3i corner;
-    for (int k = 0; k < 3; ++k) {
-      const long long c = corners[k].as<long long>(-1);
-      if (c < 0 || c >= static_cast<long long>(mesh->vertices.size()))
-        t.fail("vertex index " + corners[k].as<std::string>("?") + " is not one of the " +
-               std::to_string(mesh->vertices.size()) + " vertices");
-      corner[k] = static_cast<int>(c);
-    }
+    for (int k = 0; k < 3; ++k)
+      corner[k] = vertexIndex(corners[k].as<long long>(-1), corners[k].as<std::string>("?"),
+                              mesh->vertices.size(), t);
     mesh->triangles.push_back(corner);
   }
   o.mesh = std::move(mesh);
@@ -260,6 +312,214 @@ Scene loadMoveItScene(const std::string& path) {
   return parseMoveItScene(readFileWithin(path, Scene::kMaxFileBytes, "scene"), path);
 }
 
+// ------------------------------------------------- MoveIt's .scene text
+
+namespace {
+
+/// Reads a .scene text token by token, as MoveIt does, keeping each token's
+/// line for messages.
+class SceneTextReader {
+ public:
+  SceneTextReader(const std::string& text, std::string source)
+      : text_(text), source_(std::move(source)) {}
+
+  /// Where the last token read (or the end) is: "scene.scene: line 7: <where>".
+  Context at(const std::string& where = "") const {
+    const Context line(source_ + ": line " + std::to_string(line_));
+    return where.empty() ? line : line / where;
+  }
+
+  /// The rest of the current line, trimmed (the scene's name, an object's id).
+  std::string restOfLine() {
+    const std::size_t end = std::min(text_.find('\n', position_), text_.size());
+    std::string rest = text_.substr(position_, end - position_);
+    position_ = end;
+    const std::size_t first = rest.find_first_not_of(" \t\r");
+    if (first == std::string::npos) return "";
+    return rest.substr(first, rest.find_last_not_of(" \t\r") + 1 - first);
+  }
+
+  /// The next token; "" at the end of the text.
+  std::string token() {
+    while (position_ < text_.size() && std::isspace(static_cast<unsigned char>(text_[position_])))
+      if (text_[position_++] == '\n') ++line_;
+    const std::size_t begin = position_;
+    while (position_ < text_.size() && !std::isspace(static_cast<unsigned char>(text_[position_])))
+      ++position_;
+    return text_.substr(begin, position_ - begin);
+  }
+
+  /// The next token, which must be there: the file must not end before `what`.
+  std::string required(const std::string& what, const std::string& where) {
+    std::string t = token();
+    if (t.empty())
+      at(where).fail("truncated: the file ends before " + what + " (no '.' closes the scene)");
+    return t;
+  }
+
+  double number(const std::string& what, const std::string& where) {
+    const std::string t = required(what, where);
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    if (end != t.c_str() + t.size()) at(where).fail(what + ": '" + t + "' is not a number");
+    if (!std::isfinite(v)) at(where).fail(what + ": '" + t + "' is not finite");
+    return v;
+  }
+
+  /// A non-negative integer: a count or an index.
+  long long integer(const std::string& what, const std::string& where,
+                    std::string* text = nullptr) {
+    const std::string t = required(what, where);
+    long long v = 0;
+    const auto [end, error] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (error != std::errc() || end != t.data() + t.size())
+      at(where).fail(what + ": '" + t + "' is not an integer");
+    if (text != nullptr) *text = t;
+    return v;
+  }
+
+  std::size_t count(const std::string& what, const std::string& where) {
+    const long long v = integer(what, where);
+    if (v < 0) at(where).fail(what + ": " + std::to_string(v) + " is negative");
+    return static_cast<std::size_t>(v);
+  }
+
+  /// Two lines "x y z" and "qx qy qz qw". `unit`: the quaternion is checked
+  /// (unitRotation); otherwise only read.
+  Eigen::Isometry3d pose(const std::string& where, bool unit = true) {
+    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+    for (int i = 0; i < 3; ++i)
+      p.translation()[i] = number("position", where);
+    double q[4];
+    for (double& v : q)
+      v = number("quaternion", where);
+    if (unit) p.linear() = unitRotation(Eigen::Quaterniond(q[3], q[0], q[1], q[2]), at(where));
+    return p;
+  }
+
+  /// Whether the lines after the current one hold 3 and then 4 tokens (an
+  /// object's pose) rather than 1 (its number of shapes): MoveIt >= 1.1.
+  bool poseFollows() const {
+    std::size_t from = text_.find('\n', position_);
+    std::vector<std::size_t> counts;
+    while (from != std::string::npos && counts.size() < 2) {
+      const std::size_t end = std::min(text_.find('\n', from + 1), text_.size());
+      std::istringstream line(text_.substr(from + 1, end - from - 1));
+      std::size_t n = 0;
+      for (std::string t; line >> t;)
+        ++n;
+      if (n > 0) counts.push_back(n);
+      from = end < text_.size() ? end : std::string::npos;
+    }
+    return counts.size() == 2 && counts[0] == 3 && counts[1] == 4;
+  }
+
+ private:
+  const std::string& text_;
+  std::string source_;
+  std::size_t position_ = 0;
+  std::size_t line_ = 1;
+};
+
+/// One shape of geometric_shapes' text (shapes::saveAsText), in its own frame.
+Obstacle textShape(SceneTextReader& in, std::string id, const std::string& where) {
+  const std::string type = in.required("the shape's type", where);
+  const std::string at = where + " (" + type + ")";
+  static const std::map<std::string, Solid> solids = {{"box", Solid::Box},
+                                                      {"sphere", Solid::Sphere},
+                                                      {"cylinder", Solid::Cylinder},
+                                                      {"cone", Solid::Cone}};
+  if (const auto solid = solids.find(type); solid != solids.end()) {
+    std::vector<double> d;
+    for (std::size_t i = 0; i < dimensionCount(solid->second); ++i) {
+      const double v = in.number("dimension " + std::to_string(i), at);
+      d.push_back(positiveDimension(v, i, in.at(at)));  // in the file's order, on its line
+    }
+    // .scene writes a cylinder's and a cone's radius, then its length.
+    if (d.size() == 2) std::swap(d[0], d[1]);
+    return solidObstacle(solid->second, d, Eigen::Isometry3d::Identity(), std::move(id), in.at(at));
+  }
+  if (type == "mesh") {
+    auto mesh = std::make_shared<Mesh>();
+    mesh->source = in.at(at).where();
+    const std::size_t vertices = in.count("the number of vertices", at);
+    const std::size_t triangles = in.count("the number of triangles", at);
+    for (std::size_t i = 0; i < vertices; ++i) {
+      Eigen::Vector3d v;
+      for (int k = 0; k < 3; ++k)
+        v[k] = in.number("vertex " + std::to_string(i), at);
+      mesh->vertices.push_back(v);
+    }
+    for (std::size_t i = 0; i < triangles; ++i) {
+      const std::string what = "triangle " + std::to_string(i);
+      Eigen::Vector3i corner;
+      for (int k = 0; k < 3; ++k) {
+        std::string text;
+        const long long index = in.integer(what, at, &text);
+        corner[k] = vertexIndex(index, text, vertices, in.at(at + ": " + what));
+      }
+      mesh->triangles.push_back(corner);
+    }
+    Obstacle o;
+    o.id = std::move(id);
+    o.type = Obstacle::Type::Mesh;
+    o.mesh = std::move(mesh);
+    return o;
+  }
+  if (type == "plane") in.at(at).fail("a plane is infinite: not an obstacle this reader takes");
+  in.at(where).fail("unknown shape type '" + type + "' (box, sphere, cylinder, cone, mesh)");
+}
+
+}  // namespace
+
+Scene parseMoveItSceneText(const std::string& text, const std::string& source) {
+  SceneTextReader in(text, source);
+  in.restOfLine();  // the scene's name
+  Scene scene;
+  bool newFormat = false;
+  std::set<std::string> objects;
+  for (;;) {
+    const std::string marker = in.token();
+    if (marker.empty())
+      in.at().fail("truncated: the file ends without the '.' that closes the scene");
+    if (marker == ".") break;  // MoveIt reads no further
+    if (marker != "*")
+      in.at().fail("expected '* <object id>' or the closing '.', not '" + marker + "'");
+    const std::string id = in.restOfLine();
+    if (id.empty()) in.at().fail("an object without an id after '*'");
+    if (!objects.insert(id).second) in.at().fail("object '" + id + "' appears twice");
+    const std::string object = "object '" + id + "'";
+    if (objects.size() == 1) newFormat = in.poseFollows();  // once per file, as MoveIt decides
+    const Eigen::Isometry3d objectPose =
+        newFormat ? in.pose(object + ": pose") : Eigen::Isometry3d::Identity();
+    const std::size_t shapes = in.count("the number of shapes", object);
+    for (std::size_t k = 0; k < shapes; ++k) {
+      const std::string where = object + ": shape " + std::to_string(k);
+      // One shape keeps the object's id; several are id/0, id/1, ... (as in the YAML).
+      Obstacle o = textShape(in, shapes == 1 ? id : id + "/" + std::to_string(k), where);
+      o.pose = objectPose * in.pose(where + ": pose");
+      for (int c = 0; c < 4; ++c)
+        in.number("colour", where);
+      const Context at = in.at(where);
+      try {
+        scene.add(std::move(o));
+      } catch (const Error& e) {
+        at.fail(e.what());
+      }
+    }
+    if (newFormat) {  // subframes: named poses, read past
+      const std::size_t subframes = in.count("the number of subframes", object);
+      for (std::size_t k = 0; k < subframes; ++k)
+        in.pose(object + ": subframe '" + in.required("a subframe's name", object) + "'", false);
+    }
+  }
+  return scene;
+}
+
+Scene loadMoveItSceneText(const std::string& path) {
+  return parseMoveItSceneText(readFileWithin(path, Scene::kMaxFileBytes, "scene"), path);
+}
+
 Scene loadSceneFile(const std::string& path) {
   const auto endsWith = [&](const std::string& suffix) {
     return path.size() >= suffix.size() &&
@@ -267,9 +527,10 @@ Scene loadSceneFile(const std::string& path) {
   };
   if (endsWith(".json")) return Scene::load(path);
   if (endsWith(".yaml") || endsWith(".yml")) return loadMoveItScene(path);
+  if (endsWith(".scene")) return loadMoveItSceneText(path);
   throw Error(path +
               ": unknown scene format (.json: the project's scene; .yaml / .yml: a MoveIt "
-              "PlanningScene)");
+              "PlanningScene; .scene: MoveIt's scene text)");
 }
 
 }  // namespace cdf_mppi

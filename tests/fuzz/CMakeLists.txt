@@ -3,7 +3,8 @@
 # Each catches cdf_mppi::Error, the library's report of bad input; anything
 # else (a crash, a sanitizer report, a leak, a hang, another exception) is a
 # finding.
-foreach(target fuzz_urdf fuzz_srdf fuzz_scene fuzz_moveit_scene fuzz_contact_library)
+foreach(target fuzz_urdf fuzz_srdf fuzz_scene fuzz_moveit_scene fuzz_moveit_scene_text
+               fuzz_contact_library)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE cdf_mppi)
   target_compile_options(${target} PRIVATE

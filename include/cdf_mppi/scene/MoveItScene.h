@@ -33,8 +33,46 @@ namespace cdf_mppi {
 Scene parseMoveItScene(const std::string& yaml, const std::string& source);
 Scene loadMoveItScene(const std::string& path);
 
+/// MoveIt's `.scene` text, as RViz's "Export" and
+/// PlanningScene::saveGeometryToStream write it:
+///
+///     <scene name>
+///     * <object id>
+///     px py pz              the object's pose (MoveIt >= 1.1 and MoveIt 2 only)
+///     qx qy qz qw
+///     <number of shapes>
+///     <shape>               per shape: its type and dimensions, as below,
+///     px py pz              its pose (relative to the object's; in the robot's
+///     qx qy qz qw           base frame in the old format),
+///     r g b a               its colour (ignored)
+///     <number of subframes> (MoveIt >= 1.1 only; then per subframe its name
+///                           and pose, read past)
+///     * <next object id> ...
+///     .
+///
+/// Shapes: `box` `x y z`; `sphere` `r`; `cylinder` `r l` and `cone` `r l`
+/// (radius, then length along the local z; a cone with its tip up, read as
+/// the convex mesh the YAML reader makes of a CONE); `mesh` `<vertices>
+/// <triangles>`, then x y z per vertex and three vertex indices per
+/// triangle. Tokens are read as MoveIt reads them, across line breaks. The
+/// format is decided at the first object, as MoveIt decides it: the old one
+/// (MoveIt 1.0, no object pose, no subframes) unless the two lines after
+/// its `* id` hold 3 and 4 values (a pose). Obstacles are named as
+/// parseMoveItScene names them (`<id>`, or `<id>/<index>` for an object of
+/// several shapes). Reading stops at the `.`.
+///
+/// Refused with an Error naming the source, the line and the object: an
+/// unknown shape type (a `plane` too: it is infinite), a missing or
+/// non-positive dimension, a value that is not a number, a count that is not
+/// a non-negative integer, a triangle that indexes no vertex, a quaternion
+/// off unit norm by more than 1e-3 (smaller deviations are normalised), a
+/// file that ends before its `.`, one over Scene::kMaxFileBytes.
+Scene parseMoveItSceneText(const std::string& text, const std::string& source);
+Scene loadMoveItSceneText(const std::string& path);
+
 /// A scene file by its extension: `.json` (Scene::load), `.yaml` / `.yml`
-/// (loadMoveItScene). Throws Error naming the file otherwise.
+/// (loadMoveItScene), `.scene` (loadMoveItSceneText). Throws Error naming the
+/// file otherwise.
 Scene loadSceneFile(const std::string& path);
 
 }  // namespace cdf_mppi
