@@ -187,7 +187,6 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchBall(const Eigen::VectorXd& q,
     order[b] = {clearances[b] / contacts_.body(b).speedBound, b};
   std::sort(order, order + bodies);
   bool pruned = false;
-  double leftBound = kInf;  // the least bound of the bodies a pruned search left
   // A second, wider round (more stored starts, more iterations) only when the
   // first found no contact at all (the warm start aside).
   for (int round = 0; round < 2; ++round) {
@@ -198,7 +197,6 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchBall(const Eigen::VectorXd& q,
       const auto [lowerBound, b] = order[k];
       if (lowerBound >= std::min(best.distance, bound)) {
         pruned = lowerBound >= bound;
-        leftBound = lowerBound;
         break;
       }
       starts(q, ball, b, stored, ws, ws.starts);
@@ -214,7 +212,6 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchBall(const Eigen::VectorXd& q,
     const double lowerBound = bodies > 0 ? order[0].first : kInf;
     best.distance = pruned ? std::max(lowerBound, bound) : lowerBound;
   }
-  best.bound = pruned ? std::min(best.distance, leftBound) : best.distance;
   return best;
 }
 
@@ -260,7 +257,6 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchPair(const Eigen::VectorXd& q,
   consider(query);
   if (best.body < 0)  // no contact found from q: what is certain is the speed bound
     best.distance = clearance / contacts_.body(contacts_.selfPairs()[k].distal).speedBound;
-  best.bound = best.distance;
   return best;
 }
 
@@ -434,8 +430,8 @@ void ContactLibraryCdf::search(const Eigen::VectorXd& q, FieldWorkspace& ws, boo
     // raises goes back in the queue at the raised bound.
     if (remember && !inside) {
       const FieldWorkspace::Remembered& m = ws.remembered[term];
-      if (m.bounded && ws.queries - m.stored <= options_.refreshSteps) {
-        const double raised = m.bound - (q - m.boundAt).norm();
+      if (m.valid && ws.queries - m.stored <= options_.refreshSteps) {
+        const double raised = m.found.distance - (q - m.q).norm();
         if (raised > lowerBound) {
           ws.order.emplace_back(raised, term);
           std::push_heap(ws.order.begin(), ws.order.end(), std::greater<>());
@@ -448,21 +444,15 @@ void ContactLibraryCdf::search(const Eigen::VectorXd& q, FieldWorkspace& ws, boo
     const bool warmOnly = m && m->contact && !inside && m->age < options_.refreshSteps;
     Found found;
     if (warmOnly) found = searchWarm(q, term, m->found, ws);
-    const bool full = !warmOnly || found.body < 0;
-    if (full)
+    if (!warmOnly || found.body < 0)
       found = searchTerm(q, term, inside, best.distance, m && m->contact ? &m->found : nullptr, ws);
     if (m) {
+      m->valid = !inside && found.body >= 0 && found.complete;
       m->contact = !inside && found.body >= 0;
-      m->age = full ? 0 : m->age + 1;
+      m->age = warmOnly && found.body >= 0 ? m->age + 1 : 0;
+      m->q = q;
       m->found = found;
-      // A warm-only search gives a contact, not a bound: the last full
-      // search's bound stands until it expires.
-      if (full) {
-        m->bounded = !inside;
-        m->bound = found.bound;
-        m->boundAt = q;
-        m->stored = ws.queries;
-      }
+      m->stored = ws.queries;
     }
     if (found.body < 0) {
       if (found.distance < boundOnly.distance) boundOnly = found, boundTerm = term;

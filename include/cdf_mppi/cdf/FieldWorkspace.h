@@ -45,26 +45,19 @@ class FieldWorkspace {
     int body = -1;  ///< body (ball) or 0 (pair); -1 when no contact was reached
     ContactSet::Vector contact;
     /// Every body was searched (no caller's bound cut the search short), so
-    /// the distance is the term's value.
+    /// the distance may be remembered as the term's value.
     bool complete = true;
-    /// The term's value is at least this: the distance, or for a search cut
-    /// short, the least of it and the bounds of the bodies left unsearched.
-    double bound = -std::numeric_limits<double>::infinity();
   };
   /// What track() remembers of one term: where its contact was at the last
-  /// query that searched it, to warm-start from, and a lower bound of its
-  /// value from the last full search, to bound it nearby by the Lipschitz
-  /// property.
+  /// query that searched it, to warm-start from and to bound the field there
+  /// by the Lipschitz property.
   struct Remembered {
+    bool valid = false;    ///< found is a complete search's value: it bounds others
     bool contact = false;  ///< found holds a contact to warm-start from
+    ContactSet::Vector q;  ///< where it was found
     Contact found;
-    int age = 0;  ///< warm-only searches since the last full one
-    /// The term's value at boundAt is at least `bound` (Contact::bound of
-    /// its last full search), for refreshSteps queries after `stored`.
-    bool bounded = false;
-    double bound = 0.0;
-    ContactSet::Vector boundAt;
-    long stored = 0;  ///< the query (count) at which the bound was stored
+    int age = 0;      ///< warm-only searches since the last full one
+    long stored = 0;  ///< the query (count) at which it was stored
   };
 
   /// Forgets what track() remembered: the next query searches afresh, as at
