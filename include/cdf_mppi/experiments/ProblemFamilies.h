@@ -43,7 +43,7 @@ namespace cdf_mppi {
 /// (RobotModel::withFieldBodiesAsCollision), and the straight joint-space
 /// line between them collides for the judge (checked every 0.01 rad); a
 /// draw that misses any of this is redrawn. No floor: the field's capsules
-/// of panda_link0 reach 2.2 cm below the base plane, so a floor or table top
+/// of panda_link0 reach 8.3 cm below the base plane, so a floor or table top
 /// at z = 0 would make every configuration collide for them; table tops stay
 /// 3 cm or more below it. The scene holds the fingers' opening,
 /// panda_finger_joint1 = 0.04 (Scene::jointValues).
