@@ -23,6 +23,8 @@ cdf_mppi_benchmark(convex_meshes)
 target_link_libraries(convex_meshes PRIVATE cdf_mppi_hull)
 cdf_mppi_benchmark(fit_capsules)
 cdf_mppi_benchmark(disable_collisions)
+# The UR5-like arm's cylinders (meshes/ur5/).
+cdf_mppi_benchmark(ur5_meshes)
 target_link_libraries(fit_capsules PRIVATE cdf_mppi_hull)
 cdf_mppi_benchmark(bench_two_link)
 cdf_mppi_benchmark(cdf_build)
