@@ -47,8 +47,9 @@ struct Part {
 //                   where joint 6's axis (+y) crosses it
 //   wrist_3_link    at the flange, 0.0823 (d6) along joint 6's axis
 // The tubes stand off their joints' axes as the UR5's do: the upper arm
-// 0.136 m along the shoulder axis, the forearm 0.016 m (their difference and
-// the wrist's offsets make d4).
+// 0.136 m along the shoulder axis, the forearm 0.012 m, so that the wrist
+// (d4 = 0.109 m off the forearm's line) passes beside the forearm's end and
+// the upper arm's tube beside the forearm's.
 std::vector<Part> ur5Parts() {
   using V = Eigen::Vector3d;
   return {
@@ -58,7 +59,7 @@ std::vector<Part> ur5Parts() {
       {"upper_arm_link", "upper_arm_tube", V(-0.03, 0, 0.136), V(-0.395, 0, 0.136), 0.054},
       {"upper_arm_link", "elbow_housing", V(-0.425, 0, 0.078), V(-0.425, 0, 0.195), 0.065},
       {"forearm_link", "elbow", V(0, 0, -0.045), V(0, 0, 0.074), 0.06},
-      {"forearm_link", "forearm_tube", V(-0.03, 0, 0.016), V(-0.34, 0, 0.016), 0.05},
+      {"forearm_link", "forearm_tube", V(-0.03, 0, 0.012), V(-0.34, 0, 0.012), 0.05},
       {"forearm_link", "wrist_housing", V(-0.39225, 0, -0.03), V(-0.39225, 0, 0.06), 0.045},
       {"wrist_1_link", "wrist_1", V(0, 0, -0.046), V(0, 0, 0.045), 0.045},
       {"wrist_2_link", "wrist_2", V(0, 0, -0.046), V(0, 0, 0.045), 0.045},
