@@ -330,6 +330,14 @@ class UrdfReader {
         throw error("joint '" + j.name + "': limits lower=" + std::to_string(joint.lower) +
                     " upper=" + std::to_string(joint.upper) + " are not an interval");
     }
+    // urdfdom asks every <limit> for a velocity; files write 0 for none.
+    if (j.limits) {
+      const double velocity = j.limits->velocity;
+      if (!(velocity >= 0))
+        throw error("joint '" + j.name + "': velocity limit " + std::to_string(velocity) +
+                    " is not a speed");
+      if (velocity > 0) joint.velocityLimit = velocity;
+    }
     joint.heldValue =
         std::min(std::max(0.0, joint.lower), joint.upper);  // holdJoints may change it
     return joint;

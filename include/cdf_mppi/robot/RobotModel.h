@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -37,7 +38,11 @@ struct Joint {
       Eigen::Isometry3d::Identity();                ///< child frame in parent frame at q = 0
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit axis in the child frame
   double lower = 0.0, upper = 0.0;                  ///< position limits (rad or m)
-  int activeIndex = -1;                             ///< coordinate in q, or -1
+  /// The URDF's <limit velocity> (rad/s or m/s); infinity where the URDF
+  /// gives none or 0 (urdfdom asks every <limit> for one, and files write 0
+  /// for "not given"). Not part of hash(): no cached table depends on it.
+  double velocityLimit = std::numeric_limits<double>::infinity();
+  int activeIndex = -1;    ///< coordinate in q, or -1
   double heldValue = 0.0;  ///< position of a movable joint that is not active
   int mimicOf = -1;        ///< active joint this one mimics, or -1
   double mimicMultiplier = 1.0, mimicOffset = 0.0;
