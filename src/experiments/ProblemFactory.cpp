@@ -5,6 +5,8 @@
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/tools/config/MagicConstants.h>
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include "cdf_mppi/DataPath.h"
@@ -50,6 +52,17 @@ OneStepMppi::Parameters pandaParameters() {
   OneStepMppi::Parameters p = twoLinkParameters();
   p.maxVelocity = 2.7;
   p.cost.activationDistance = 1.0;
+  return p;
+}
+
+OneStepMppi::Parameters defaultParameters(const RobotModel& robot) {
+  if (robot.dof() == 2) return twoLinkParameters();
+  OneStepMppi::Parameters p = pandaParameters();
+  if (robot.name() == "panda") return p;
+  double slowest = std::numeric_limits<double>::infinity();
+  for (const int j : robot.activeJoints())
+    slowest = std::min(slowest, robot.joints()[j].velocityLimit);
+  if (std::isfinite(slowest)) p.maxVelocity = slowest;
   return p;
 }
 
@@ -254,9 +267,8 @@ Problem sceneProblem(const std::string& urdfPath, const std::string& srdfPath,
                      const std::string& scenePath, const Eigen::VectorXd& start,
                      const Eigen::VectorXd& goal, const ProblemOptions& options) {
   Problem p = checkedSceneProblem(urdfPath, srdfPath, scenePath, start, goal, options);
-  const bool planar = p.robot->dof() == 2;
-  p.parameters = planar ? twoLinkParameters() : pandaParameters();
-  p.goalTolerance = planar ? 0.1 : 0.03;
+  p.parameters = defaultParameters(*p.robot);
+  p.goalTolerance = p.robot->dof() == 2 ? 0.1 : 0.03;
   p.fields = fieldsFor(p, options);
   makeSetup(p);
   return p;

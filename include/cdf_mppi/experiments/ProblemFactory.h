@@ -66,6 +66,17 @@ struct ProblemOptions {
 OneStepMppi::Parameters twoLinkParameters();
 /// Table `tab:hyper7d` ("Ours"), as bench_panda runs it.
 OneStepMppi::Parameters pandaParameters();
+/// CdfMppiPlanner's defaults for a robot, as sceneProblem gives them:
+/// twoLinkParameters() for a robot of 2 joints, pandaParameters() for the
+/// Panda (robot name "panda": what its tables were measured with, whatever
+/// its URDF says), and for any other robot pandaParameters() with
+/// maxVelocity, the clip of the sampled joint velocities, lowered or raised to
+/// the smallest URDF velocity limit of its active joints (Joint::velocityLimit;
+/// the Panda's 2.7 rad/s where none gives one). The other values are in
+/// radians of configuration space and kept: the goal tolerance (0.03 rad), the
+/// field's activation distance and the covariances do not scale with the
+/// arm's size, and its steps (timeStep * maxVelocity) follow its speed.
+OneStepMppi::Parameters defaultParameters(const RobotModel& robot);
 /// `p` with what this project adds to the paper switched on, at the values
 /// bench_panda measured: the control barrier (safetyRate 5/s), the deadlock
 /// escape (escapeWindow 50 steps) and the slowing on arrival (goalGain 3/s).
