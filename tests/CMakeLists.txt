@@ -25,6 +25,7 @@ cdf_mppi_test(test_moveit_scene)
 cdf_mppi_test(test_input_bounds)
 cdf_mppi_test(test_problem_families)
 cdf_mppi_test(test_problem_set)
+cdf_mppi_test(test_second_arm)
 
 # OneStepMppi::step allocates nothing: the library compiled once more for
 # this test alone, with Eigen's run-time allocation check compiled in
