@@ -382,49 +382,45 @@ void runNamedProblem(const std::string& problemName, int trial, bool trialGiven,
 /// problem checked before the first runs, each problem's log `<name>.log`,
 /// a benchmark.db of these logs, and the summary across them per planner
 /// configuration.
-void runProblemSet(const std::string& file, const std::string& shardText,
-                   const std::string& explicitLibrary, int segments, double segmentLength,
-                   const std::string& json, const BenchmarkSettings& settings) {
-  const co::ProblemSet all = co::ProblemSet::load(file);
-  co::ProblemSet set = all;
-  if (!shardText.empty()) {
-    const auto [index, count] = co::parseShard(shardText);
-    set = all.shard(index, count);
-  }
-  const std::string slice = shardText.empty() ? file : "shard " + shardText + " of " + file;
-  if (set.size() == 0) {
-    std::fprintf(stderr, "%s holds no problems (the set has %zu): nothing to run\n", slice.c_str(),
-                 all.size());
-    return;
-  }
+/// `message` as an Error of the set's file and the problem, naming the
+/// problem once.
+Error inProblem(const std::string& file, const co::ProblemSpec& spec, const std::string& message) {
+  const std::string named = "problem '" + spec.name + "'";
+  return Error(file + ": " + (message.rfind(named, 0) == 0 ? message : named + ": " + message));
+}
 
-  // Every problem checked before anything runs or is written: robot,
-  // scene, start and goal, as sceneProblem checks them.
-  const auto inProblem = [&](const co::ProblemSpec& spec, const std::string& message) {
-    const std::string named = "problem '" + spec.name + "'";
-    return Error(file + ": " + (message.rfind(named, 0) == 0 ? message : named + ": " + message));
-  };
-  const auto optionsFor = [](const co::ProblemSpec& spec) {
-    co::ProblemOptions options;
-    options.heldJoints = spec.heldJoints;
-    options.name = spec.name;
-    return options;
-  };
-  std::vector<std::shared_ptr<const RobotModel>> robots;  // the problems' robots
+co::ProblemOptions optionsFor(const co::ProblemSpec& spec) {
+  co::ProblemOptions options;
+  options.heldJoints = spec.heldJoints;
+  options.name = spec.name;
+  return options;
+}
+
+/// Every problem of the slice checked before anything runs or is written:
+/// robot, scene, start and goal, as sceneProblem checks them. Their robots.
+std::vector<std::shared_ptr<const RobotModel>> checkProblems(const co::ProblemSet& set,
+                                                             const std::string& file,
+                                                             const std::string& slice) {
+  std::vector<std::shared_ptr<const RobotModel>> robots;
   std::fprintf(stderr, "checking the %zu problems of %s...\n", set.size(), slice.c_str());
   for (const co::ProblemSpec& spec : set.problems()) {
     if (spec.name.find('/') != std::string::npos || spec.name == "." || spec.name == "..")
-      throw inProblem(spec, "the name names its log, '<name>.log', and cannot hold '/'");
+      throw inProblem(file, spec, "the name names its log, '<name>.log', and cannot hold '/'");
     try {
       robots.push_back(std::make_shared<const RobotModel>(co::checkSceneProblem(
           spec.urdf, spec.srdf, spec.scene, spec.start, spec.goal, optionsFor(spec))));
     } catch (const Error& e) {
-      throw inProblem(spec, e.what());
+      throw inProblem(file, spec, e.what());
     }
   }
+  return robots;
+}
 
-  // A contact library per distinct robot model that needs one (held joints
-  // change the model): cache/<robot>_full.cdflib, or --library's file.
+/// A contact library per distinct robot model that needs one (held joints
+/// change the model): cache/<robot>_full.cdflib, or --library's file.
+std::map<std::uint64_t, std::shared_ptr<const ContactLibrary>> contactLibraries(
+    const co::ProblemSet& set, const std::vector<std::shared_ptr<const RobotModel>>& robots,
+    const std::string& explicitLibrary, const std::string& slice) {
   std::map<std::uint64_t, std::string> libraryPaths;
   for (std::size_t k = 0; k < set.size(); ++k) {
     CollisionChecker::Options judge;
@@ -453,6 +449,52 @@ void runProblemSet(const std::string& file, const std::string& shardText,
     if (path != libraryPaths.end() && !libraries.count(path->first))
       libraries[path->first] = bench::cachedLibrary(*robots[k], path->second, "full", 2);
   }
+  return libraries;
+}
+
+/// The set's table: per problem, its successes of runs; per planner
+/// configuration, runs, success, median time and length.
+void printSetSummary(const std::string& slice, std::size_t problems,
+                     const std::vector<std::string>& lines,
+                     const std::vector<PlannerSummary>& total, const BenchmarkSettings& settings) {
+  std::printf(
+      "\n%s: %zu problem(s), %d runs of at most %.1f s per planner and problem, seed %llu\n",
+      slice.c_str(), problems, settings.runs, settings.timeLimit,
+      static_cast<unsigned long long>(settings.seed));
+  std::printf("successes of runs per problem:\n");
+  for (const std::string& line : lines)
+    std::printf("  %s\n", line.c_str());
+  std::printf("success: an exact solution whose path the exact checker finds free at %.3f rad\n",
+              kJudgeResolution);
+  std::printf("%-24s %6s %10s %16s %20s\n", "planner", "runs", "success %", "median time (s)",
+              "median length (rad)");
+  for (const PlannerSummary& s : total) {
+    char length[32] = "-";  // no successful run, no length
+    if (s.judged()) std::snprintf(length, sizeof length, "%.3f", s.medianLength());
+    std::printf("%-24s %6d %10.1f %16.3f %20s\n", s.name.c_str(), s.runs(), s.successPct(),
+                s.medianTime(), length);
+  }
+}
+
+void runProblemSet(const std::string& file, const std::string& shardText,
+                   const std::string& explicitLibrary, int segments, double segmentLength,
+                   const std::string& json, const BenchmarkSettings& settings) {
+  const co::ProblemSet all = co::ProblemSet::load(file);
+  co::ProblemSet set = all;
+  if (!shardText.empty()) {
+    const auto [index, count] = co::parseShard(shardText);
+    set = all.shard(index, count);
+  }
+  const std::string slice = shardText.empty() ? file : "shard " + shardText + " of " + file;
+  if (set.size() == 0) {
+    std::fprintf(stderr, "%s holds no problems (the set has %zu): nothing to run\n", slice.c_str(),
+                 all.size());
+    return;
+  }
+
+  const std::vector<std::shared_ptr<const RobotModel>> robots = checkProblems(set, file, slice);
+  const std::map<std::uint64_t, std::shared_ptr<const ContactLibrary>> libraries =
+      contactLibraries(set, robots, explicitLibrary, slice);
 
   std::vector<PlannerSummary> total;  // per configuration, in the order first run
   std::vector<std::string> logs;
@@ -468,7 +510,7 @@ void runProblemSet(const std::string& file, const std::string& shardText,
     try {
       problem = co::sceneProblem(spec.urdf, spec.srdf, spec.scene, spec.start, spec.goal, options);
     } catch (const Error& e) {
-      throw inProblem(spec, e.what());
+      throw inProblem(file, spec, e.what());
     }
     fs::path log;
     const std::vector<PlannerSummary> summary =
@@ -503,23 +545,7 @@ void runProblemSet(const std::string& file, const std::string& shardText,
   const fs::path db = fs::path(settings.outDir) / "benchmark.db";
   makeDatabase(logs, db);  // this slice's logs alone
 
-  std::printf(
-      "\n%s: %zu problem(s), %d runs of at most %.1f s per planner and problem, seed %llu\n",
-      slice.c_str(), set.size(), settings.runs, settings.timeLimit,
-      static_cast<unsigned long long>(settings.seed));
-  std::printf("successes of runs per problem:\n");
-  for (const std::string& line : lines)
-    std::printf("  %s\n", line.c_str());
-  std::printf("success: an exact solution whose path the exact checker finds free at %.3f rad\n",
-              kJudgeResolution);
-  std::printf("%-24s %6s %10s %16s %20s\n", "planner", "runs", "success %", "median time (s)",
-              "median length (rad)");
-  for (const PlannerSummary& s : total) {
-    char length[32] = "-";  // no successful run, no length
-    if (s.judged()) std::snprintf(length, sizeof length, "%.3f", s.medianLength());
-    std::printf("%-24s %6d %10.1f %16.3f %20s\n", s.name.c_str(), s.runs(), s.successPct(),
-                s.medianTime(), length);
-  }
+  printSetSummary(slice, set.size(), lines, total, settings);
   std::printf("logs and database %s in %s\n", db.filename().c_str(), settings.outDir.c_str());
 
   nlohmann::json report = {
