@@ -34,14 +34,6 @@ constexpr int kIkStarts = 8;
 constexpr int kStartDraws = 20;
 constexpr std::size_t kMaxCandidates = 10000;
 
-/// As Scenarios.cpp: the trial's seed from the run's seed and its index.
-std::uint64_t mix(std::uint64_t seed, std::size_t index) {
-  std::uint64_t z = seed * 0x9E3779B97F4A7C15ull + index + 0x632BE59BD9B4E019ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 double uniform(Rng& rng, double lo, double hi) {
   return std::uniform_real_distribution<double>(lo, hi)(rng);
 }
@@ -159,7 +151,7 @@ class FamilyDrawer {
   FamilyProblem run(std::uint64_t seed, std::size_t index, const DrawCandidate& drawCandidate,
                     const AddObjects& addObjects) {
     FamilyProblem problem;
-    problem.trial.seed = mix(seed, index);
+    problem.trial.seed = trialSeed(seed, index);
     Rng rng(problem.trial.seed);
     FamilyDraws& draws = problem.draws;
     while (draws.candidates < kMaxCandidates) {
@@ -488,12 +480,6 @@ Eigen::Vector3d pandaGraspCentre() {
 
 Eigen::Vector3d pandaFingertips() {
   return {0.0, 0.0, kFingerJoint + kFingerLength};
-}
-
-std::unique_ptr<CollisionChecker> fieldBodiesChecker(const CollisionChecker& judge) {
-  return std::make_unique<CollisionChecker>(
-      std::make_shared<const RobotModel>(judge.robot().withFieldBodiesAsCollision()),
-      judge.options());
 }
 
 FamilyProblem tableProblem(CollisionChecker& judge, CollisionChecker& bodies, std::uint64_t seed,

@@ -13,13 +13,6 @@ namespace {
 constexpr double kBallRadius = 0.05;
 constexpr double kLineResolution = 0.01;  // rad, for the linear input's collision check
 
-std::uint64_t mix(std::uint64_t seed, std::size_t index) {
-  std::uint64_t z = seed * 0x9E3779B97F4A7C15ull + index + 0x632BE59BD9B4E019ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 bool lineCollides(CollisionChecker& checker, const ScenarioTrial& t) {
   checker.setObstacles(t.scene.collisionShapes());
   return checker.segmentInCollision(t.start, t.goal, kLineResolution);
@@ -32,23 +25,34 @@ bool lineCollides(CollisionChecker& checker, const ScenarioTrial& t) {
 class FreeForBoth {
  public:
   explicit FreeForBoth(CollisionChecker& judge)
-      : judge_(judge),
-        bodies_(std::make_shared<const RobotModel>(judge.robot().withFieldBodiesAsCollision()),
-                judge.options()) {}
+      : judge_(judge), bodies_(fieldBodiesChecker(judge)) {}
   void setScene(const Scene& scene) {
     judge_.setObstacles(scene.collisionShapes());
-    bodies_.setObstacles(scene.collisionShapes());
+    bodies_->setObstacles(scene.collisionShapes());
   }
   bool operator()(const Eigen::VectorXd& q) const {
-    return !judge_.inCollision(q) && !bodies_.inCollision(q);
+    return !judge_.inCollision(q) && !bodies_->inCollision(q);
   }
 
  private:
   CollisionChecker& judge_;
-  CollisionChecker bodies_;
+  std::unique_ptr<CollisionChecker> bodies_;
 };
 
 }  // namespace
+
+std::uint64_t trialSeed(std::uint64_t seed, std::size_t index) {
+  std::uint64_t z = seed * 0x9E3779B97F4A7C15ull + index + 0x632BE59BD9B4E019ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+std::unique_ptr<CollisionChecker> fieldBodiesChecker(const CollisionChecker& judge) {
+  return std::make_unique<CollisionChecker>(
+      std::make_shared<const RobotModel>(judge.robot().withFieldBodiesAsCollision()),
+      judge.options());
+}
 
 Scene twoLinkScene() {
   return Scene({Obstacle::sphere("circle_1", Eigen::Vector3d(2.3, -2.3, 0.0), 0.3),
@@ -94,10 +98,10 @@ Scene pandaCross(const Eigen::Vector3d& offset) {
 
 ScenarioTrial pandaScenario1Trial(CollisionChecker& checker, std::uint64_t seed,
                                   std::size_t index) {
-  std::mt19937_64 rng(mix(seed, index));
+  std::mt19937_64 rng(trialSeed(seed, index));
   std::uniform_real_distribution<double> dx(0.0, 0.06), dz(-0.45, 0.0);
   ScenarioTrial t;
-  t.seed = mix(seed, index);
+  t.seed = trialSeed(seed, index);
   t.start = pandaScenario1Start();
   t.goal = pandaScenario1Goal();
   FreeForBoth free(checker);
@@ -134,9 +138,9 @@ Scene pandaWallsAndRing() {
 
 ScenarioTrial pandaScenario2Trial(CollisionChecker& checker, std::uint64_t seed,
                                   std::size_t index) {
-  std::mt19937_64 rng(mix(seed, index));
+  std::mt19937_64 rng(trialSeed(seed, index));
   ScenarioTrial t;
-  t.seed = mix(seed, index);
+  t.seed = trialSeed(seed, index);
   t.scene = pandaWallsAndRing();
   FreeForBoth free(checker);
   free.setScene(t.scene);

@@ -91,14 +91,10 @@ struct FamilyProblem {
   FamilyDraws draws;
 };
 
-/// A checker of the judge's robot as the field sees it (its field bodies as
-/// collision geometry), with the judge's options and no obstacles.
-std::unique_ptr<CollisionChecker> fieldBodiesChecker(const CollisionChecker& judge);
-
 /// Problem `index` of the family drawn with `seed` (std::mt19937_64 seeded
 /// from both): the same arguments give the same problem. `judge` is a Panda
 /// (links panda_hand, joints panda_finger_joint1) and `bodies` its
-/// fieldBodiesChecker; their obstacles are replaced. Throws Error when
+/// fieldBodiesChecker (Scenarios.h); their obstacles are replaced. Throws Error when
 /// 10000 candidates give no problem.
 FamilyProblem tableProblem(CollisionChecker& judge, CollisionChecker& bodies, std::uint64_t seed,
                            std::size_t index);

@@ -34,6 +34,14 @@ Eigen::VectorXd pandaScenario1Goal();
 /// (0.53, 0, 0.9) + offset, in front of the robot (the authors' layout).
 Scene pandaCross(const Eigen::Vector3d& offset);
 
+/// The seed of trial `index` of a run with `seed` (a SplitMix64 step of
+/// both): every trial regenerates alone from it.
+std::uint64_t trialSeed(std::uint64_t seed, std::size_t index);
+
+/// A checker of the judge's robot as the field sees it (its field bodies as
+/// collision geometry), with the judge's options and no obstacles.
+std::unique_ptr<CollisionChecker> fieldBodiesChecker(const CollisionChecker& judge);
+
 /// Scenario 1, trial `index` of a run with `seed`: the cross shifted by
 /// (dx, 0, dz), dx in [0, 0.06] and dz in [-0.45, 0] m, redrawn until the
 /// straight joint-space line from start to goal (the paper's linear input)
