@@ -8,6 +8,8 @@
 #include <sstream>
 
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/robot/MeshLoader.h"
+#include "cdf_mppi/scene/Scene.h"
 
 namespace cdf_mppi::planning {
 
@@ -91,11 +93,8 @@ ProblemSet::ProblemSet(std::vector<ProblemSpec> problems) : problems_(std::move(
 }
 
 ProblemSet ProblemSet::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot read the problem set");
-  std::ostringstream content;
-  content << in.rdbuf();
-  return parse(content.str(), path, fs::path(path).parent_path().string());
+  return parse(readFileWithin(path, Scene::kMaxFileBytes, "problem set"), path,
+               fs::path(path).parent_path().string());
 }
 
 ProblemSet ProblemSet::parse(const std::string& yaml, const std::string& source,

@@ -41,6 +41,8 @@ class ProblemSet {
   ProblemSet() = default;
   explicit ProblemSet(std::vector<ProblemSpec> problems);
 
+  /// Reads a problem-set file; one over Scene::kMaxFileBytes is refused
+  /// naming its size before it is read (readFileWithin).
   static ProblemSet load(const std::string& path);
   /// Parses problem-set YAML; `source` names it in messages and `folder`
   /// resolves its relative paths.
