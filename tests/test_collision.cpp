@@ -18,12 +18,6 @@ std::shared_ptr<const RobotModel> shared(RobotModel robot) {
   return std::make_shared<const RobotModel>(std::move(robot));
 }
 
-PlacedShape ball(const Eigen::Vector3d& centre, double radius, const std::string& name) {
-  PlacedShape s{Shape::sphere(radius), Eigen::Isometry3d::Identity(), name};
-  s.pose.translation() = centre;
-  return s;
-}
-
 }  // namespace
 
 // A circle of radius 0.5 at (2, 1): the straight arm at angle a is at distance
@@ -31,7 +25,7 @@ PlacedShape ball(const Eigen::Vector3d& centre, double radius, const std::string
 // touches at a = atan(1/2) - asin(0.51 / sqrt(5)).
 TEST(CollisionChecker, TwoLinkTouchesCircleAtHandComputedAngle) {
   CollisionChecker checker(shared(test::twoLink()));
-  checker.setObstacles({ball({2.0, 1.0, 0.0}, 0.5, "circle")});
+  checker.setObstacles({test::ball({2.0, 1.0, 0.0}, 0.5, "circle")});
   const double contact = std::atan(0.5) - std::asin(0.51 / std::sqrt(5.0));
   EXPECT_FALSE(checker.inCollision(Eigen::Vector2d(contact - 1e-3, 0.0)));
   Contact hit;
@@ -46,7 +40,7 @@ TEST(CollisionChecker, TwoLinkTouchesCircleAtHandComputedAngle) {
 // missed by a check of the two ends and caught at a fine resolution.
 TEST(CollisionChecker, SegmentCheckCatchesWhatACoarseCheckMisses) {
   CollisionChecker checker(shared(test::twoLink()));
-  checker.setObstacles({ball({4 * std::cos(0.25), 4 * std::sin(0.25), 0.0}, 0.05, "pin")});
+  checker.setObstacles({test::ball({4 * std::cos(0.25), 4 * std::sin(0.25), 0.0}, 0.05, "pin")});
   const Eigen::Vector2d from(0.0, 0.0), to(0.5, 0.0);
   ASSERT_FALSE(checker.inCollision(from));
   ASSERT_FALSE(checker.inCollision(to));
@@ -86,7 +80,7 @@ TEST(CollisionChecker, BadInputIsReported) {
   EXPECT_THROW(checker.inCollision(Eigen::Vector2d(std::nan(""), 0.0)), Error);
   EXPECT_THROW(checker.inCollision(Eigen::Vector2d(4.0, 0.0)), Error);
   EXPECT_THROW(checker.inCollision(Eigen::Vector3d(0.0, 0.0, 0.0)), Error);
-  EXPECT_THROW(checker.setObstacles({ball({0, 0, 0}, -0.1, "negative")}), Error);
+  EXPECT_THROW(checker.setObstacles({test::ball({0, 0, 0}, -0.1, "negative")}), Error);
   EXPECT_THROW(checker.segmentInCollision(Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0), 0.0),
                Error);
   CollisionChecker::Options unknownLink;
@@ -102,22 +96,6 @@ TEST(CollisionChecker, BadInputIsReported) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("broken.srdf"), std::string::npos) << e.what();
   }
-}
-
-/// A point within 6 cm (per axis) of a random vertex of a random link's
-/// collision mesh, at the link poses `poses`: balls there land where two
-/// models of the robot could disagree.
-Eigen::Vector3d nearAMeshVertex(const RobotModel& robot,
-                                const std::vector<Eigen::Isometry3d>& poses, std::mt19937& rng) {
-  int link;
-  do
-    link = static_cast<int>(rng() % robot.links().size());
-  while (robot.links()[link].collision.empty());
-  const PlacedShape& mesh = robot.links()[link].collision[0];
-  const auto& vertices = mesh.shape.mesh->vertices;
-  const Eigen::Vector3d vertex = poses[link] * mesh.pose * vertices[rng() % vertices.size()];
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  return vertex + 0.06 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
 }
 
 /// Generalised winding number of the mesh (placed by `pose`) around p: 1
@@ -155,17 +133,17 @@ TEST(CollisionChecker, ProjectMeshesCoverTheReferenceAndAgreeWithIt) {
     for (int trial = 0; trial < 6000; ++trial, ++trials) {
       const Eigen::VectorXd q = test::randomConfiguration(*ours, rng);
       const auto poses = reference->forwardKinematics(q);
-      const Eigen::Vector3d centre = nearAMeshVertex(*reference, poses, rng);
+      const Eigen::Vector3d centre = test::nearAMeshVertex(*reference, poses, rng);
       const double r = radius(rng);
       const auto referenceHits = [&](double shrink) {
-        referenceChecker.setObstacles({ball(centre, r - shrink, "ball")});
+        referenceChecker.setObstacles({test::ball(centre, r - shrink, "ball")});
         if (referenceChecker.inCollision(q)) return true;
         for (std::size_t l = 0; l < reference->links().size(); ++l)
           for (const PlacedShape& s : reference->links()[l].collision)
             if (windingNumber(*s.shape.mesh, poses[l] * s.pose, centre) > 0.5) return true;
         return false;
       };
-      oursChecker.setObstacles({ball(centre, r, "ball")});
+      oursChecker.setObstacles({test::ball(centre, r, "ball")});
       const bool a = oursChecker.inCollision(q), b = referenceHits(0.0);
       agree += a == b;
       bothHit += a && b;
@@ -210,19 +188,11 @@ TEST(CollisionChecker, FieldBodiesCoverTheJudgesMeshesTightly) {
     for (int trial = 0; trial < 50000; ++trial, ++trials) {
       const Eigen::VectorXd q = test::randomConfiguration(*robot, rng);
       const auto poses = robot->forwardKinematics(q);
-      const Eigen::Vector3d centre = nearAMeshVertex(*robot, poses, rng);
+      const Eigen::Vector3d centre = test::nearAMeshVertex(*robot, poses, rng);
       const double r = radius(rng);
-      judge.setObstacles({ball(centre, r, "ball")});
+      judge.setObstacles({test::ball(centre, r, "ball")});
       const bool byMesh = judge.inCollision(q);
-      bool byBodies = false;
-      for (std::size_t l = 0; l < robot->links().size() && !byBodies; ++l) {
-        if (robot->lastMovingJoint(static_cast<int>(l)) < 0) continue;
-        for (Capsule c : linkCapsules(*robot, static_cast<int>(l))) {
-          c.a = poses[l] * c.a;
-          c.b = poses[l] * c.b;
-          byBodies = byBodies || c.signedDistance(centre) < r;
-        }
-      }
+      const bool byBodies = test::touchesFieldBodies(*robot, poses, centre, r);
       agree += byMesh == byBodies;
       bothHit += byMesh && byBodies;
       bodiesOnly += byBodies && !byMesh;

@@ -69,13 +69,8 @@ TEST(ContactLibraryCdf, GradientHasUnitNormAndMatchesFiniteDifferences) {
     const FieldValue v = field.nearest(q);
     if (!(std::abs(v.distance) > 0.02 && v.distance < 1.5)) continue;
     EXPECT_NEAR(v.gradient.norm(), 1.0, 1e-9);
-    // Away from the medial set a small step along the gradient changes the
-    // value by the step (the field is an exact distance there).
-    const double h = 1e-3;
-    const double ahead = field.nearest(q + h * v.gradient).distance;
-    const double behind = field.nearest(q - h * v.gradient).distance;
     ++tested;
-    agreeing += std::abs((ahead - behind) / (2 * h) - 1.0) < 1e-2;
+    agreeing += test::slopeAlongGradientIsOne(field, q, v);
   }
   EXPECT_GT(tested, 20);
   EXPECT_GT(agreeing, 0.9 * tested) << agreeing << " of " << tested;

@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "TestRobots.h"
 #include "cdf_mppi/DataPath.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/experiments/ProblemFactory.h"
@@ -30,12 +31,7 @@ std::string oneObject(const std::string& primitive,
 
 /// The message parseMoveItScene refuses `yaml` with.
 std::string refusal(const std::string& yaml) {
-  try {
-    parseMoveItScene(yaml, "scene.yaml");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(accepted)";
+  return test::messageOf([&] { parseMoveItScene(yaml, "scene.yaml"); });
 }
 
 }  // namespace
@@ -547,13 +543,9 @@ std::string oneShape(const std::string& shape, const std::string& quaternion = "
          "\n0 0 0 0\n0\n.\n";
 }
 
+/// The message parseMoveItSceneText refuses `text` with.
 std::string textRefusal(const std::string& text) {
-  try {
-    parseMoveItSceneText(text, "scene.scene");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(accepted)";
+  return test::messageOf([&] { parseMoveItSceneText(text, "scene.scene"); });
 }
 
 }  // namespace

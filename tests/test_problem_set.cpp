@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "TestRobots.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/experiments/ProblemSet.h"
 
@@ -38,12 +39,7 @@ std::vector<std::string> names(const ProblemSet& set) {
 
 /// The message ProblemSet::parse refuses `yaml` with.
 std::string refusal(const std::string& yaml) {
-  try {
-    ProblemSet::parse(yaml, "set.yaml", "/data");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(accepted)";
+  return test::messageOf([&] { ProblemSet::parse(yaml, "set.yaml", "/data"); });
 }
 
 const char* kOne = R"(robot: {urdf: arm.urdf}

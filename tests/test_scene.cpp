@@ -23,14 +23,9 @@ using namespace cdf_mppi;
 
 namespace {
 
-/// The message of the Error that parsing `text` throws, or "" if none.
+/// The message of the Error that parsing `text` throws, or "(accepted)".
 std::string parseError(const std::string& text) {
-  try {
-    Scene::parse(text, "scene.json");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::messageOf([&] { Scene::parse(text, "scene.json"); });
 }
 
 }  // namespace

@@ -47,12 +47,6 @@ Eigen::Isometry3d dhFlange(const Eigen::VectorXd& q) {
   return t;
 }
 
-PlacedShape ball(const Eigen::Vector3d& centre, double radius) {
-  PlacedShape s{Shape::sphere(radius), Eigen::Isometry3d::Identity(), "ball"};
-  s.pose.translation() = centre;
-  return s;
-}
-
 }  // namespace
 
 // tool0 is DH frame 6 itself, position and orientation: the URDF's link i
@@ -101,8 +95,8 @@ TEST(SecondArm, IsFreeAtZeroAndItsMeshesAreConvexSolids) {
   obstaclesOnly.selfCollision = false;
   CollisionChecker noSelf(ur5(), obstaclesOnly);
   const auto poses = ur5()->forwardKinematics(Eigen::VectorXd::Zero(6));
-  noSelf.setObstacles(
-      {ball(poses[ur5()->findLink("upper_arm_link")] * Eigen::Vector3d(-0.2, 0, 0.136), 0.005)});
+  noSelf.setObstacles({test::ball(
+      poses[ur5()->findLink("upper_arm_link")] * Eigen::Vector3d(-0.2, 0, 0.136), 0.005)});
   EXPECT_TRUE(noSelf.inCollision(Eigen::VectorXd::Zero(6)));
 }
 
@@ -122,31 +116,17 @@ TEST(SecondArm, FieldBodiesCoverTheMeshes) {
   noSelf.selfCollision = false;
   CollisionChecker judge(robot, noSelf);
   std::mt19937 rng(5);
-  std::uniform_real_distribution<double> radius(0.005, 0.08), unit(-1.0, 1.0);
+  std::uniform_real_distribution<double> radius(0.005, 0.08);
   int agree = 0, bodiesOnly = 0, meshOnly = 0, bothHit = 0;
   const int trials = 10000;
   for (int trial = 0; trial < trials; ++trial) {
     const Eigen::VectorXd q = test::randomConfiguration(*robot, rng);
     const auto poses = robot->forwardKinematics(q);
-    int link;
-    do
-      link = static_cast<int>(rng() % robot->links().size());
-    while (robot->links()[link].collision.empty());
-    const auto& parts = robot->links()[link].collision;
-    const PlacedShape& part = parts[rng() % parts.size()];
-    const auto& vertices = part.shape.mesh->vertices;
-    const Eigen::Vector3d centre = poses[link] * part.pose * vertices[rng() % vertices.size()] +
-                                   0.06 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    const Eigen::Vector3d centre = test::nearAMeshVertex(*robot, poses, rng);
     const double r = radius(rng);
-    judge.setObstacles({ball(centre, r)});
+    judge.setObstacles({test::ball(centre, r)});
     const bool byMesh = judge.inCollision(q);
-    bool byBodies = false;
-    for (std::size_t l = 0; l < robot->links().size() && !byBodies; ++l) {
-      if (robot->lastMovingJoint(static_cast<int>(l)) < 0) continue;
-      for (const Capsule& c : linkCapsules(*robot, static_cast<int>(l)))
-        byBodies = byBodies ||
-                   Capsule{poses[l] * c.a, poses[l] * c.b, c.radius}.signedDistance(centre) < r;
-    }
+    const bool byBodies = test::touchesFieldBodies(*robot, poses, centre, r);
     agree += byMesh == byBodies;
     bothHit += byMesh && byBodies;
     bodiesOnly += byBodies && !byMesh;
@@ -176,11 +156,8 @@ TEST(SecondArm, ContactLibraryFieldHasAUnitGradient) {
     const FieldValue v = field.nearest(q);
     if (!(std::abs(v.distance) > 0.02 && v.distance < 1.5)) continue;
     EXPECT_NEAR(v.gradient.norm(), 1.0, 1e-9);
-    const double h = 1e-3;
-    const double ahead = field.nearest(q + h * v.gradient).distance;
-    const double behind = field.nearest(q - h * v.gradient).distance;
     ++tested;
-    agreeing += std::abs((ahead - behind) / (2 * h) - 1.0) < 1e-2;
+    agreeing += test::slopeAlongGradientIsOne(field, q, v);
   }
   std::printf("UR5 field: finite differences agree with the gradient at %d of %d configurations\n",
               agreeing, tested);
