@@ -8,8 +8,9 @@
 //
 // Scenes: the project's JSON, a MoveIt PlanningScene YAML or MoveIt's .scene text
 // (loadSceneFile).
-// Robots of more than 2 joints need a contact library (--library, built and
-// cached there when missing); 2-joint robots get the exact grid field.
+// Robots of more than 2 joints, and those whose self-collision the SRDF
+// leaves to check, need a contact library (--library, built and cached there
+// when missing); other 2-joint robots get the exact grid field.
 #include <ompl/util/Console.h>
 #include <boost/program_options.hpp>
 #include <chrono>
@@ -24,7 +25,6 @@
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/experiments/ProblemFactory.h"
 #include "cdf_mppi/ompl/JointStateMap.h"
-#include "cdf_mppi/scene/MoveItScene.h"
 
 using namespace cdf_mppi;
 namespace co = cdf_mppi::planning;
@@ -127,14 +127,19 @@ int main(int argc, char** argv) {
     ::ompl::msg::setLogLevel(::ompl::msg::LOG_WARN);
     co::ProblemOptions options;
     options.heldJoints = parseJoints(joints);
-    const RobotModel robot = co::sceneRobot(urdf, loadSceneFile(scenePath), options.heldJoints);
-    if (robot.dof() > 2) {
-      if (libraryPath.empty()) libraryPath = bench::defaultLibraryPath(robot, "full");
-      options.library = bench::cachedLibrary(robot, libraryPath, "full", 2);
+    const Eigen::VectorXd from = parseConfiguration(start, "--start"),
+                          to = parseConfiguration(goal, "--goal");
+    // The problem checked before a contact library is built for it (some
+    // 20 s the first time), and the library only where sceneProblem needs one.
+    const auto robot = std::make_shared<const RobotModel>(
+        co::checkSceneProblem(urdf, srdf, scenePath, from, to, options));
+    CollisionChecker::Options judge;
+    judge.srdfPath = srdf;
+    if (co::needsContactLibrary(robot, judge)) {
+      if (libraryPath.empty()) libraryPath = bench::defaultLibraryPath(*robot, "full");
+      options.library = bench::cachedLibrary(*robot, libraryPath, "full", 2);
     }
-    co::Problem problem =
-        co::sceneProblem(urdf, srdf, scenePath, parseConfiguration(start, "--start"),
-                         parseConfiguration(goal, "--goal"), options);
+    co::Problem problem = co::sceneProblem(urdf, srdf, scenePath, from, to, options);
     problem.setup->setPlanner(co::makePlanner(plannerName, problem));
     const auto begin = std::chrono::steady_clock::now();
     const ob::PlannerStatus status = problem.setup->solve(seconds);

@@ -75,13 +75,15 @@ OneStepMppi::Parameters withExtensions(OneStepMppi::Parameters p) {
 
 namespace {
 
-/// The obstacle field (the scene's balls with their radii: a field of the
-/// centres alone would certify configurations that touch a ball) and, when
-/// the checker judges self-collision, the robot's own field.
+/// Whether fieldsFor needs a contact library: for any robot but a 2-joint
+/// one (the grid field) without self pairs to judge.
 bool needsLibrary(const RobotModel& robot, const std::vector<std::pair<int, int>>& selfPairs) {
   return robot.dof() != 2 || !selfPairs.empty();
 }
 
+/// The obstacle field (the scene's balls with their radii: a field of the
+/// centres alone would certify configurations that touch a ball) and, when
+/// the checker judges self-collision, the robot's own field.
 DistanceFields fieldsFor(const Problem& p, const ProblemOptions& options) {
   const std::vector<std::pair<int, int>> selfPairs = p.makeChecker()->selfCollisionPairs();
   if (needsLibrary(*p.robot, selfPairs) && !options.library)
