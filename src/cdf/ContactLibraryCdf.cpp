@@ -311,6 +311,19 @@ double ContactLibraryCdf::ballBound(std::size_t i, FieldWorkspace& ws) const {
   return lowerBound;
 }
 
+double ContactLibraryCdf::pairBound(std::size_t k, FieldWorkspace& ws) const {
+  const double g = contacts_.pairClearance(static_cast<int>(k), ws.placed);
+  ws.clearances[obstacles().size() * contacts_.bodyCount() + k] = g;
+  return g / contacts_.body(contacts_.selfPairs()[k].distal).speedBound;
+}
+
+const ContactLibraryCdf::Cell& ContactLibraryCdf::takeCell(FieldWorkspace& ws) const {
+  std::pop_heap(ws.cells.begin(), ws.cells.end(), std::greater<>());
+  const Cell& cell = cells_[ws.cells.back().second];
+  ws.cells.pop_back();
+  return cell;
+}
+
 double ContactLibraryCdf::cellBound(const Cell& cell, const FieldWorkspace& ws) const {
   double lowerBound = kInf;
   for (int b = 0; b < contacts_.bodyCount(); ++b)
@@ -334,12 +347,8 @@ void ContactLibraryCdf::queueTerms(const Eigen::VectorXd& q, FieldWorkspace& ws)
   const std::size_t balls = obstacles().size(), pairs = contacts_.selfPairs().size();
   placeCells(q, ws);
   ws.order.clear();
-  for (std::size_t k = 0; k < pairs; ++k) {
-    const double g = contacts_.pairClearance(static_cast<int>(k), ws.placed);
-    ws.clearances[balls * contacts_.bodyCount() + k] = g;
-    ws.order.emplace_back(g / contacts_.body(contacts_.selfPairs()[k].distal).speedBound,
-                          static_cast<int>(balls + k));
-  }
+  for (std::size_t k = 0; k < pairs; ++k)
+    ws.order.emplace_back(pairBound(k, ws), static_cast<int>(balls + k));
   std::make_heap(ws.order.begin(), ws.order.end(), std::greater<>());
 }
 
@@ -348,9 +357,7 @@ double ContactLibraryCdf::leastBound(FieldWorkspace& ws) const {
   // that comes first (or ties): open it before answering.
   while (!ws.cells.empty() &&
          (ws.order.empty() || ws.cells.front().first <= ws.order.front().first)) {
-    const Cell& cell = cells_[ws.cells.front().second];
-    std::pop_heap(ws.cells.begin(), ws.cells.end(), std::greater<>());
-    ws.cells.pop_back();
+    const Cell& cell = takeCell(ws);
     for (int k = cell.first; k < cell.first + cell.count; ++k) {
       ws.order.emplace_back(ballBound(cellBalls_[k], ws), cellBalls_[k]);
       std::push_heap(ws.order.begin(), ws.order.end(), std::greater<>());
@@ -396,8 +403,7 @@ void ContactLibraryCdf::evaluateSelfPair(const Eigen::VectorXd& q, std::size_t k
   checkWorkspace(ws);
   contacts_.place(q.data(), ws.placed);
   const std::size_t term = obstacles().size() + k;
-  ws.clearances[obstacles().size() * contacts_.bodyCount() + k] =
-      contacts_.pairClearance(static_cast<int>(k), ws.placed);
+  pairBound(k, ws);
   report(q, term, searchTerm(q, term, false, kInf, nullptr, ws), ws, out);
 }
 
@@ -503,9 +509,7 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspac
   ws.colliding.clear();
   double radius = kInf;
   while (!ws.cells.empty() && (ws.cells.front().first <= 0 || ws.cells.front().first < radius)) {
-    const Cell& cell = cells_[ws.cells.front().second];
-    std::pop_heap(ws.cells.begin(), ws.cells.end(), std::greater<>());
-    ws.cells.pop_back();
+    const Cell& cell = takeCell(ws);
     for (int b = 0; b < bodies; ++b) {
       const Eigen::Vector3d& c = ws.bodyCentres[b];
       const double speed = contacts_.body(b).speedBound;

@@ -126,6 +126,10 @@ class ContactLibraryCdf : public DistanceField {
   bool takeTerm(FieldWorkspace& ws, std::pair<double, int>& term) const;
   /// Every body's clearance of ball i into ws.clearances; their least bound.
   double ballBound(std::size_t i, FieldWorkspace& ws) const;
+  /// Self pair k's clearance into ws.clearances; its bound.
+  double pairBound(std::size_t k, FieldWorkspace& ws) const;
+  /// Takes the cell of the least bound off ws.cells (not empty).
+  const Cell& takeCell(FieldWorkspace& ws) const;
   /// The least over bodies of the gap between the spheres of a cell and a
   /// body, over its speed bound (a lower bound of its balls' bounds).
   double cellBound(const Cell& cell, const FieldWorkspace& ws) const;
