@@ -20,8 +20,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <numeric>
 #include <iostream>
+#include <numeric>
 #include <random>
 
 #include "ConvexHull.h"
@@ -137,12 +137,17 @@ std::vector<Eigen::Vector3d> clip(const Mesh& hull, const Eigen::Vector3d& n, do
   return out;
 }
 
-Part makePart(const std::vector<Eigen::Vector3d>& corners, std::mt19937& rng, bool quick) {
+/// The part of solid `hull` and its capsule (`quick`: one restart, fewer iterations).
+Part partOf(Mesh hull, std::mt19937& rng, bool quick) {
   Part part;
-  part.hull = bench::convexHull(corners, "part");
+  part.hull = std::move(hull);
   part.capsule =
       quick ? fitCapsule(part.hull.vertices, rng, 1, 600) : fitCapsule(part.hull.vertices, rng);
   return part;
+}
+
+Part makePart(const std::vector<Eigen::Vector3d>& corners, std::mt19937& rng, bool quick) {
+  return partOf(bench::convexHull(corners, "part"), rng, quick);
 }
 
 /// Points spread uniformly over a box around the link: the share of them
@@ -257,7 +262,8 @@ std::vector<Eigen::Vector3d> samples(const Mesh& hull, double spacing) {
 
 /// The capsules on these segments (a, b per capsule in x) that cover the
 /// samples: each sample goes to its nearest segment, whose radius reaches it.
-std::vector<Capsule> onSegments(const Eigen::VectorXd& x, const std::vector<Eigen::Vector3d>& cloud) {
+std::vector<Capsule> onSegments(const Eigen::VectorXd& x,
+                                const std::vector<Eigen::Vector3d>& cloud) {
   std::vector<Capsule> capsules(x.size() / 6);
   for (std::size_t k = 0; k < capsules.size(); ++k)
     capsules[k] = Capsule{x.segment<3>(6 * k), x.segment<3>(6 * k + 3), 0.0};
@@ -288,16 +294,16 @@ std::vector<Capsule> refine(const std::vector<Capsule>& capsules,
   return cost(best) < probe.inside(capsules) ? onSegments(best, cloud) : capsules;
 }
 
-/// Capsules covering the convex hull of `points`. First a part is cut in two
+/// Capsules covering `hull`, the convex hull of `points`. First a part is cut in two
 /// while that shrinks the union's volume by at least `gain` of it; then, as
 /// k-means does, each sample of the solid goes to the capsule that holds it
 /// deepest and each capsule is refitted around its samples, while the union
 /// shrinks; last the segments are moved together (refine). Every sample ends
 /// inside a capsule.
-std::vector<Capsule> fitLink(const std::vector<Eigen::Vector3d>& points, int maxCapsules,
-                             double gain, double spacing, std::mt19937& rng) {
+std::vector<Capsule> fitLink(const std::vector<Eigen::Vector3d>& points, const Mesh& hull,
+                             int maxCapsules, double gain, double spacing, std::mt19937& rng) {
   const VolumeProbe probe(points, rng);
-  std::vector<Part> parts{makePart(points, rng, false)};
+  std::vector<Part> parts{partOf(hull, rng, false)};
   while (static_cast<int>(parts.size()) < maxCapsules) {
     const int volume = probe.inside(capsulesOf(parts));
     int best = volume;
@@ -312,7 +318,7 @@ std::vector<Capsule> fitLink(const std::vector<Eigen::Vector3d>& points, int max
     parts.push_back(std::move(chosenSplit[1]));
   }
   std::vector<Capsule> capsules = capsulesOf(parts);
-  const std::vector<Eigen::Vector3d> cloud = samples(bench::convexHull(points, "link"), spacing);
+  const std::vector<Eigen::Vector3d> cloud = samples(hull, spacing);
   int volume = probe.inside(capsules);
   for (int round = 0; round < 12; ++round) {
     std::vector<std::vector<Eigen::Vector3d>> mine(capsules.size());
@@ -430,12 +436,12 @@ int main(int argc, char** argv) {
           points.push_back(s.pose * v);
       }
       if (points.empty()) continue;
-      std::vector<Capsule> capsules = fitLink(points, maxCapsules, gain, spacing, rng);
+      const Mesh hull = bench::convexHull(points, link.name);
+      std::vector<Capsule> capsules = fitLink(points, hull, maxCapsules, gain, spacing, rng);
       // Samples lie within spacing / sqrt(3) of every surface point (samples())
       // and each is inside its capsule: that much more radius covers the surface.
       for (Capsule& c : capsules)
         c.radius += spacing / std::sqrt(3.0) + margin;
-      const Mesh hull = bench::convexHull(points, link.name);
       double hullVolume = 0.0, capsuleVolume = 0.0;
       for (const Eigen::Vector3i& t : hull.triangles)
         hullVolume += hull.vertices[t[0]].dot(hull.vertices[t[1]].cross(hull.vertices[t[2]])) / 6;
