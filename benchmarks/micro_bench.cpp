@@ -62,12 +62,14 @@ struct Setup {
 
 /// `cellSize`: ContactLibraryCdf::Options's (infinite: every ball at every query).
 DistanceFields pandaFields(const co::Problem& problem, std::vector<Sphere> points,
-                           double cellSize = ContactLibraryCdf::Options().cellSize) {
+                           double cellSize = ContactLibraryCdf::Options().cellSize,
+                           std::vector<FieldBox> boxes = {}) {
   const std::shared_ptr<const ContactLibrary>& library = pandaLibrary();
   ContactLibraryCdf::Options self, obstacles;
   self.selfPairs = problem.makeChecker()->selfCollisionPairs();
   obstacles.cellSize = cellSize;
-  return {std::make_shared<ContactLibraryCdf>(problem.robot, library, std::move(points), obstacles),
+  return {std::make_shared<ContactLibraryCdf>(problem.robot, library, std::move(points),
+                                              std::move(boxes), obstacles),
           std::make_shared<ContactLibraryCdf>(problem.robot, library, std::vector<Sphere>{}, self)};
 }
 
@@ -369,12 +371,14 @@ std::pair<double, double> stepAndQuery(const Setup& s) {
 /// base) of 1 m, 4 m and 100 m a side, its balls made as the problems make
 /// them (Scene::spheres within the robot's reach, 2 cm); beside each, the
 /// same with every ball's clearance at every query (one cell): what the
-/// cells save, in the same run.
+/// cells save; and the floor as one box term (Scene::fieldObstacles, what
+/// the problems give the field): what a box's own distance saves, in the
+/// same run.
 nlohmann::json floorTable() {
   const Setup& s = panda(2);
   nlohmann::json rows = nlohmann::json::array();
-  std::printf("\n%10s %10s %14s %12s %18s %16s\n", "floor_m", "balls", "us_per_step", "field_us",
-              "every_ball_step", "every_ball_field");
+  std::printf("\n%10s %10s %14s %12s %18s %16s %10s %10s\n", "floor_m", "balls", "us_per_step",
+              "field_us", "every_ball_step", "every_ball_field", "box_step", "box_field");
   for (double side : {1.0, 4.0, 100.0}) {
     Obstacle floor;
     floor.id = "floor";
@@ -389,18 +393,27 @@ nlohmann::json floorTable() {
     const Setup plain{s.problem,
                       pandaFields(s.problem, points, std::numeric_limits<double>::infinity()),
                       s.parameters};
+    FieldObstacles whole = Scene({floor}).fieldObstacles(Scene::kSpacing, Scene::kMaxSpheres,
+                                                         fieldReach(*s.problem.robot));
+    const Setup boxed{s.problem,
+                      pandaFields(s.problem, balls, ContactLibraryCdf::Options().cellSize,
+                                  std::move(whole.boxes)),
+                      s.parameters};
     const long count = static_cast<long>(points.size());
     const auto [perStep, fieldUs] = stepAndQuery(floored);
     const auto [plainStep, plainField] = stepAndQuery(plain);
-    std::printf("%10.0f %10ld %14.1f %12.1f %18.1f %16.1f\n", side, count, perStep, fieldUs,
-                plainStep, plainField);
+    const auto [boxStep, boxField] = stepAndQuery(boxed);
+    std::printf("%10.0f %10ld %14.1f %12.1f %18.1f %16.1f %10.1f %10.1f\n", side, count, perStep,
+                fieldUs, plainStep, plainField, boxStep, boxField);
     std::fflush(stdout);
     rows.push_back({{"floor_m", side},
                     {"balls", count},
                     {"us_per_step", perStep},
                     {"field_us", fieldUs},
                     {"every_ball_us_per_step", plainStep},
-                    {"every_ball_field_us", plainField}});
+                    {"every_ball_field_us", plainField},
+                    {"box_us_per_step", boxStep},
+                    {"box_field_us", boxField}});
   }
   return rows;
 }

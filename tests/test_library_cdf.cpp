@@ -381,8 +381,14 @@ TEST(ContactLibraryCdf, CellsGiveTheAnswersOfVisitingEveryBall) {
     balls.push_back(pointNearTheArm(*arm.robot, rng, 0.15));
   ContactLibraryCdf::Options every;
   every.cellSize = std::numeric_limits<double>::infinity();
-  const auto cells = std::make_shared<ContactLibraryCdf>(arm.robot, arm.library, balls);
-  const auto plain = std::make_shared<ContactLibraryCdf>(arm.robot, arm.library, balls, every);
+  // And a box term, queued beside the cells.
+  FieldBox shelf;
+  shelf.pose.translation() = Eigen::Vector3d(0.3, -0.4, 0.6);
+  shelf.half = Eigen::Vector3d(0.15, 0.1, 0.01);
+  const auto cells = std::make_shared<ContactLibraryCdf>(
+      arm.robot, arm.library, balls, std::vector<FieldBox>{shelf}, ContactLibraryCdf::Options());
+  const auto plain = std::make_shared<ContactLibraryCdf>(arm.robot, arm.library, balls,
+                                                         std::vector<FieldBox>{shelf}, every);
   FieldWorkspace wc = cells->makeWorkspace(), wp = plain->makeWorkspace();
   FieldValue a, b;
   std::vector<FieldValue> nearA, nearB;
@@ -392,6 +398,7 @@ TEST(ContactLibraryCdf, CellsGiveTheAnswersOfVisitingEveryBall) {
     plain->nearest(q, wp, b);
     EXPECT_EQ(a.distance, b.distance) << q.transpose();
     EXPECT_EQ(a.obstacle, b.obstacle);
+    EXPECT_EQ(a.box, b.box);
     EXPECT_LE((a.gradient - b.gradient).norm(), 1e-12);
     EXPECT_EQ(cells->certifiedDistance(q, wc), plain->certifiedDistance(q, wp));
     double certifiedA = 0, certifiedB = 0;
@@ -423,4 +430,166 @@ TEST(ContactLibraryCdf, CellsGiveTheAnswersOfVisitingEveryBall) {
     ASSERT_EQ((qc - qp).norm(), 0.0) << "step " << t;
   }
   EXPECT_GT(balls.size(), 3000u);
+}
+
+namespace {
+
+/// A box of random size (2 to 12 cm a side) and orientation around a point
+/// of the Panda's hand or link 5 at a random configuration.
+FieldBox boxNearTheArm(const RobotModel& robot, std::mt19937& rng) {
+  std::uniform_real_distribution<double> side(0.01, 0.06), unit(-1.0, 1.0);
+  FieldBox box;
+  box.pose = Eigen::Translation3d(pointNearTheArm(robot, rng, 0.1).centre) *
+             Eigen::AngleAxisd(M_PI * unit(rng),
+                               Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized());
+  box.half = Eigen::Vector3d(side(rng), side(rng), side(rng));
+  return box;
+}
+
+/// The least over body b's capsules of the box's distance along the axis,
+/// sampled at 4001 points, less the radius: at most some 4e-5 m above the
+/// exact value (axes under 0.3 m).
+double sampledClearance(const ContactSet& contacts, const FieldBox& box, int b,
+                        const ContactSet::Workspace& ws) {
+  const CapsuleBody& body = contacts.body(b);
+  const KinematicChain::Frame& frame = ws.frames[body.joint];
+  double best = std::numeric_limits<double>::infinity();
+  for (const Capsule& c : body.capsules)
+    for (int k = 0; k <= 4000; ++k) {
+      const Eigen::Vector3d p = frame * (c.a + (k / 4000.0) * (c.b - c.a));
+      best = std::min(best, box.signedDistance(p) - c.radius);
+    }
+  return best;
+}
+
+}  // namespace
+
+// A body's clearance of a box is the capsules' least distance to it, and its
+// gradient that of the clearance (central differences, where smooth).
+TEST(ContactSet, ABodysClearanceOfABoxIsItsCapsulesLeastDistance) {
+  const Arm& arm = panda();
+  const ContactSet contacts(*arm.robot);
+  ContactSet::Workspace ws;
+  std::mt19937 rng(31);
+  int compared = 0, smooth = 0, agreeing = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const FieldBox box = boxNearTheArm(*arm.robot, rng);
+    const Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
+    contacts.place(q.data(), ws);
+    for (int b = 0; b < contacts.bodyCount(); ++b) {
+      const double g = contacts.bodyClearance(box, b, ws);
+      const double sampled = sampledClearance(contacts, box, b, ws);
+      EXPECT_LE(g, sampled + 1e-9);
+      EXPECT_GE(g, sampled - 1e-4);
+      ++compared;
+      if (g < 0 || g > 0.3) continue;
+      ++smooth;
+      double gradient[ContactSet::kMax];
+      const int n = contacts.dimension(b);
+      contacts.clearance(ContactSet::Condition{nullptr, b, &box}, q.data(), ws, gradient);
+      Eigen::VectorXd numeric(n);
+      for (int j = 0; j < n; ++j) {
+        Eigen::VectorXd ahead = q, behind = q;
+        ahead[j] += 1e-6, behind[j] -= 1e-6;
+        const ContactSet::Condition c{nullptr, b, &box};
+        numeric[j] =
+            (contacts.clearance(c, ahead.data(), ws) - contacts.clearance(c, behind.data(), ws)) /
+            2e-6;
+      }
+      agreeing += (numeric - Eigen::Map<Eigen::VectorXd>(gradient, n)).norm() < 1e-4;
+      contacts.place(q.data(), ws);
+    }
+  }
+  EXPECT_GT(compared, 400);
+  EXPECT_GT(smooth, 30);
+  EXPECT_GT(agreeing, 0.9 * smooth) << agreeing << " of " << smooth;
+}
+
+// A box term against bare points on its faces at 1 cm: the same field, up
+// to the points' spacing and the basins either search misses. Its
+// gradient has unit norm and the field's slope along it is one.
+TEST(ContactLibraryCdf, ABoxIsTheLimitOfPointsOnItsFaces) {
+  const Arm& arm = panda();
+  std::mt19937 rng(32);
+  int tested = 0, close = 0, sloped = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const FieldBox box = boxNearTheArm(*arm.robot, rng);
+    Obstacle o;
+    o.id = "box";
+    o.type = Obstacle::Type::Box;
+    o.pose = box.pose;
+    o.size = 2 * box.half;
+    std::vector<Sphere> points = Scene({o}).spheres(0.01);
+    for (Sphere& p : points)
+      p.radius = 0.0;
+    const ContactLibraryCdf whole(arm.robot, arm.library, {}, {box}, ContactLibraryCdf::Options());
+    const ContactLibraryCdf sampled(arm.robot, arm.library, points);
+    const Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
+    const FieldValue v = whole.nearest(q);
+    if (!(v.distance > 0.02 && v.distance < 1.5)) continue;
+    ++tested;
+    EXPECT_EQ(v.box, 0);
+    EXPECT_EQ(v.obstacle, -1);
+    EXPECT_NEAR(v.gradient.norm(), 1.0, 1e-9);
+    close += std::abs(v.distance - sampled.nearest(q).distance) < 0.02;
+    sloped += test::slopeAlongGradientIsOne(whole, q, v);
+  }
+  EXPECT_GT(tested, 10);
+  EXPECT_GE(close, 0.8 * tested) << close << " of " << tested;
+  EXPECT_GE(sloped, 0.8 * tested) << sloped << " of " << tested;
+}
+
+// As for balls: negative exactly where a body is inside the box, and never
+// free where the exact checker, on the meshes, finds the box.
+TEST(ContactLibraryCdf, ABoxsSignIsItsBodiesAndCoversTheExactChecker) {
+  const Arm& arm = panda();
+  CollisionChecker::Options noSelf;
+  noSelf.selfCollision = false;
+  CollisionChecker checker(arm.robot, noSelf);
+  const ContactSet contacts(*arm.robot);
+  ContactSet::Workspace ws;
+  std::mt19937 rng(33);
+  int crossings = 0, judged = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const Eigen::VectorXd q0 = test::randomConfiguration(*arm.robot, rng);
+    const Eigen::VectorXd q1 = test::randomConfiguration(*arm.robot, rng);
+    const int hand = arm.robot->findLink("panda_hand");
+    FieldBox box;
+    box.pose = arm.robot->forwardKinematics(q1)[hand];
+    box.half = Eigen::Vector3d(0.02, 0.03, 0.01);
+    const ContactLibraryCdf field(arm.robot, arm.library, {}, {box}, ContactLibraryCdf::Options());
+    FieldWorkspace fieldWs = field.makeWorkspace();
+    checker.setObstacles({{Shape::box(2 * box.half), box.pose, "box"}});
+    const auto insideBodies = [&](const Eigen::VectorXd& q) {
+      contacts.place(q.data(), ws);
+      for (int b = 0; b < contacts.bodyCount(); ++b)
+        if (sampledClearance(contacts, box, b, ws) < 0) return true;
+      return false;
+    };
+    if (insideBodies(q0)) continue;
+    double previous = field.nearest(q0).distance;
+    for (int k = 1; k <= 40; ++k) {
+      const Eigen::VectorXd q = q0 + (k / 40.0) * (q1 - q0);
+      const double value = field.nearest(q).distance;
+      if (std::abs(value) > 1e-3) {
+        EXPECT_EQ(value < 0, insideBodies(q)) << "step " << k;
+      }
+      if (checker.inCollision(q)) {
+        ++judged;
+        EXPECT_LT(value, 1e-6) << "step " << k << ": the judge collides, the field is free";
+      }
+      double certified = 0;
+      const double depth = field.collisionDepth(q, fieldWs, &certified);
+      if (std::abs(value) > 1e-3) {
+        EXPECT_EQ(depth < 0, value < 0) << "step " << k;
+      }
+      if (value > 0) {
+        EXPECT_LE(certified, value + 1e-9);
+      }
+      crossings += previous > 0 && value <= 0;
+      previous = value;
+    }
+  }
+  EXPECT_GT(crossings, 15);
+  EXPECT_GT(judged, 15);
 }

@@ -316,3 +316,63 @@ TEST(PointClouds, ATabletopCloudLoadsThinsAndPlans) {
   EXPECT_TRUE(planning::judgedFree(problem.setup->getSolutionPath(), *problem.makeChecker(),
                                    problem.checkResolution));
 }
+
+// The box's distance against Eigen's exterior distance outside and the
+// nearest face inside, and its normal against central differences.
+TEST(FieldBox, SignedDistanceIsExactAndItsNormalIsItsGradient) {
+  FieldBox box;
+  box.pose = Eigen::Translation3d(0.3, -0.1, 0.2) *
+             Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
+  box.half = Eigen::Vector3d(0.2, 0.05, 0.1);
+  const Eigen::AlignedBox3d local(-box.half, box.half);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> unit(-0.25, 0.25);
+  int inside = 0, smooth = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d p = box.pose * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    const Eigen::Vector3d l = box.pose.inverse() * p;
+    const double expected =
+        local.contains(l) ? -(box.half - l.cwiseAbs()).minCoeff() : local.exteriorDistance(l);
+    Eigen::Vector3d normal;
+    const double d = box.signedDistance(p, &normal);
+    EXPECT_NEAR(d, expected, 1e-12) << l.transpose();
+    EXPECT_NEAR(box.localSignedDistance(l), expected, 1e-12);
+    EXPECT_NEAR(normal.norm(), 1.0, 1e-12);
+    inside += d < 0;
+    // Inside, the gradient jumps where two faces are equally near: skip there.
+    const Eigen::Vector3d gap = (box.half - l.cwiseAbs()).array();
+    std::array<double, 3> sorted{gap[0], gap[1], gap[2]};
+    std::sort(sorted.begin(), sorted.end());
+    if (d < 0 && sorted[1] - sorted[0] < 1e-4) continue;
+    ++smooth;
+    const double h = 1e-7;
+    Eigen::Vector3d numeric;
+    for (int i = 0; i < 3; ++i)
+      numeric[i] = (box.signedDistance(p + h * Eigen::Vector3d::Unit(i)) -
+                    box.signedDistance(p - h * Eigen::Vector3d::Unit(i))) /
+                   (2 * h);
+    EXPECT_LE((numeric - normal).norm(), 1e-5) << l.transpose();
+  }
+  EXPECT_GT(inside, 50);
+  EXPECT_GT(smooth, 1900);
+}
+
+// A box within the reach is given whole, any other obstacle as balls; a
+// floor of any size is one box.
+TEST(Scene, FieldObstaclesGiveBoxesWhole) {
+  Scene scene = Scene::parse(R"({"obstacles": [
+    {"id": "floor", "type": "box", "center": [0, 0, -0.02], "size": [100, 100, 0.02]},
+    {"id": "far", "type": "box", "center": [40, 0, 0], "size": [0.1, 0.1, 0.1]},
+    {"id": "can", "type": "cylinder", "center": [0.5, 0, 0.1], "radius": 0.03, "length": 0.12}
+  ]})",
+                             "inline");
+  const Reach reach{Eigen::Vector3d::Zero(), 1.5};
+  const FieldObstacles field = scene.fieldObstacles(0.02, Scene::kMaxSpheres, reach);
+  ASSERT_EQ(field.boxes.size(), 1u);
+  EXPECT_EQ(field.boxes[0].obstacle, 0);
+  EXPECT_EQ(field.boxes[0].half, Eigen::Vector3d(50, 50, 0.01));
+  const std::vector<Sphere> can = Scene({scene.obstacles()[2]}).spheres(0.02);
+  ASSERT_EQ(field.balls.size(), can.size());
+  for (const Sphere& s : field.balls)
+    EXPECT_EQ(s.obstacle, 2);
+}

@@ -25,12 +25,14 @@ double wrapAngle(double a) {
 
 ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
                                      std::shared_ptr<const ContactLibrary> library,
-                                     std::vector<Sphere> obstacles, const Options& options)
+                                     std::vector<Sphere> obstacles, std::vector<FieldBox> boxes,
+                                     const Options& options)
     : DistanceField(std::move(obstacles)),
       robot_(std::move(robot)),
       library_(std::move(library)),
       contacts_(*robot_, options.selfPairs),
-      options_(options) {
+      options_(options),
+      boxes_(std::move(boxes)) {
   if (library_->robotHash() != robot_->hash() || library_->bodyCount() != contacts_.bodyCount())
     throw Error("ContactLibraryCdf: the contact library was built for another robot than '" +
                 robot_->name() + "'");
@@ -42,6 +44,10 @@ ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
   for (const Sphere& s : this->obstacles())
     if (!s.centre.allFinite() || !(s.radius >= 0))
       throw Error("ContactLibraryCdf: an obstacle ball has a non-finite centre or negative radius");
+  for (const FieldBox& b : boxes_)
+    if (!b.pose.matrix().allFinite() || !b.half.allFinite() || !(b.half.minCoeff() >= 0))
+      throw Error(
+          "ContactLibraryCdf: a box has a non-finite pose or a negative or non-finite size");
   for (int b = 0; b < contacts_.bodyCount(); ++b) {
     Eigen::AlignedBox3d box;
     for (const Capsule& c : contacts_.body(b).capsules)
@@ -102,12 +108,12 @@ void ContactLibraryCdf::makeCells() {
 ContactLibraryCdf::~ContactLibraryCdf() = default;
 
 void ContactLibraryCdf::prepare(FieldWorkspace& ws) const {
-  const std::size_t balls = obstacles().size(), pairs = contacts_.selfPairs().size();
-  ws.clearances.resize(balls * contacts_.bodyCount() + pairs);
-  ws.order.reserve(balls + pairs);
+  const std::size_t terms = obstacleTerms(), pairs = contacts_.selfPairs().size();
+  ws.clearances.resize(terms * contacts_.bodyCount() + pairs);
+  ws.order.reserve(terms + pairs);
   ws.cells.reserve(cells_.size());
-  ws.colliding.reserve(balls);
-  ws.remembered.resize(balls + pairs);
+  ws.colliding.reserve(terms);
+  ws.remembered.resize(terms + pairs);
   // Both rounds' starts: q and up to 4 libraryStarts + 4 stored ones.
   ws.starts.reserve(std::min(4 * options_.libraryStarts + 4, kMaxStarts) + 1);
 }
@@ -119,19 +125,39 @@ void ContactLibraryCdf::starts(const Eigen::VectorXd& q, const Sphere& ball, int
 
 void ContactLibraryCdf::starts(const Eigen::VectorXd& q, const Sphere& ball, int body, int wanted,
                                FieldWorkspace& ws, std::vector<ContactSet::Vector>& out) const {
+  conditionStarts(q, ContactSet::Condition{&ball, body}, wanted, ws, out);
+}
+
+ContactSet::Condition ContactLibraryCdf::condition(std::size_t term, int body) const {
+  const std::size_t balls = obstacles().size();
+  return term < balls ? ContactSet::Condition{&obstacles()[term], body}
+                      : ContactSet::Condition{nullptr, body, &boxes_[term - balls]};
+}
+
+void ContactLibraryCdf::conditionStarts(const Eigen::VectorXd& q, const ContactSet::Condition& c,
+                                        int wanted, FieldWorkspace& ws,
+                                        std::vector<ContactSet::Vector>& out) const {
+  const int body = c.body;
   const int n = contacts_.dimension(body);
   out.clear();
   out.emplace_back(q.head(n));
   if (wanted == 0) return;
-  // The library holds contacts with points: a ball is touched first at its
-  // surface point facing the body, so that point's cell is the one to read.
-  Eigen::Vector3d target = ball.centre;
-  if (ball.radius > 0) {
+  // The library holds contacts with points: a ball or box is touched first
+  // at its surface point facing the body, so that point's cell is the one
+  // to read.
+  Eigen::Vector3d target;
+  if (c.box) {
     contacts_.place(q.data(), ws.robot);
-    Eigen::Vector3d nearest;
-    contacts_.bodyClearance(ball, body, ws.robot, nullptr, nullptr, &nearest);
-    const Eigen::Vector3d towards = nearest - ball.centre;
-    if (towards.norm() > 1e-9) target += ball.radius * towards.normalized();
+    contacts_.bodyClearance(*c.box, body, ws.robot, nullptr, nullptr, &target);
+  } else {
+    target = c.ball->centre;
+    if (c.ball->radius > 0) {
+      contacts_.place(q.data(), ws.robot);
+      Eigen::Vector3d nearest;
+      contacts_.bodyClearance(*c.ball, body, ws.robot, nullptr, nullptr, &nearest);
+      const Eigen::Vector3d towards = nearest - c.ball->centre;
+      if (towards.norm() > 1e-9) target += c.ball->radius * towards.normalized();
+    }
   }
   // The library stores the cell at azimuth 0: compare q turned back by the
   // point's azimuth about joint 0, then turn the chosen ones forward.
@@ -168,16 +194,16 @@ void ContactLibraryCdf::starts(const Eigen::VectorXd& q, const Sphere& ball, int
   }
 }
 
-ContactLibraryCdf::Found ContactLibraryCdf::searchBall(const Eigen::VectorXd& q, std::size_t i,
-                                                       const double* clearances, double bound,
-                                                       const Found* warm,
-                                                       FieldWorkspace& ws) const {
-  const Sphere& ball = obstacles()[i];
+ContactLibraryCdf::Found ContactLibraryCdf::searchObstacle(const Eigen::VectorXd& q, std::size_t i,
+                                                           const double* clearances, double bound,
+                                                           const Found* warm,
+                                                           FieldWorkspace& ws) const {
   const int bodies = contacts_.bodyCount();
   Found best;
   const auto consider = [&](int b, const ContactSet::Vector& start, int iterations) {
-    const ContactSet::Projection p = contacts_.project(q.head(contacts_.dimension(b)), start, ball,
-                                                       b, ws.robot, iterations, options_.tolerance);
+    const ContactSet::Projection p =
+        contacts_.project(q.head(contacts_.dimension(b)), start, condition(i, b), ws.robot,
+                          iterations, options_.tolerance);
     if (p.converged && p.distance < best.distance) best = {p.distance, b, p.q};
   };
   if (warm && warm->body >= 0) consider(warm->body, warm->contact, options_.iterations);
@@ -199,7 +225,7 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchBall(const Eigen::VectorXd& q,
         pruned = lowerBound >= bound;
         break;
       }
-      starts(q, ball, b, stored, ws, ws.starts);
+      conditionStarts(q, condition(i, b), stored, ws, ws.starts);
       for (const ContactSet::Vector& start : ws.starts)
         consider(b, start, iterations);
     }
@@ -218,7 +244,6 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchBall(const Eigen::VectorXd& q,
 ContactLibraryCdf::Found ContactLibraryCdf::searchInside(const Eigen::VectorXd& q, std::size_t i,
                                                          const double* clearances,
                                                          FieldWorkspace& ws) const {
-  const Sphere& ball = obstacles()[i];
   // Leaving the collision means leaving every body q is inside: the distance
   // to the contact set of the deepest is the honest bound.
   Found deepest;
@@ -226,13 +251,14 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchInside(const Eigen::VectorXd& 
   for (int b = 0; b < contacts_.bodyCount(); ++b) {
     if (clearances[b] > 0) continue;
     const ContactSet::Vector query = q.head(contacts_.dimension(b));
+    const ContactSet::Condition c = condition(i, b);
     const ContactSet::Projection p =
-        contacts_.project(query, query, ball, b, ws.robot, options_.iterations, options_.tolerance);
+        contacts_.project(query, query, c, ws.robot, options_.iterations, options_.tolerance);
     // Unconverged: the linearised depth |g| / |grad g| stands in.
     double depth = p.distance;
     if (!p.converged) {
       double gradient[ContactSet::kMax];
-      const double g = contacts_.clearance(query.data(), ball, b, ws.robot, gradient);
+      const double g = contacts_.clearance(c, query.data(), ws.robot, gradient);
       const double norm = Eigen::Map<const Eigen::VectorXd>(gradient, query.size()).norm();
       depth = norm > 1e-12 ? std::abs(g) / norm : 0.0;
     }
@@ -262,9 +288,10 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchPair(const Eigen::VectorXd& q,
 
 void ContactLibraryCdf::report(const Eigen::VectorXd& q, std::size_t term, const Found& found,
                                FieldWorkspace& ws, FieldValue& out) const {
-  const std::size_t balls = obstacles().size();
+  const std::size_t balls = obstacles().size(), terms = obstacleTerms();
   out.obstacle = term < balls ? static_cast<int>(term) : -1;
-  out.selfPair = term < balls ? -1 : static_cast<int>(term - balls);
+  out.box = term >= balls && term < terms ? static_cast<int>(term - balls) : -1;
+  out.selfPair = term < terms ? -1 : static_cast<int>(term - terms);
   out.distance = found.distance;
   out.gradient.setZero(q.size());
   out.link = -1;
@@ -274,13 +301,13 @@ void ContactLibraryCdf::report(const Eigen::VectorXd& q, std::size_t term, const
   if (length > 1e-12)
     out.gradient.head(n) = (found.distance > 0 ? 1.0 : -1.0) * (q.head(n) - found.contact) / length;
   // The link in contact, at the contact configuration.
-  if (term < balls) {
-    contacts_.clearance(found.contact.data(), obstacles()[term], found.body, ws.robot, nullptr,
+  if (term < terms) {
+    contacts_.clearance(condition(term, found.body), found.contact.data(), ws.robot, nullptr,
                         &out.link);
   } else {
     std::pair<int, int> links;
     contacts_.chain().forward(found.contact.data(), n - 1, ws.robot.frames);
-    contacts_.pairClearance(static_cast<int>(term - balls), ws.robot, nullptr, &links);
+    contacts_.pairClearance(static_cast<int>(term - terms), ws.robot, nullptr, &links);
     out.link = links.second;
   }
 }
@@ -288,24 +315,26 @@ void ContactLibraryCdf::report(const Eigen::VectorXd& q, std::size_t term, const
 ContactLibraryCdf::Found ContactLibraryCdf::searchWarm(const Eigen::VectorXd& q, std::size_t term,
                                                        const Found& warm,
                                                        FieldWorkspace& ws) const {
-  const std::size_t balls = obstacles().size();
-  const ContactSet::Condition condition =
-      term < balls ? ContactSet::Condition{&obstacles()[term], warm.body}
-                   : ContactSet::Condition{nullptr, static_cast<int>(term - balls)};
+  const std::size_t terms = obstacleTerms();
+  const ContactSet::Condition c =
+      term < terms ? condition(term, warm.body)
+                   : ContactSet::Condition{nullptr, static_cast<int>(term - terms)};
   const ContactSet::Projection p =
-      contacts_.project(q.head(warm.contact.size()), warm.contact, condition, ws.robot,
-                        options_.iterations, options_.tolerance);
+      contacts_.project(q.head(warm.contact.size()), warm.contact, c, ws.robot, options_.iterations,
+                        options_.tolerance);
   Found found;
   if (p.converged) found = {p.distance, warm.body, p.q, false};
   return found;
 }
 
-double ContactLibraryCdf::ballBound(std::size_t i, FieldWorkspace& ws) const {
+double ContactLibraryCdf::obstacleBound(std::size_t term, FieldWorkspace& ws) const {
   const int bodies = contacts_.bodyCount();
+  const std::size_t balls = obstacles().size();
   double lowerBound = kInf;
   for (int b = 0; b < bodies; ++b) {
-    const double g = contacts_.bodyClearance(obstacles()[i], b, ws.placed);
-    ws.clearances[i * bodies + b] = g;
+    const double g = term < balls ? contacts_.bodyClearance(obstacles()[term], b, ws.placed)
+                                  : contacts_.bodyClearance(boxes_[term - balls], b, ws.placed);
+    ws.clearances[term * bodies + b] = g;
     lowerBound = std::min(lowerBound, g / contacts_.body(b).speedBound);
   }
   return lowerBound;
@@ -313,7 +342,7 @@ double ContactLibraryCdf::ballBound(std::size_t i, FieldWorkspace& ws) const {
 
 double ContactLibraryCdf::pairBound(std::size_t k, FieldWorkspace& ws) const {
   const double g = contacts_.pairClearance(static_cast<int>(k), ws.placed);
-  ws.clearances[obstacles().size() * contacts_.bodyCount() + k] = g;
+  ws.clearances[obstacleTerms() * contacts_.bodyCount() + k] = g;
   return g / contacts_.body(contacts_.selfPairs()[k].distal).speedBound;
 }
 
@@ -344,11 +373,13 @@ void ContactLibraryCdf::placeCells(const Eigen::VectorXd& q, FieldWorkspace& ws)
 }
 
 void ContactLibraryCdf::queueTerms(const Eigen::VectorXd& q, FieldWorkspace& ws) const {
-  const std::size_t balls = obstacles().size(), pairs = contacts_.selfPairs().size();
+  const std::size_t balls = obstacles().size(), terms = obstacleTerms();
   placeCells(q, ws);
   ws.order.clear();
-  for (std::size_t k = 0; k < pairs; ++k)
-    ws.order.emplace_back(pairBound(k, ws), static_cast<int>(balls + k));
+  for (std::size_t term = balls; term < terms; ++term)
+    ws.order.emplace_back(obstacleBound(term, ws), static_cast<int>(term));
+  for (std::size_t k = 0; k < contacts_.selfPairs().size(); ++k)
+    ws.order.emplace_back(pairBound(k, ws), static_cast<int>(terms + k));
   std::make_heap(ws.order.begin(), ws.order.end(), std::greater<>());
 }
 
@@ -359,7 +390,7 @@ double ContactLibraryCdf::leastBound(FieldWorkspace& ws) const {
          (ws.order.empty() || ws.cells.front().first <= ws.order.front().first)) {
     const Cell& cell = takeCell(ws);
     for (int k = cell.first; k < cell.first + cell.count; ++k) {
-      ws.order.emplace_back(ballBound(cellBalls_[k], ws), cellBalls_[k]);
+      ws.order.emplace_back(obstacleBound(cellBalls_[k], ws), cellBalls_[k]);
       std::push_heap(ws.order.begin(), ws.order.end(), std::greater<>());
     }
   }
@@ -379,32 +410,43 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchTerm(const Eigen::VectorXd& q,
                                                        bool inside, double bound, const Found* warm,
                                                        FieldWorkspace& ws) const {
   const int bodies = contacts_.bodyCount();
-  const std::size_t balls = obstacles().size();
-  if (term >= balls)
-    return searchPair(q, term - balls, ws.clearances[balls * bodies + (term - balls)], warm, ws);
+  const std::size_t terms = obstacleTerms();
+  if (term >= terms)
+    return searchPair(q, term - terms, ws.clearances[terms * bodies + (term - terms)], warm, ws);
   const double* clearances = ws.clearances.data() + term * bodies;
   return inside ? searchInside(q, term, clearances, ws)
-                : searchBall(q, term, clearances, bound, warm, ws);
+                : searchObstacle(q, term, clearances, bound, warm, ws);
+}
+
+void ContactLibraryCdf::evaluateTerm(const Eigen::VectorXd& q, std::size_t term, FieldWorkspace& ws,
+                                     FieldValue& out) const {
+  checkWorkspace(ws);
+  contacts_.place(q.data(), ws.placed);
+  bool inside = false;
+  if (term < obstacleTerms()) {
+    obstacleBound(term, ws);
+    const int bodies = contacts_.bodyCount();
+    const double* clearances = ws.clearances.data() + term * bodies;
+    inside = std::any_of(clearances, clearances + bodies, [](double g) { return g <= 0; });
+  } else {
+    pairBound(term - obstacleTerms(), ws);
+  }
+  report(q, term, searchTerm(q, term, inside, kInf, nullptr, ws), ws, out);
 }
 
 void ContactLibraryCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldWorkspace& ws,
                                  FieldValue& out) const {
-  checkWorkspace(ws);
-  contacts_.place(q.data(), ws.placed);
-  ballBound(obstacle, ws);
-  const int bodies = contacts_.bodyCount();
-  const double* clearances = ws.clearances.data() + obstacle * bodies;
-  const bool inside = std::any_of(clearances, clearances + bodies, [](double g) { return g <= 0; });
-  report(q, obstacle, searchTerm(q, obstacle, inside, kInf, nullptr, ws), ws, out);
+  evaluateTerm(q, obstacle, ws, out);
+}
+
+void ContactLibraryCdf::evaluateBox(const Eigen::VectorXd& q, std::size_t k, FieldWorkspace& ws,
+                                    FieldValue& out) const {
+  evaluateTerm(q, obstacles().size() + k, ws, out);
 }
 
 void ContactLibraryCdf::evaluateSelfPair(const Eigen::VectorXd& q, std::size_t k,
                                          FieldWorkspace& ws, FieldValue& out) const {
-  checkWorkspace(ws);
-  contacts_.place(q.data(), ws.placed);
-  const std::size_t term = obstacles().size() + k;
-  pairBound(k, ws);
-  report(q, term, searchTerm(q, term, false, kInf, nullptr, ws), ws, out);
+  evaluateTerm(q, obstacleTerms() + k, ws, out);
 }
 
 void ContactLibraryCdf::nearest(const Eigen::VectorXd& q, FieldWorkspace& ws,
@@ -468,7 +510,7 @@ void ContactLibraryCdf::search(const Eigen::VectorXd& q, FieldWorkspace& ws, boo
   }
   if (best.body < 0 && boundOnly.distance < kInf) best = boundOnly, bestTerm = boundTerm;
   report(q, bestTerm, best, ws, out);
-  if (best.distance == kInf) out.obstacle = out.selfPair = -1;
+  if (best.distance == kInf) out.obstacle = out.box = out.selfPair = -1;
 }
 
 void ContactLibraryCdf::within(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
@@ -508,6 +550,18 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspac
   placeCells(q, ws);
   ws.colliding.clear();
   double radius = kInf;
+  // The boxes first (few, and each may lower the radius that prunes cells).
+  const std::size_t balls = obstacles().size();
+  for (std::size_t k = 0; k < boxes_.size(); ++k) {
+    for (int b = 0; b < bodies; ++b) {
+      const double speed = contacts_.body(b).speedBound;
+      const double sphereGap = boxes_[k].signedDistance(ws.bodyCentres[b]) - bounds_[b].radius;
+      if (sphereGap > 0 && sphereGap / speed >= radius) continue;
+      const double g = contacts_.bodyClearance(boxes_[k], b, ws.placed);
+      radius = std::min(radius, g / speed);
+      if (g <= 0) ws.colliding.push_back(static_cast<int>(balls + k));
+    }
+  }
   while (!ws.cells.empty() && (ws.cells.front().first <= 0 || ws.cells.front().first < radius)) {
     const Cell& cell = takeCell(ws);
     for (int b = 0; b < bodies; ++b) {
@@ -533,12 +587,11 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspac
   }
   std::sort(ws.colliding.begin(), ws.colliding.end());
   ws.colliding.erase(std::unique(ws.colliding.begin(), ws.colliding.end()), ws.colliding.end());
-  double clearances[ContactSet::kMax];
   double depth = 0.0;
   for (int i : ws.colliding) {
-    for (int b = 0; b < bodies; ++b)
-      clearances[b] = contacts_.bodyClearance(obstacles()[i], b, ws.placed);
-    depth = std::min(depth, searchInside(q, i, clearances, ws).distance);
+    obstacleBound(i, ws);
+    depth = std::min(
+        depth, searchInside(q, i, ws.clearances.data() + std::size_t(i) * bodies, ws).distance);
   }
   for (std::size_t k = 0; k < contacts_.selfPairs().size(); ++k) {
     const ContactSet::SelfPair& pair = contacts_.selfPairs()[k];

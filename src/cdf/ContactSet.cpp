@@ -130,9 +130,13 @@ double ContactSet::pairClearance(int k, const Workspace& ws, double* gradient,
   return best;
 }
 
-double ContactSet::clearance(const Condition& c, const double* x, Workspace& ws,
-                             double* gradient) const {
-  if (c.ball) return clearance(x, *c.ball, c.body, ws, gradient);
+double ContactSet::clearance(const Condition& c, const double* x, Workspace& ws, double* gradient,
+                             int* link) const {
+  if (c.ball) return clearance(x, *c.ball, c.body, ws, gradient, link);
+  if (c.box) {
+    chain_.forward(x, body(c.body).joint, ws.frames);
+    return bodyClearance(*c.box, c.body, ws, gradient, link);
+  }
   chain_.forward(x, body(selfPairs_[c.body].distal).joint, ws.frames);
   return pairClearance(c.body, ws, gradient);
 }
@@ -167,6 +171,54 @@ double ContactSet::bodyClearance(const Sphere& ball, int b, const Workspace& ws,
       gradient[j] = -chain_.axis(ws.frames, j).cross(s - ws.frames[j].origin).dot(n);
   }
   return best - ball.radius;
+}
+
+double ContactSet::bodyClearance(const FieldBox& box, int b, const Workspace& ws, double* gradient,
+                                 int* link, Eigen::Vector3d* nearestPoint) const {
+  const CapsuleBody& body = capsules_.bodies()[b];
+  const KinematicChain::Frame& frame = ws.frames[body.joint];
+  double best = std::numeric_limits<double>::infinity();
+  const Capsule* nearest = nullptr;
+  Eigen::Vector3d axisPoint = Eigen::Vector3d::Zero();
+  for (const Capsule& c : body.capsules) {
+    // The axis in the box's frame, where its distance is that of the origin's box.
+    const Eigen::Vector3d a = frame * c.a, d = frame * c.b - a;
+    const Eigen::Vector3d la = box.pose.inverse() * a, ld = box.pose.linear().transpose() * d;
+    const auto distanceAt = [&](double t) { return box.localSignedDistance(la + t * ld); };
+    // Golden section on t in [0, 1]: 48 steps leave an interval of 1e-10.
+    constexpr double shrink = 0.6180339887498949;
+    double lo = 0.0, hi = 1.0;
+    double t1 = hi - shrink * (hi - lo), t2 = lo + shrink * (hi - lo);
+    double f1 = distanceAt(t1), f2 = distanceAt(t2);
+    for (int k = 0; k < 48; ++k) {
+      if (f1 <= f2) {
+        hi = t2, t2 = t1, f2 = f1;
+        t1 = hi - shrink * (hi - lo);
+        f1 = distanceAt(t1);
+      } else {
+        lo = t1, t1 = t2, f1 = f2;
+        t2 = lo + shrink * (hi - lo);
+        f2 = distanceAt(t2);
+      }
+    }
+    // The ends too: the minimum of a convex function on [0, 1] may sit there.
+    double t = f1 <= f2 ? t1 : t2, f = std::min(f1, f2);
+    for (const double end : {0.0, 1.0}) {
+      const double fe = distanceAt(end);
+      if (fe < f) f = fe, t = end;
+    }
+    if (f - c.radius < best) best = f - c.radius, nearest = &c, axisPoint = a + t * d;
+  }
+  if (link) *link = nearest->link;
+  Eigen::Vector3d n;
+  const double depth = box.signedDistance(axisPoint, &n);
+  if (nearestPoint) *nearestPoint = axisPoint - depth * n;
+  if (gradient) {
+    // Envelope theorem, as for a ball: the nearest axis point moving along n.
+    for (int j = 0; j <= body.joint; ++j)
+      gradient[j] = chain_.axis(ws.frames, j).cross(axisPoint - ws.frames[j].origin).dot(n);
+  }
+  return best;
 }
 
 double ContactSet::clearance(const double* q, const Sphere& ball, int b, Workspace& ws,

@@ -91,15 +91,20 @@ DistanceFields fieldsFor(const Problem& p, const ProblemOptions& options) {
                 std::to_string(p.robot->dof()) +
                 " joints) needs a contact library (ProblemOptions::library)");
   // Only surfaces within the robot's reach get balls: a floor of any size
-  // costs the field the disc the arm can touch.
-  std::vector<Sphere> balls =
-      p.scene.spheres(Scene::kSpacing, Scene::kMaxSpheres, fieldReach(*p.robot));
+  // costs the field the disc the arm can touch. The contact-library field
+  // takes boxes whole (one term a box); the grid field, balls only.
+  const Reach reach = fieldReach(*p.robot);
   DistanceFields fields;
-  if (p.robot->dof() == 2)
-    fields.push_back(std::make_shared<GridCdf>(p.robot, std::move(balls), options.gridResolution));
-  else
-    fields.push_back(
-        std::make_shared<ContactLibraryCdf>(p.robot, options.library, std::move(balls)));
+  if (p.robot->dof() == 2) {
+    fields.push_back(std::make_shared<GridCdf>(
+        p.robot, p.scene.spheres(Scene::kSpacing, Scene::kMaxSpheres, reach),
+        options.gridResolution));
+  } else {
+    FieldObstacles obstacles = p.scene.fieldObstacles(Scene::kSpacing, Scene::kMaxSpheres, reach);
+    fields.push_back(std::make_shared<ContactLibraryCdf>(
+        p.robot, options.library, std::move(obstacles.balls), std::move(obstacles.boxes),
+        ContactLibraryCdf::Options()));
+  }
   if (!selfPairs.empty()) {
     ContactLibraryCdf::Options self;
     self.selfPairs = selfPairs;

@@ -590,14 +590,48 @@ std::vector<Sphere> Scene::spheres(double spacing, std::size_t maxSpheres) const
 
 std::vector<Sphere> Scene::spheres(double spacing, std::size_t maxSpheres,
                                    const Reach& reach) const {
+  return balls(spacing, maxSpheres, reach, true);
+}
+
+FieldObstacles Scene::fieldObstacles(double spacing, std::size_t maxSpheres,
+                                     const Reach& reach) const {
+  FieldObstacles out{balls(spacing, maxSpheres, reach, false), {}};
+  for (std::size_t i = 0; i < obstacles_.size(); ++i) {
+    const Obstacle& o = obstacles_[i];
+    if (o.type != Obstacle::Type::Box || !reach.touches(o.pose.translation(), o.size.norm() / 2))
+      continue;
+    out.boxes.push_back({o.pose, o.size / 2, static_cast<int>(i)});
+  }
+  return out;
+}
+
+double FieldBox::signedDistance(const Eigen::Vector3d& p, Eigen::Vector3d* normal) const {
+  const Eigen::Vector3d local = pose.inverse() * p;
+  const Eigen::Vector3d excess = local.cwiseAbs() - half;
+  if ((excess.array() > 0).any()) {
+    const Eigen::Vector3d out = excess.cwiseMax(0.0).cwiseProduct(local.cwiseSign());
+    const double d = out.norm();
+    if (normal) *normal = pose.linear() * (out / d);
+    return d;
+  }
+  int face;
+  const double d = excess.maxCoeff(&face);
+  if (normal) *normal = pose.linear().col(face) * (local[face] < 0 ? -1.0 : 1.0);
+  return d;
+}
+
+std::vector<Sphere> Scene::balls(double spacing, std::size_t maxSpheres, const Reach& reach,
+                                 bool boxes) const {
   if (!(spacing > 0.0 && std::isfinite(spacing)))
     throw Error("Scene::spheres: spacing must be positive and finite, got " +
                 std::to_string(spacing));
   if (!reach.centre.allFinite() || !(reach.radius > 0))
     throw Error("Scene::spheres: the reach needs a finite centre and a positive radius");
+  const auto skipped = [&](const Obstacle& o) { return !boxes && o.type == Obstacle::Type::Box; };
   double total = 0;
   for (std::size_t i = 0; i < obstacles_.size(); ++i) {
     const Obstacle& o = obstacles_[i];
+    if (skipped(o)) continue;
     SurfaceBalls counter(spacing, reach, static_cast<int>(i), nullptr);
     addObstacle(o, counter);
     const double count = counter.count();
@@ -614,8 +648,9 @@ std::vector<Sphere> Scene::spheres(double spacing, std::size_t maxSpheres,
   std::vector<Sphere> out;
   out.reserve(static_cast<std::size_t>(total));
   for (std::size_t i = 0; i < obstacles_.size(); ++i) {
-    SurfaceBalls balls(spacing, reach, static_cast<int>(i), &out);
-    addObstacle(obstacles_[i], balls);
+    if (skipped(obstacles_[i])) continue;
+    SurfaceBalls surface(spacing, reach, static_cast<int>(i), &out);
+    addObstacle(obstacles_[i], surface);
   }
   return out;
 }

@@ -26,6 +26,8 @@ namespace cdf_mppi {
 /// answers with it only when nothing with a contact is nearer. A q in
 /// collision gets minus the distance to leave the deepest body it is in. Balls of radius r are
 /// handled exactly (the paper uses points; its future work asks for balls).
+/// Boxes (FieldBox) are terms as balls are, by their exact distance to the
+/// bodies: a table top is one term, where balls on it would be thousands.
 ///
 /// A query's cost does not grow with the balls far from the robot: the balls
 /// are grouped into cubes (Options::cellSize), and a cube's balls get their
@@ -56,7 +58,12 @@ class ContactLibraryCdf : public DistanceField {
 
   ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
                     std::shared_ptr<const ContactLibrary> library, std::vector<Sphere> obstacles,
-                    const Options& options);
+                    std::vector<FieldBox> boxes, const Options& options);
+  ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
+                    std::shared_ptr<const ContactLibrary> library, std::vector<Sphere> obstacles,
+                    const Options& options)
+      : ContactLibraryCdf(std::move(robot), std::move(library), std::move(obstacles), {}, options) {
+  }
   ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
                     std::shared_ptr<const ContactLibrary> library, std::vector<Sphere> obstacles)
       : ContactLibraryCdf(std::move(robot), std::move(library), std::move(obstacles), Options()) {}
@@ -80,6 +87,11 @@ class ContactLibraryCdf : public DistanceField {
   double certifiedDistance(const Eigen::VectorXd& q, FieldWorkspace& ws) const override;
 
   const ContactSet& contacts() const { return contacts_; }
+  /// The boxes, besides the balls of obstacles() (FieldValue::box indexes them).
+  const std::vector<FieldBox>& boxes() const { return boxes_; }
+  /// The field of box k alone.
+  void evaluateBox(const Eigen::VectorXd& q, std::size_t k, FieldWorkspace& ws,
+                   FieldValue& out) const;
   /// The field of self pair k alone (FieldValue::selfPair = k).
   void evaluateSelfPair(const Eigen::VectorXd& q, std::size_t k, FieldWorkspace& ws,
                         FieldValue& out) const;
@@ -124,8 +136,16 @@ class ContactLibraryCdf : public DistanceField {
   double leastBound(FieldWorkspace& ws) const;
   /// Takes the term of leastBound() out of the queue; false when none is left.
   bool takeTerm(FieldWorkspace& ws, std::pair<double, int>& term) const;
-  /// Every body's clearance of ball i into ws.clearances; their least bound.
-  double ballBound(std::size_t i, FieldWorkspace& ws) const;
+  /// Terms: the balls, then the boxes (obstacle terms), then the self pairs.
+  std::size_t obstacleTerms() const { return obstacles().size() + boxes_.size(); }
+  /// The contact set of obstacle term `term` and body b.
+  ContactSet::Condition condition(std::size_t term, int body) const;
+  /// starts() for any obstacle term's condition.
+  void conditionStarts(const Eigen::VectorXd& q, const ContactSet::Condition& c, int stored,
+                       FieldWorkspace& ws, std::vector<ContactSet::Vector>& out) const;
+  /// Every body's clearance of obstacle term `term` into ws.clearances,
+  /// from ws.placed; their least bound.
+  double obstacleBound(std::size_t term, FieldWorkspace& ws) const;
   /// Self pair k's clearance into ws.clearances; its bound.
   double pairBound(std::size_t k, FieldWorkspace& ws) const;
   /// Takes the cell of the least bound off ws.cells (not empty).
@@ -133,12 +153,14 @@ class ContactLibraryCdf : public DistanceField {
   /// The least over bodies of the gap between the spheres of a cell and a
   /// body, over its speed bound (a lower bound of its balls' bounds).
   double cellBound(const Cell& cell, const FieldWorkspace& ws) const;
-  /// Term: a ball (index < obstacles().size()) or a self pair after them.
-  /// Reads the clearances placeAndBound left in ws.
+  /// The field of one term alone (evaluate, evaluateBox, evaluateSelfPair).
+  void evaluateTerm(const Eigen::VectorXd& q, std::size_t term, FieldWorkspace& ws,
+                    FieldValue& out) const;
+  /// Any term; reads the clearances obstacleBound or pairBound left in ws.
   Found searchTerm(const Eigen::VectorXd& q, std::size_t term, bool inside, double bound,
                    const Found* warm, FieldWorkspace& ws) const;
-  Found searchBall(const Eigen::VectorXd& q, std::size_t i, const double* clearances, double bound,
-                   const Found* warm, FieldWorkspace& ws) const;
+  Found searchObstacle(const Eigen::VectorXd& q, std::size_t i, const double* clearances,
+                       double bound, const Found* warm, FieldWorkspace& ws) const;
   Found searchInside(const Eigen::VectorXd& q, std::size_t i, const double* clearances,
                      FieldWorkspace& ws) const;
   Found searchPair(const Eigen::VectorXd& q, std::size_t k, double clearance, const Found* warm,
@@ -153,6 +175,7 @@ class ContactLibraryCdf : public DistanceField {
   std::shared_ptr<const ContactLibrary> library_;
   ContactSet contacts_;
   Options options_;
+  std::vector<FieldBox> boxes_;
   std::vector<BoundingSphere> bounds_;  // per body
   BoundingSphere staticBound_;          // of the links no joint moves, base frame
   std::vector<Cell> cells_;

@@ -54,10 +54,13 @@ class ContactSet {
     std::vector<std::pair<int, int>> capsules;  // (index in proximal, index in distal)
   };
 
-  /// What a contact set is defined by: a ball touching a body, or a self pair touching.
+  /// What a contact set is defined by: a ball or a box touching a body, or a
+  /// self pair touching.
   struct Condition {
-    const Sphere* ball = nullptr;  ///< the ball; null for a self pair
-    int body = -1;                 ///< body for a ball, self pair index otherwise
+    const Sphere* ball = nullptr;   ///< the ball, or null
+    int body = -1;                  ///< body for a ball or box, self pair index otherwise
+    const FieldBox* box = nullptr;  ///< the box, or null (then a self pair when ball is)
+    bool obstacle() const { return ball || box; }
   };
 
   /// `selfPairs`: link pairs whose contact counts as self-collision (the
@@ -88,6 +91,14 @@ class ContactSet {
   double bodyClearance(const Sphere& ball, int b, const Workspace& ws, double* gradient = nullptr,
                        int* link = nullptr, Eigen::Vector3d* nearest = nullptr) const;
 
+  /// g of body b against a box, as bodyClearance of a ball: the least over
+  /// the body's capsules of the box's signed distance along the capsule's
+  /// axis (a convex function of the axis parameter, minimised by golden
+  /// section) less its radius; `nearest` receives the box's surface point
+  /// nearest the body (world frame).
+  double bodyClearance(const FieldBox& box, int b, const Workspace& ws, double* gradient = nullptr,
+                       int* link = nullptr, Eigen::Vector3d* nearest = nullptr) const;
+
   const std::vector<SelfPair>& selfPairs() const { return selfPairs_; }
   /// Capsules of the links no joint moves, in the base frame.
   const std::vector<Capsule>& staticCapsules() const { return static_; }
@@ -97,11 +108,12 @@ class ContactSet {
                        std::pair<int, int>* links = nullptr) const;
   /// Coordinates a condition's configurations have.
   int dimension(const Condition& c) const {
-    return dimension(c.ball ? c.body : selfPairs_[c.body].distal);
+    return dimension(c.obstacle() ? c.body : selfPairs_[c.body].distal);
   }
-  /// g of a condition at x (dimension(c) coordinates, places ws).
-  double clearance(const Condition& c, const double* x, Workspace& ws,
-                   double* gradient = nullptr) const;
+  /// g of a condition at x (dimension(c) coordinates, places ws); `link`
+  /// receives the link in contact for a ball or box.
+  double clearance(const Condition& c, const double* x, Workspace& ws, double* gradient = nullptr,
+                   int* link = nullptr) const;
 
   /// Projects `query` (dimension(c) coordinates) onto the condition's contact
   /// set, starting from `start`. Any converged result lies on the set, so its

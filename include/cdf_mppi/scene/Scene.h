@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -34,6 +35,32 @@ struct Sphere {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   double radius = 0.0;
   int obstacle = -1;  ///< index of the scene obstacle it stands for
+};
+
+/// A box the distance field sees whole, by its exact distance: as balls on
+/// its faces, a table top within a Panda's reach costs the field some
+/// 15 000 terms, each its own projection; as itself, one.
+struct FieldBox {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< centre and orientation
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();          ///< half extents (m)
+  int obstacle = -1;  ///< index of the scene obstacle it stands for
+
+  /// Signed distance (m) from p to the box's surface, negative inside;
+  /// `normal` (if given) receives its gradient, the unit outward direction
+  /// at the nearest surface point (the nearest face's normal inside).
+  double signedDistance(const Eigen::Vector3d& p, Eigen::Vector3d* normal = nullptr) const;
+  /// signedDistance() of a point given in the box's own frame.
+  double localSignedDistance(const Eigen::Vector3d& local) const {
+    const Eigen::Vector3d excess = local.cwiseAbs() - half;
+    return excess.cwiseMax(0.0).norm() + std::min(excess.maxCoeff(), 0.0);
+  }
+};
+
+/// What the contact-library field is given of a scene: boxes whole, every
+/// other obstacle as balls (Scene::fieldObstacles).
+struct FieldObstacles {
+  std::vector<Sphere> balls;
+  std::vector<FieldBox> boxes;
 };
 
 /// A ball of space that holds every point a robot's field bodies can reach
@@ -134,8 +161,16 @@ class Scene {
   /// reach's radius; a Panda's 1.2 m reach and 2 cm: 15 600). The balls kept
   /// are those spheres() makes at the same places.
   std::vector<Sphere> spheres(double spacing, std::size_t maxSpheres, const Reach& reach) const;
+  /// The boxes that may touch `reach` as FieldBox, the other obstacles as
+  /// spheres(spacing, maxSpheres, reach) makes them: for a field that takes
+  /// boxes whole (ContactLibraryCdf), whose work then does not grow with a
+  /// box's size.
+  FieldObstacles fieldObstacles(double spacing, std::size_t maxSpheres, const Reach& reach) const;
 
  private:
+  /// spheres(), the boxes left out when `boxes` is false.
+  std::vector<Sphere> balls(double spacing, std::size_t maxSpheres, const Reach& reach,
+                            bool boxes) const;
   std::vector<Obstacle> obstacles_;
   // For add(): a scan of obstacles_ for each made n obstacles cost n^2 / 2
   // comparisons (50000 took 3 s to load, a million would take 20 minutes).
