@@ -63,13 +63,13 @@ struct Setup {
 /// `cellSize`: ContactLibraryCdf::Options's (infinite: every ball at every query).
 DistanceFields pandaFields(const co::Problem& problem, std::vector<Sphere> points,
                            double cellSize = ContactLibraryCdf::Options().cellSize,
-                           std::vector<FieldBox> boxes = {}) {
+                           std::vector<FieldSolid> solids = {}) {
   const std::shared_ptr<const ContactLibrary>& library = pandaLibrary();
   ContactLibraryCdf::Options self, obstacles;
   self.selfPairs = problem.makeChecker()->selfCollisionPairs();
   obstacles.cellSize = cellSize;
   return {std::make_shared<ContactLibraryCdf>(problem.robot, library, std::move(points),
-                                              std::move(boxes), obstacles),
+                                              std::move(solids), obstacles),
           std::make_shared<ContactLibraryCdf>(problem.robot, library, std::vector<Sphere>{}, self)};
 }
 
@@ -397,7 +397,7 @@ nlohmann::json floorTable() {
                                                          fieldReach(*s.problem.robot));
     const Setup boxed{s.problem,
                       pandaFields(s.problem, balls, ContactLibraryCdf::Options().cellSize,
-                                  std::move(whole.boxes)),
+                                  std::move(whole.solids)),
                       s.parameters};
     const long count = static_cast<long>(points.size());
     const auto [perStep, fieldUs] = stepAndQuery(floored);

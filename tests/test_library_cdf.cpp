@@ -381,14 +381,18 @@ TEST(ContactLibraryCdf, CellsGiveTheAnswersOfVisitingEveryBall) {
     balls.push_back(pointNearTheArm(*arm.robot, rng, 0.15));
   ContactLibraryCdf::Options every;
   every.cellSize = std::numeric_limits<double>::infinity();
-  // And a box term, queued beside the cells.
-  FieldBox shelf;
+  // And a box's and a cylinder's terms, queued beside the cells.
+  FieldSolid shelf, can;
   shelf.pose.translation() = Eigen::Vector3d(0.3, -0.4, 0.6);
   shelf.half = Eigen::Vector3d(0.15, 0.1, 0.01);
-  const auto cells = std::make_shared<ContactLibraryCdf>(
-      arm.robot, arm.library, balls, std::vector<FieldBox>{shelf}, ContactLibraryCdf::Options());
-  const auto plain = std::make_shared<ContactLibraryCdf>(arm.robot, arm.library, balls,
-                                                         std::vector<FieldBox>{shelf}, every);
+  can.type = FieldSolid::Type::Cylinder;
+  can.pose.translation() = Eigen::Vector3d(0.5, 0.3, 0.2);
+  can.half = Eigen::Vector3d(0.03, 0.03, 0.06);
+  const auto cells = std::make_shared<ContactLibraryCdf>(arm.robot, arm.library, balls,
+                                                         std::vector<FieldSolid>{shelf, can},
+                                                         ContactLibraryCdf::Options());
+  const auto plain = std::make_shared<ContactLibraryCdf>(
+      arm.robot, arm.library, balls, std::vector<FieldSolid>{shelf, can}, every);
   FieldWorkspace wc = cells->makeWorkspace(), wp = plain->makeWorkspace();
   FieldValue a, b;
   std::vector<FieldValue> nearA, nearB;
@@ -398,7 +402,7 @@ TEST(ContactLibraryCdf, CellsGiveTheAnswersOfVisitingEveryBall) {
     plain->nearest(q, wp, b);
     EXPECT_EQ(a.distance, b.distance) << q.transpose();
     EXPECT_EQ(a.obstacle, b.obstacle);
-    EXPECT_EQ(a.box, b.box);
+    EXPECT_EQ(a.solid, b.solid);
     EXPECT_LE((a.gradient - b.gradient).norm(), 1e-12);
     EXPECT_EQ(cells->certifiedDistance(q, wc), plain->certifiedDistance(q, wp));
     double certifiedA = 0, certifiedB = 0;
@@ -434,22 +438,41 @@ TEST(ContactLibraryCdf, CellsGiveTheAnswersOfVisitingEveryBall) {
 
 namespace {
 
-/// A box of random size (2 to 12 cm a side) and orientation around a point
-/// of the Panda's hand or link 5 at a random configuration.
-FieldBox boxNearTheArm(const RobotModel& robot, std::mt19937& rng) {
+/// A solid or a cylinder (every other draw) of random size (2 to 12 cm
+/// across) and orientation around a point of the Panda's hand or link 5 at
+/// a random configuration.
+FieldSolid solidNearTheArm(const RobotModel& robot, std::mt19937& rng) {
   std::uniform_real_distribution<double> side(0.01, 0.06), unit(-1.0, 1.0);
-  FieldBox box;
-  box.pose = Eigen::Translation3d(pointNearTheArm(robot, rng, 0.1).centre) *
-             Eigen::AngleAxisd(M_PI * unit(rng),
-                               Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized());
-  box.half = Eigen::Vector3d(side(rng), side(rng), side(rng));
-  return box;
+  FieldSolid solid;
+  solid.type = rng() % 2 ? FieldSolid::Type::Box : FieldSolid::Type::Cylinder;
+  solid.pose = Eigen::Translation3d(pointNearTheArm(robot, rng, 0.1).centre) *
+               Eigen::AngleAxisd(M_PI * unit(rng),
+                                 Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized());
+  solid.half = Eigen::Vector3d(side(rng), side(rng), side(rng));
+  if (solid.type == FieldSolid::Type::Cylinder) solid.half.y() = solid.half.x();
+  return solid;
 }
 
-/// The least over body b's capsules of the box's distance along the axis,
+/// The scene obstacle a solid stands for.
+Obstacle obstacleOf(const FieldSolid& solid) {
+  Obstacle o;
+  o.id = "solid";
+  o.pose = solid.pose;
+  if (solid.type == FieldSolid::Type::Box) {
+    o.type = Obstacle::Type::Box;
+    o.size = 2 * solid.half;
+  } else {
+    o.type = Obstacle::Type::Cylinder;
+    o.radius = solid.half.x();
+    o.length = 2 * solid.half.z();
+  }
+  return o;
+}
+
+/// The least over body b's capsules of the solid's distance along the axis,
 /// sampled at 4001 points, less the radius: at most some 4e-5 m above the
 /// exact value (axes under 0.3 m).
-double sampledClearance(const ContactSet& contacts, const FieldBox& box, int b,
+double sampledClearance(const ContactSet& contacts, const FieldSolid& solid, int b,
                         const ContactSet::Workspace& ws) {
   const CapsuleBody& body = contacts.body(b);
   const KinematicChain::Frame& frame = ws.frames[body.joint];
@@ -457,28 +480,28 @@ double sampledClearance(const ContactSet& contacts, const FieldBox& box, int b,
   for (const Capsule& c : body.capsules)
     for (int k = 0; k <= 4000; ++k) {
       const Eigen::Vector3d p = frame * (c.a + (k / 4000.0) * (c.b - c.a));
-      best = std::min(best, box.signedDistance(p) - c.radius);
+      best = std::min(best, solid.signedDistance(p) - c.radius);
     }
   return best;
 }
 
 }  // namespace
 
-// A body's clearance of a box is the capsules' least distance to it, and its
+// A body's clearance of a solid is the capsules' least distance to it, and its
 // gradient that of the clearance (central differences, where smooth).
-TEST(ContactSet, ABodysClearanceOfABoxIsItsCapsulesLeastDistance) {
+TEST(ContactSet, ABodysClearanceOfASolidIsItsCapsulesLeastDistance) {
   const Arm& arm = panda();
   const ContactSet contacts(*arm.robot);
   ContactSet::Workspace ws;
   std::mt19937 rng(31);
   int compared = 0, smooth = 0, agreeing = 0;
   for (int trial = 0; trial < 60; ++trial) {
-    const FieldBox box = boxNearTheArm(*arm.robot, rng);
+    const FieldSolid solid = solidNearTheArm(*arm.robot, rng);
     const Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
     contacts.place(q.data(), ws);
     for (int b = 0; b < contacts.bodyCount(); ++b) {
-      const double g = contacts.bodyClearance(box, b, ws);
-      const double sampled = sampledClearance(contacts, box, b, ws);
+      const double g = contacts.bodyClearance(solid, b, ws);
+      const double sampled = sampledClearance(contacts, solid, b, ws);
       EXPECT_LE(g, sampled + 1e-9);
       EXPECT_GE(g, sampled - 1e-4);
       ++compared;
@@ -486,12 +509,12 @@ TEST(ContactSet, ABodysClearanceOfABoxIsItsCapsulesLeastDistance) {
       ++smooth;
       double gradient[ContactSet::kMax];
       const int n = contacts.dimension(b);
-      contacts.clearance(ContactSet::Condition{nullptr, b, &box}, q.data(), ws, gradient);
+      contacts.clearance(ContactSet::Condition{nullptr, b, &solid}, q.data(), ws, gradient);
       Eigen::VectorXd numeric(n);
       for (int j = 0; j < n; ++j) {
         Eigen::VectorXd ahead = q, behind = q;
         ahead[j] += 1e-6, behind[j] -= 1e-6;
-        const ContactSet::Condition c{nullptr, b, &box};
+        const ContactSet::Condition c{nullptr, b, &solid};
         numeric[j] =
             (contacts.clearance(c, ahead.data(), ws) - contacts.clearance(c, behind.data(), ws)) /
             2e-6;
@@ -505,30 +528,26 @@ TEST(ContactSet, ABodysClearanceOfABoxIsItsCapsulesLeastDistance) {
   EXPECT_GT(agreeing, 0.9 * smooth) << agreeing << " of " << smooth;
 }
 
-// A box term against bare points on its faces at 1 cm: the same field, up
+// A solid term against bare points on its surface at 1 cm: the same field, up
 // to the points' spacing and the basins either search misses. Its
 // gradient has unit norm and the field's slope along it is one.
-TEST(ContactLibraryCdf, ABoxIsTheLimitOfPointsOnItsFaces) {
+TEST(ContactLibraryCdf, ASolidIsTheLimitOfPointsOnItsSurface) {
   const Arm& arm = panda();
   std::mt19937 rng(32);
   int tested = 0, close = 0, sloped = 0;
   for (int trial = 0; trial < 30; ++trial) {
-    const FieldBox box = boxNearTheArm(*arm.robot, rng);
-    Obstacle o;
-    o.id = "box";
-    o.type = Obstacle::Type::Box;
-    o.pose = box.pose;
-    o.size = 2 * box.half;
-    std::vector<Sphere> points = Scene({o}).spheres(0.01);
+    const FieldSolid solid = solidNearTheArm(*arm.robot, rng);
+    std::vector<Sphere> points = Scene({obstacleOf(solid)}).spheres(0.01);
     for (Sphere& p : points)
       p.radius = 0.0;
-    const ContactLibraryCdf whole(arm.robot, arm.library, {}, {box}, ContactLibraryCdf::Options());
+    const ContactLibraryCdf whole(arm.robot, arm.library, {}, {solid},
+                                  ContactLibraryCdf::Options());
     const ContactLibraryCdf sampled(arm.robot, arm.library, points);
     const Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
     const FieldValue v = whole.nearest(q);
     if (!(v.distance > 0.02 && v.distance < 1.5)) continue;
     ++tested;
-    EXPECT_EQ(v.box, 0);
+    EXPECT_EQ(v.solid, 0);
     EXPECT_EQ(v.obstacle, -1);
     EXPECT_NEAR(v.gradient.norm(), 1.0, 1e-9);
     close += std::abs(v.distance - sampled.nearest(q).distance) < 0.02;
@@ -539,9 +558,9 @@ TEST(ContactLibraryCdf, ABoxIsTheLimitOfPointsOnItsFaces) {
   EXPECT_GE(sloped, 0.8 * tested) << sloped << " of " << tested;
 }
 
-// As for balls: negative exactly where a body is inside the box, and never
-// free where the exact checker, on the meshes, finds the box.
-TEST(ContactLibraryCdf, ABoxsSignIsItsBodiesAndCoversTheExactChecker) {
+// As for balls: negative exactly where a body is inside the solid, and never
+// free where the exact checker, on the meshes, finds the solid.
+TEST(ContactLibraryCdf, ASolidsSignIsItsBodiesAndCoversTheExactChecker) {
   const Arm& arm = panda();
   CollisionChecker::Options noSelf;
   noSelf.selfCollision = false;
@@ -554,16 +573,18 @@ TEST(ContactLibraryCdf, ABoxsSignIsItsBodiesAndCoversTheExactChecker) {
     const Eigen::VectorXd q0 = test::randomConfiguration(*arm.robot, rng);
     const Eigen::VectorXd q1 = test::randomConfiguration(*arm.robot, rng);
     const int hand = arm.robot->findLink("panda_hand");
-    FieldBox box;
-    box.pose = arm.robot->forwardKinematics(q1)[hand];
-    box.half = Eigen::Vector3d(0.02, 0.03, 0.01);
-    const ContactLibraryCdf field(arm.robot, arm.library, {}, {box}, ContactLibraryCdf::Options());
+    FieldSolid solid;
+    solid.type = trial % 2 ? FieldSolid::Type::Box : FieldSolid::Type::Cylinder;
+    solid.pose = arm.robot->forwardKinematics(q1)[hand];
+    solid.half = Eigen::Vector3d(0.02, trial % 2 ? 0.03 : 0.02, 0.01);
+    const ContactLibraryCdf field(arm.robot, arm.library, {}, {solid},
+                                  ContactLibraryCdf::Options());
     FieldWorkspace fieldWs = field.makeWorkspace();
-    checker.setObstacles({{Shape::box(2 * box.half), box.pose, "box"}});
+    checker.setObstacles(Scene({obstacleOf(solid)}).collisionShapes());
     const auto insideBodies = [&](const Eigen::VectorXd& q) {
       contacts.place(q.data(), ws);
       for (int b = 0; b < contacts.bodyCount(); ++b)
-        if (sampledClearance(contacts, box, b, ws) < 0) return true;
+        if (sampledClearance(contacts, solid, b, ws) < 0) return true;
       return false;
     };
     if (insideBodies(q0)) continue;

@@ -317,62 +317,93 @@ TEST(PointClouds, ATabletopCloudLoadsThinsAndPlans) {
                                    problem.checkResolution));
 }
 
-// The box's distance against Eigen's exterior distance outside and the
-// nearest face inside, and its normal against central differences.
-TEST(FieldBox, SignedDistanceIsExactAndItsNormalIsItsGradient) {
-  FieldBox box;
-  box.pose = Eigen::Translation3d(0.3, -0.1, 0.2) *
-             Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
-  box.half = Eigen::Vector3d(0.2, 0.05, 0.1);
-  const Eigen::AlignedBox3d local(-box.half, box.half);
-  std::mt19937 rng(9);
-  std::uniform_real_distribution<double> unit(-0.25, 0.25);
-  int inside = 0, smooth = 0;
-  for (int k = 0; k < 2000; ++k) {
-    const Eigen::Vector3d p = box.pose * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
-    const Eigen::Vector3d l = box.pose.inverse() * p;
-    const double expected =
-        local.contains(l) ? -(box.half - l.cwiseAbs()).minCoeff() : local.exteriorDistance(l);
-    Eigen::Vector3d normal;
-    const double d = box.signedDistance(p, &normal);
-    EXPECT_NEAR(d, expected, 1e-12) << l.transpose();
-    EXPECT_NEAR(box.localSignedDistance(l), expected, 1e-12);
-    EXPECT_NEAR(normal.norm(), 1.0, 1e-12);
-    inside += d < 0;
-    // Inside, the gradient jumps where two faces are equally near: skip there.
-    const Eigen::Vector3d gap = (box.half - l.cwiseAbs()).array();
-    std::array<double, 3> sorted{gap[0], gap[1], gap[2]};
-    std::sort(sorted.begin(), sorted.end());
-    if (d < 0 && sorted[1] - sorted[0] < 1e-4) continue;
-    ++smooth;
-    const double h = 1e-7;
-    Eigen::Vector3d numeric;
-    for (int i = 0; i < 3; ++i)
-      numeric[i] = (box.signedDistance(p + h * Eigen::Vector3d::Unit(i)) -
-                    box.signedDistance(p - h * Eigen::Vector3d::Unit(i))) /
-                   (2 * h);
-    EXPECT_LE((numeric - normal).norm(), 1e-5) << l.transpose();
+namespace {
+
+/// A solid's distance as the distance to its nearest point (the point
+/// clamped into it) outside and to its nearest face inside.
+double clampedDistance(const FieldSolid& solid, const Eigen::Vector3d& local) {
+  if (solid.type == FieldSolid::Type::Box) {
+    const Eigen::AlignedBox3d box(-solid.half, solid.half);
+    return box.contains(local) ? -(solid.half - local.cwiseAbs()).minCoeff()
+                               : box.exteriorDistance(local);
   }
-  EXPECT_GT(inside, 50);
-  EXPECT_GT(smooth, 1900);
+  const double radial = local.head<2>().norm(), r = solid.half.x(), h = solid.half.z();
+  if (radial <= r && std::abs(local.z()) <= h)
+    return -std::min(r - radial, h - std::abs(local.z()));
+  Eigen::Vector3d nearest = local;
+  if (radial > r) nearest.head<2>() *= r / radial;
+  nearest.z() = std::clamp(local.z(), -h, h);
+  return (local - nearest).norm();
 }
 
-// A box within the reach is given whole, any other obstacle as balls; a
-// floor of any size is one box.
-TEST(Scene, FieldObstaclesGiveBoxesWhole) {
+}  // namespace
+
+// A box's and a cylinder's distance against the distance to the clamped
+// point, and the normal against central differences.
+TEST(FieldSolid, SignedDistanceIsExactAndItsNormalIsItsGradient) {
+  for (const FieldSolid::Type type : {FieldSolid::Type::Box, FieldSolid::Type::Cylinder}) {
+    FieldSolid solid;
+    solid.type = type;
+    solid.pose = Eigen::Translation3d(0.3, -0.1, 0.2) *
+                 Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
+    solid.half = type == FieldSolid::Type::Box ? Eigen::Vector3d(0.2, 0.05, 0.1)
+                                               : Eigen::Vector3d(0.08, 0.08, 0.15);
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> unit(-0.25, 0.25);
+    int inside = 0, smooth = 0;
+    for (int k = 0; k < 2000; ++k) {
+      const Eigen::Vector3d p = solid.pose * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+      const Eigen::Vector3d l = solid.pose.inverse() * p;
+      const double expected = clampedDistance(solid, l);
+      Eigen::Vector3d normal;
+      const double d = solid.signedDistance(p, &normal);
+      EXPECT_NEAR(d, expected, 1e-12) << l.transpose();
+      EXPECT_NEAR(solid.localSignedDistance(l), expected, 1e-12);
+      EXPECT_NEAR(normal.norm(), 1.0, 1e-12);
+      inside += d < 0;
+      // The gradient jumps where two faces are equally near inside, and on
+      // a cylinder's axis: skip there.
+      const double h = 1e-7;
+      bool kink = l.head<2>().norm() < 1e-3;
+      for (int i = 0; i < 3; ++i) {
+        const Eigen::Vector3d e = h * 1e3 * Eigen::Vector3d::Unit(i);
+        kink = kink ||
+               std::abs(solid.signedDistance(p + e) + solid.signedDistance(p - e) - 2 * d) > 1e-6;
+      }
+      if (kink) continue;
+      ++smooth;
+      Eigen::Vector3d numeric;
+      for (int i = 0; i < 3; ++i)
+        numeric[i] = (solid.signedDistance(p + h * Eigen::Vector3d::Unit(i)) -
+                      solid.signedDistance(p - h * Eigen::Vector3d::Unit(i))) /
+                     (2 * h);
+      EXPECT_LE((numeric - normal).norm(), 1e-5) << l.transpose();
+    }
+    EXPECT_GT(inside, 50);
+    EXPECT_GT(smooth, 1500);
+  }
+}
+
+// A box or cylinder within the reach is given whole, any other obstacle as
+// balls; a floor of any size is one box.
+TEST(Scene, FieldObstaclesGiveSolidsWhole) {
   Scene scene = Scene::parse(R"({"obstacles": [
     {"id": "floor", "type": "box", "center": [0, 0, -0.02], "size": [100, 100, 0.02]},
     {"id": "far", "type": "box", "center": [40, 0, 0], "size": [0.1, 0.1, 0.1]},
-    {"id": "can", "type": "cylinder", "center": [0.5, 0, 0.1], "radius": 0.03, "length": 0.12}
+    {"id": "can", "type": "cylinder", "center": [0.5, 0, 0.1], "radius": 0.03, "length": 0.12},
+    {"id": "ball", "type": "sphere", "center": [0.4, 0.2, 0.1], "radius": 0.05}
   ]})",
                              "inline");
   const Reach reach{Eigen::Vector3d::Zero(), 1.5};
   const FieldObstacles field = scene.fieldObstacles(0.02, Scene::kMaxSpheres, reach);
-  ASSERT_EQ(field.boxes.size(), 1u);
-  EXPECT_EQ(field.boxes[0].obstacle, 0);
-  EXPECT_EQ(field.boxes[0].half, Eigen::Vector3d(50, 50, 0.01));
-  const std::vector<Sphere> can = Scene({scene.obstacles()[2]}).spheres(0.02);
-  ASSERT_EQ(field.balls.size(), can.size());
-  for (const Sphere& s : field.balls)
-    EXPECT_EQ(s.obstacle, 2);
+  ASSERT_EQ(field.solids.size(), 2u);
+  EXPECT_EQ(field.solids[0].obstacle, 0);
+  EXPECT_EQ(field.solids[0].type, FieldSolid::Type::Box);
+  EXPECT_EQ(field.solids[0].half, Eigen::Vector3d(50, 50, 0.01));
+  EXPECT_EQ(field.solids[1].obstacle, 2);
+  EXPECT_EQ(field.solids[1].type, FieldSolid::Type::Cylinder);
+  EXPECT_EQ(field.solids[1].half, Eigen::Vector3d(0.03, 0.03, 0.06));
+  ASSERT_EQ(field.balls.size(), 1u);
+  EXPECT_EQ(field.balls[0].obstacle, 3);
+  EXPECT_EQ(field.balls[0].radius, 0.05);
 }

@@ -25,14 +25,14 @@ double wrapAngle(double a) {
 
 ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
                                      std::shared_ptr<const ContactLibrary> library,
-                                     std::vector<Sphere> obstacles, std::vector<FieldBox> boxes,
+                                     std::vector<Sphere> obstacles, std::vector<FieldSolid> solids,
                                      const Options& options)
     : DistanceField(std::move(obstacles)),
       robot_(std::move(robot)),
       library_(std::move(library)),
       contacts_(*robot_, options.selfPairs),
       options_(options),
-      boxes_(std::move(boxes)) {
+      solids_(std::move(solids)) {
   if (library_->robotHash() != robot_->hash() || library_->bodyCount() != contacts_.bodyCount())
     throw Error("ContactLibraryCdf: the contact library was built for another robot than '" +
                 robot_->name() + "'");
@@ -44,10 +44,10 @@ ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
   for (const Sphere& s : this->obstacles())
     if (!s.centre.allFinite() || !(s.radius >= 0))
       throw Error("ContactLibraryCdf: an obstacle ball has a non-finite centre or negative radius");
-  for (const FieldBox& b : boxes_)
+  for (const FieldSolid& b : solids_)
     if (!b.pose.matrix().allFinite() || !b.half.allFinite() || !(b.half.minCoeff() >= 0))
       throw Error(
-          "ContactLibraryCdf: a box has a non-finite pose or a negative or non-finite size");
+          "ContactLibraryCdf: a solid has a non-finite pose or a negative or non-finite size");
   for (int b = 0; b < contacts_.bodyCount(); ++b) {
     Eigen::AlignedBox3d box;
     for (const Capsule& c : contacts_.body(b).capsules)
@@ -131,7 +131,7 @@ void ContactLibraryCdf::starts(const Eigen::VectorXd& q, const Sphere& ball, int
 ContactSet::Condition ContactLibraryCdf::condition(std::size_t term, int body) const {
   const std::size_t balls = obstacles().size();
   return term < balls ? ContactSet::Condition{&obstacles()[term], body}
-                      : ContactSet::Condition{nullptr, body, &boxes_[term - balls]};
+                      : ContactSet::Condition{nullptr, body, &solids_[term - balls]};
 }
 
 void ContactLibraryCdf::conditionStarts(const Eigen::VectorXd& q, const ContactSet::Condition& c,
@@ -142,13 +142,13 @@ void ContactLibraryCdf::conditionStarts(const Eigen::VectorXd& q, const ContactS
   out.clear();
   out.emplace_back(q.head(n));
   if (wanted == 0) return;
-  // The library holds contacts with points: a ball or box is touched first
+  // The library holds contacts with points: a ball or solid is touched first
   // at its surface point facing the body, so that point's cell is the one
   // to read.
   Eigen::Vector3d target;
-  if (c.box) {
+  if (c.solid) {
     contacts_.place(q.data(), ws.robot);
-    contacts_.bodyClearance(*c.box, body, ws.robot, nullptr, nullptr, &target);
+    contacts_.bodyClearance(*c.solid, body, ws.robot, nullptr, nullptr, &target);
   } else {
     target = c.ball->centre;
     if (c.ball->radius > 0) {
@@ -290,7 +290,7 @@ void ContactLibraryCdf::report(const Eigen::VectorXd& q, std::size_t term, const
                                FieldWorkspace& ws, FieldValue& out) const {
   const std::size_t balls = obstacles().size(), terms = obstacleTerms();
   out.obstacle = term < balls ? static_cast<int>(term) : -1;
-  out.box = term >= balls && term < terms ? static_cast<int>(term - balls) : -1;
+  out.solid = term >= balls && term < terms ? static_cast<int>(term - balls) : -1;
   out.selfPair = term < terms ? -1 : static_cast<int>(term - terms);
   out.distance = found.distance;
   out.gradient.setZero(q.size());
@@ -333,7 +333,7 @@ double ContactLibraryCdf::obstacleBound(std::size_t term, FieldWorkspace& ws) co
   double lowerBound = kInf;
   for (int b = 0; b < bodies; ++b) {
     const double g = term < balls ? contacts_.bodyClearance(obstacles()[term], b, ws.placed)
-                                  : contacts_.bodyClearance(boxes_[term - balls], b, ws.placed);
+                                  : contacts_.bodyClearance(solids_[term - balls], b, ws.placed);
     ws.clearances[term * bodies + b] = g;
     lowerBound = std::min(lowerBound, g / contacts_.body(b).speedBound);
   }
@@ -439,8 +439,8 @@ void ContactLibraryCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle,
   evaluateTerm(q, obstacle, ws, out);
 }
 
-void ContactLibraryCdf::evaluateBox(const Eigen::VectorXd& q, std::size_t k, FieldWorkspace& ws,
-                                    FieldValue& out) const {
+void ContactLibraryCdf::evaluateSolid(const Eigen::VectorXd& q, std::size_t k, FieldWorkspace& ws,
+                                      FieldValue& out) const {
   evaluateTerm(q, obstacles().size() + k, ws, out);
 }
 
@@ -510,7 +510,7 @@ void ContactLibraryCdf::search(const Eigen::VectorXd& q, FieldWorkspace& ws, boo
   }
   if (best.body < 0 && boundOnly.distance < kInf) best = boundOnly, bestTerm = boundTerm;
   report(q, bestTerm, best, ws, out);
-  if (best.distance == kInf) out.obstacle = out.box = out.selfPair = -1;
+  if (best.distance == kInf) out.obstacle = out.solid = out.selfPair = -1;
 }
 
 void ContactLibraryCdf::within(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
@@ -550,14 +550,14 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspac
   placeCells(q, ws);
   ws.colliding.clear();
   double radius = kInf;
-  // The boxes first (few, and each may lower the radius that prunes cells).
+  // The solids first (few, and each may lower the radius that prunes cells).
   const std::size_t balls = obstacles().size();
-  for (std::size_t k = 0; k < boxes_.size(); ++k) {
+  for (std::size_t k = 0; k < solids_.size(); ++k) {
     for (int b = 0; b < bodies; ++b) {
       const double speed = contacts_.body(b).speedBound;
-      const double sphereGap = boxes_[k].signedDistance(ws.bodyCentres[b]) - bounds_[b].radius;
+      const double sphereGap = solids_[k].signedDistance(ws.bodyCentres[b]) - bounds_[b].radius;
       if (sphereGap > 0 && sphereGap / speed >= radius) continue;
-      const double g = contacts_.bodyClearance(boxes_[k], b, ws.placed);
+      const double g = contacts_.bodyClearance(solids_[k], b, ws.placed);
       radius = std::min(radius, g / speed);
       if (g <= 0) ws.colliding.push_back(static_cast<int>(balls + k));
     }

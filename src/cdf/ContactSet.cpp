@@ -133,9 +133,9 @@ double ContactSet::pairClearance(int k, const Workspace& ws, double* gradient,
 double ContactSet::clearance(const Condition& c, const double* x, Workspace& ws, double* gradient,
                              int* link) const {
   if (c.ball) return clearance(x, *c.ball, c.body, ws, gradient, link);
-  if (c.box) {
+  if (c.solid) {
     chain_.forward(x, body(c.body).joint, ws.frames);
-    return bodyClearance(*c.box, c.body, ws, gradient, link);
+    return bodyClearance(*c.solid, c.body, ws, gradient, link);
   }
   chain_.forward(x, body(selfPairs_[c.body].distal).joint, ws.frames);
   return pairClearance(c.body, ws, gradient);
@@ -173,18 +173,18 @@ double ContactSet::bodyClearance(const Sphere& ball, int b, const Workspace& ws,
   return best - ball.radius;
 }
 
-double ContactSet::bodyClearance(const FieldBox& box, int b, const Workspace& ws, double* gradient,
-                                 int* link, Eigen::Vector3d* nearestPoint) const {
+double ContactSet::bodyClearance(const FieldSolid& solid, int b, const Workspace& ws,
+                                 double* gradient, int* link, Eigen::Vector3d* nearestPoint) const {
   const CapsuleBody& body = capsules_.bodies()[b];
   const KinematicChain::Frame& frame = ws.frames[body.joint];
   double best = std::numeric_limits<double>::infinity();
   const Capsule* nearest = nullptr;
   Eigen::Vector3d axisPoint = Eigen::Vector3d::Zero();
   for (const Capsule& c : body.capsules) {
-    // The axis in the box's frame, where its distance is that of the origin's box.
+    // The axis in the solid's own frame.
     const Eigen::Vector3d a = frame * c.a, d = frame * c.b - a;
-    const Eigen::Vector3d la = box.pose.inverse() * a, ld = box.pose.linear().transpose() * d;
-    const auto distanceAt = [&](double t) { return box.localSignedDistance(la + t * ld); };
+    const Eigen::Vector3d la = solid.pose.inverse() * a, ld = solid.pose.linear().transpose() * d;
+    const auto distanceAt = [&](double t) { return solid.localSignedDistance(la + t * ld); };
     // Golden section on t in [0, 1]: 48 steps leave an interval of 1e-10.
     constexpr double shrink = 0.6180339887498949;
     double lo = 0.0, hi = 1.0;
@@ -211,7 +211,7 @@ double ContactSet::bodyClearance(const FieldBox& box, int b, const Workspace& ws
   }
   if (link) *link = nearest->link;
   Eigen::Vector3d n;
-  const double depth = box.signedDistance(axisPoint, &n);
+  const double depth = solid.signedDistance(axisPoint, &n);
   if (nearestPoint) *nearestPoint = axisPoint - depth * n;
   if (gradient) {
     // Envelope theorem, as for a ball: the nearest axis point moving along n.

@@ -92,7 +92,8 @@ DistanceFields fieldsFor(const Problem& p, const ProblemOptions& options) {
                 " joints) needs a contact library (ProblemOptions::library)");
   // Only surfaces within the robot's reach get balls: a floor of any size
   // costs the field the disc the arm can touch. The contact-library field
-  // takes boxes whole (one term a box); the grid field, balls only.
+  // takes boxes and cylinders whole (one term each); the grid field, balls
+  // only.
   const Reach reach = fieldReach(*p.robot);
   DistanceFields fields;
   if (p.robot->dof() == 2) {
@@ -102,7 +103,7 @@ DistanceFields fieldsFor(const Problem& p, const ProblemOptions& options) {
   } else {
     FieldObstacles obstacles = p.scene.fieldObstacles(Scene::kSpacing, Scene::kMaxSpheres, reach);
     fields.push_back(std::make_shared<ContactLibraryCdf>(
-        p.robot, options.library, std::move(obstacles.balls), std::move(obstacles.boxes),
+        p.robot, options.library, std::move(obstacles.balls), std::move(obstacles.solids),
         ContactLibraryCdf::Options()));
   }
   if (!selfPairs.empty()) {

@@ -593,41 +593,70 @@ std::vector<Sphere> Scene::spheres(double spacing, std::size_t maxSpheres,
   return balls(spacing, maxSpheres, reach, true);
 }
 
+namespace {
+
+bool isSolid(const Obstacle& o) {
+  return o.type == Obstacle::Type::Box || o.type == Obstacle::Type::Cylinder;
+}
+
+}  // namespace
+
 FieldObstacles Scene::fieldObstacles(double spacing, std::size_t maxSpheres,
                                      const Reach& reach) const {
   FieldObstacles out{balls(spacing, maxSpheres, reach, false), {}};
   for (std::size_t i = 0; i < obstacles_.size(); ++i) {
     const Obstacle& o = obstacles_[i];
-    if (o.type != Obstacle::Type::Box || !reach.touches(o.pose.translation(), o.size.norm() / 2))
-      continue;
-    out.boxes.push_back({o.pose, o.size / 2, static_cast<int>(i)});
+    if (!isSolid(o)) continue;
+    FieldSolid solid{FieldSolid::Type::Box, o.pose, o.size / 2, static_cast<int>(i)};
+    if (o.type == Obstacle::Type::Cylinder)
+      solid = {FieldSolid::Type::Cylinder, o.pose,
+               Eigen::Vector3d(o.radius, o.radius, o.length / 2), static_cast<int>(i)};
+    if (reach.touches(o.pose.translation(), solid.half.norm())) out.solids.push_back(solid);
   }
   return out;
 }
 
-double FieldBox::signedDistance(const Eigen::Vector3d& p, Eigen::Vector3d* normal) const {
+double FieldSolid::signedDistance(const Eigen::Vector3d& p, Eigen::Vector3d* normal) const {
   const Eigen::Vector3d local = pose.inverse() * p;
-  const Eigen::Vector3d excess = local.cwiseAbs() - half;
-  if ((excess.array() > 0).any()) {
-    const Eigen::Vector3d out = excess.cwiseMax(0.0).cwiseProduct(local.cwiseSign());
+  // Per axis of the solid's distance: the excess past the surface and the
+  // unit direction it is measured along (the cylinder's radial one first).
+  Eigen::Vector3d excess, directions[3];
+  int axes = 3;
+  if (type == Type::Cylinder) {
+    const double radial = std::hypot(local.x(), local.y());
+    axes = 2;
+    excess << radial - half.x(), std::abs(local.z()) - half.z(), 0.0;
+    directions[0] = radial > 0 ? Eigen::Vector3d(local.x() / radial, local.y() / radial, 0)
+                               : Eigen::Vector3d::UnitX();
+    directions[1] = Eigen::Vector3d(0, 0, local.z() < 0 ? -1.0 : 1.0);
+  } else {
+    excess = local.cwiseAbs() - half;
+    for (int i = 0; i < 3; ++i)
+      directions[i] = Eigen::Vector3d::Unit(i) * (local[i] < 0 ? -1.0 : 1.0);
+  }
+  const auto excessAt = excess.head(axes);
+  if ((excessAt.array() > 0).any()) {
+    Eigen::Vector3d out = Eigen::Vector3d::Zero();
+    for (int i = 0; i < axes; ++i)
+      out += std::max(excess[i], 0.0) * directions[i];
     const double d = out.norm();
     if (normal) *normal = pose.linear() * (out / d);
     return d;
   }
-  int face;
-  const double d = excess.maxCoeff(&face);
-  if (normal) *normal = pose.linear().col(face) * (local[face] < 0 ? -1.0 : 1.0);
+  int nearest;
+  const double d = excessAt.maxCoeff(&nearest);
+  if (normal) *normal = pose.linear() * directions[nearest];
   return d;
 }
 
 std::vector<Sphere> Scene::balls(double spacing, std::size_t maxSpheres, const Reach& reach,
-                                 bool boxes) const {
+                                 bool solids) const {
   if (!(spacing > 0.0 && std::isfinite(spacing)))
     throw Error("Scene::spheres: spacing must be positive and finite, got " +
                 std::to_string(spacing));
   if (!reach.centre.allFinite() || !(reach.radius > 0))
     throw Error("Scene::spheres: the reach needs a finite centre and a positive radius");
-  const auto skipped = [&](const Obstacle& o) { return !boxes && o.type == Obstacle::Type::Box; };
+  const auto skipped = [&](const Obstacle& o) { return !solids && isSolid(o); };
   double total = 0;
   for (std::size_t i = 0; i < obstacles_.size(); ++i) {
     const Obstacle& o = obstacles_[i];

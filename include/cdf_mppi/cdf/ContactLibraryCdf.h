@@ -26,8 +26,9 @@ namespace cdf_mppi {
 /// answers with it only when nothing with a contact is nearer. A q in
 /// collision gets minus the distance to leave the deepest body it is in. Balls of radius r are
 /// handled exactly (the paper uses points; its future work asks for balls).
-/// Boxes (FieldBox) are terms as balls are, by their exact distance to the
-/// bodies: a table top is one term, where balls on it would be thousands.
+/// Boxes and cylinders (FieldSolid) are terms as balls are, by their exact
+/// distance to the bodies: a table top is one term, where balls on it would
+/// be thousands.
 ///
 /// A query's cost does not grow with the balls far from the robot: the balls
 /// are grouped into cubes (Options::cellSize), and a cube's balls get their
@@ -58,7 +59,7 @@ class ContactLibraryCdf : public DistanceField {
 
   ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
                     std::shared_ptr<const ContactLibrary> library, std::vector<Sphere> obstacles,
-                    std::vector<FieldBox> boxes, const Options& options);
+                    std::vector<FieldSolid> solids, const Options& options);
   ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
                     std::shared_ptr<const ContactLibrary> library, std::vector<Sphere> obstacles,
                     const Options& options)
@@ -87,11 +88,11 @@ class ContactLibraryCdf : public DistanceField {
   double certifiedDistance(const Eigen::VectorXd& q, FieldWorkspace& ws) const override;
 
   const ContactSet& contacts() const { return contacts_; }
-  /// The boxes, besides the balls of obstacles() (FieldValue::box indexes them).
-  const std::vector<FieldBox>& boxes() const { return boxes_; }
-  /// The field of box k alone.
-  void evaluateBox(const Eigen::VectorXd& q, std::size_t k, FieldWorkspace& ws,
-                   FieldValue& out) const;
+  /// The solids, besides the balls of obstacles() (FieldValue::solid indexes them).
+  const std::vector<FieldSolid>& solids() const { return solids_; }
+  /// The field of solid k alone.
+  void evaluateSolid(const Eigen::VectorXd& q, std::size_t k, FieldWorkspace& ws,
+                     FieldValue& out) const;
   /// The field of self pair k alone (FieldValue::selfPair = k).
   void evaluateSelfPair(const Eigen::VectorXd& q, std::size_t k, FieldWorkspace& ws,
                         FieldValue& out) const;
@@ -136,8 +137,8 @@ class ContactLibraryCdf : public DistanceField {
   double leastBound(FieldWorkspace& ws) const;
   /// Takes the term of leastBound() out of the queue; false when none is left.
   bool takeTerm(FieldWorkspace& ws, std::pair<double, int>& term) const;
-  /// Terms: the balls, then the boxes (obstacle terms), then the self pairs.
-  std::size_t obstacleTerms() const { return obstacles().size() + boxes_.size(); }
+  /// Terms: the balls, then the solids (obstacle terms), then the self pairs.
+  std::size_t obstacleTerms() const { return obstacles().size() + solids_.size(); }
   /// The contact set of obstacle term `term` and body b.
   ContactSet::Condition condition(std::size_t term, int body) const;
   /// starts() for any obstacle term's condition.
@@ -153,7 +154,7 @@ class ContactLibraryCdf : public DistanceField {
   /// The least over bodies of the gap between the spheres of a cell and a
   /// body, over its speed bound (a lower bound of its balls' bounds).
   double cellBound(const Cell& cell, const FieldWorkspace& ws) const;
-  /// The field of one term alone (evaluate, evaluateBox, evaluateSelfPair).
+  /// The field of one term alone (evaluate, evaluateSolid, evaluateSelfPair).
   void evaluateTerm(const Eigen::VectorXd& q, std::size_t term, FieldWorkspace& ws,
                     FieldValue& out) const;
   /// Any term; reads the clearances obstacleBound or pairBound left in ws.
@@ -175,7 +176,7 @@ class ContactLibraryCdf : public DistanceField {
   std::shared_ptr<const ContactLibrary> library_;
   ContactSet contacts_;
   Options options_;
-  std::vector<FieldBox> boxes_;
+  std::vector<FieldSolid> solids_;
   std::vector<BoundingSphere> bounds_;  // per body
   BoundingSphere staticBound_;          // of the links no joint moves, base frame
   std::vector<Cell> cells_;

@@ -54,13 +54,13 @@ class ContactSet {
     std::vector<std::pair<int, int>> capsules;  // (index in proximal, index in distal)
   };
 
-  /// What a contact set is defined by: a ball or a box touching a body, or a
-  /// self pair touching.
+  /// What a contact set is defined by: a ball or a solid touching a body,
+  /// or a self pair touching.
   struct Condition {
-    const Sphere* ball = nullptr;   ///< the ball, or null
-    int body = -1;                  ///< body for a ball or box, self pair index otherwise
-    const FieldBox* box = nullptr;  ///< the box, or null (then a self pair when ball is)
-    bool obstacle() const { return ball || box; }
+    const Sphere* ball = nullptr;       ///< the ball, or null
+    int body = -1;                      ///< body for a ball or solid, self pair index otherwise
+    const FieldSolid* solid = nullptr;  ///< the solid, or null (then a self pair when ball is)
+    bool obstacle() const { return ball || solid; }
   };
 
   /// `selfPairs`: link pairs whose contact counts as self-collision (the
@@ -91,13 +91,14 @@ class ContactSet {
   double bodyClearance(const Sphere& ball, int b, const Workspace& ws, double* gradient = nullptr,
                        int* link = nullptr, Eigen::Vector3d* nearest = nullptr) const;
 
-  /// g of body b against a box, as bodyClearance of a ball: the least over
-  /// the body's capsules of the box's signed distance along the capsule's
-  /// axis (a convex function of the axis parameter, minimised by golden
-  /// section) less its radius; `nearest` receives the box's surface point
-  /// nearest the body (world frame).
-  double bodyClearance(const FieldBox& box, int b, const Workspace& ws, double* gradient = nullptr,
-                       int* link = nullptr, Eigen::Vector3d* nearest = nullptr) const;
+  /// g of body b against a solid, as bodyClearance of a ball: the least
+  /// over the body's capsules of the solid's signed distance along the
+  /// capsule's axis (a convex function of the axis parameter, minimised by
+  /// golden section) less its radius; `nearest` receives the solid's surface
+  /// point nearest the body (world frame).
+  double bodyClearance(const FieldSolid& solid, int b, const Workspace& ws,
+                       double* gradient = nullptr, int* link = nullptr,
+                       Eigen::Vector3d* nearest = nullptr) const;
 
   const std::vector<SelfPair>& selfPairs() const { return selfPairs_; }
   /// Capsules of the links no joint moves, in the base frame.
@@ -111,7 +112,7 @@ class ContactSet {
     return dimension(c.obstacle() ? c.body : selfPairs_[c.body].distal);
   }
   /// g of a condition at x (dimension(c) coordinates, places ws); `link`
-  /// receives the link in contact for a ball or box.
+  /// receives the link in contact for a ball or solid.
   double clearance(const Condition& c, const double* x, Workspace& ws, double* gradient = nullptr,
                    int* link = nullptr) const;
 

@@ -19,7 +19,7 @@ struct FieldValue {
   /// Unit vector (almost everywhere) pointing away from the contact set.
   Eigen::VectorXd gradient;
   int obstacle = -1;  ///< index of the ball in contact, into obstacles(), or -1
-  int box = -1;       ///< box in contact instead (ContactLibraryCdf::boxes()), or -1
+  int solid = -1;     ///< solid in contact instead (ContactLibraryCdf::solids()), or -1
   int selfPair = -1;  ///< self-collision pair in contact instead, or -1
   int link = -1;      ///< robot link in contact
 };

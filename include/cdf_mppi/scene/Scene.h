@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -37,30 +38,40 @@ struct Sphere {
   int obstacle = -1;  ///< index of the scene obstacle it stands for
 };
 
-/// A box the distance field sees whole, by its exact distance: as balls on
-/// its faces, a table top within a Panda's reach costs the field some
-/// 15 000 terms, each its own projection; as itself, one.
-struct FieldBox {
+/// A box or a cylinder the distance field sees whole, by its exact
+/// distance: as balls on its faces, a table top within a Panda's reach
+/// costs the field some 15 000 terms, each its own projection; as itself, one.
+struct FieldSolid {
+  enum class Type { Box, Cylinder };
+
+  Type type = Type::Box;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< centre and orientation
-  Eigen::Vector3d half = Eigen::Vector3d::Zero();          ///< half extents (m)
+  /// Half extents (m); a cylinder's are (radius, radius, half length), its axis z.
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();
   int obstacle = -1;  ///< index of the scene obstacle it stands for
 
-  /// Signed distance (m) from p to the box's surface, negative inside;
-  /// `normal` (if given) receives its gradient, the unit outward direction
-  /// at the nearest surface point (the nearest face's normal inside).
+  /// Signed distance (m) from p to the surface, negative inside; `normal`
+  /// (if given) receives its gradient, the unit outward direction at the
+  /// nearest surface point (the nearest face's normal inside).
   double signedDistance(const Eigen::Vector3d& p, Eigen::Vector3d* normal = nullptr) const;
-  /// signedDistance() of a point given in the box's own frame.
+  /// signedDistance() of a point given in the solid's own frame: a convex
+  /// function of the point, as the solid is convex.
   double localSignedDistance(const Eigen::Vector3d& local) const {
+    if (type == Type::Cylinder) {
+      const Eigen::Vector2d excess(std::hypot(local.x(), local.y()) - half.x(),
+                                   std::abs(local.z()) - half.z());
+      return excess.cwiseMax(0.0).norm() + std::min(excess.maxCoeff(), 0.0);
+    }
     const Eigen::Vector3d excess = local.cwiseAbs() - half;
     return excess.cwiseMax(0.0).norm() + std::min(excess.maxCoeff(), 0.0);
   }
 };
 
-/// What the contact-library field is given of a scene: boxes whole, every
-/// other obstacle as balls (Scene::fieldObstacles).
+/// What the contact-library field is given of a scene: boxes and cylinders
+/// whole, every other obstacle as balls (Scene::fieldObstacles).
 struct FieldObstacles {
   std::vector<Sphere> balls;
-  std::vector<FieldBox> boxes;
+  std::vector<FieldSolid> solids;
 };
 
 /// A ball of space that holds every point a robot's field bodies can reach
@@ -161,16 +172,16 @@ class Scene {
   /// reach's radius; a Panda's 1.2 m reach and 2 cm: 15 600). The balls kept
   /// are those spheres() makes at the same places.
   std::vector<Sphere> spheres(double spacing, std::size_t maxSpheres, const Reach& reach) const;
-  /// The boxes that may touch `reach` as FieldBox, the other obstacles as
-  /// spheres(spacing, maxSpheres, reach) makes them: for a field that takes
-  /// boxes whole (ContactLibraryCdf), whose work then does not grow with a
-  /// box's size.
+  /// The boxes and cylinders that may touch `reach` as FieldSolid, the other
+  /// obstacles as spheres(spacing, maxSpheres, reach) makes them: for a
+  /// field that takes solids whole (ContactLibraryCdf), whose work then does
+  /// not grow with a solid's size.
   FieldObstacles fieldObstacles(double spacing, std::size_t maxSpheres, const Reach& reach) const;
 
  private:
-  /// spheres(), the boxes left out when `boxes` is false.
+  /// spheres(), the boxes and cylinders left out when `solids` is false.
   std::vector<Sphere> balls(double spacing, std::size_t maxSpheres, const Reach& reach,
-                            bool boxes) const;
+                            bool solids) const;
   std::vector<Obstacle> obstacles_;
   // For add(): a scan of obstacles_ for each made n obstacles cost n^2 / 2
   // comparisons (50000 took 3 s to load, a million would take 20 minutes).
