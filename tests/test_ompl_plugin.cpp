@@ -152,7 +152,8 @@ TEST(OmplCdfMppiPlanner, EveryParameterRoundTripsThroughTheParamSet) {
                                                               {"guide_resolution", 0.02},
                                                               {"guide_waypoint_radius", 0.15},
                                                               {"guide_plan_seconds", 0.5},
-                                                              {"guide_shortcuts", 30}};
+                                                              {"guide_shortcuts", 30},
+                                                              {"guide_field_bodies", 0}};
   std::vector<std::string> declared;
   planner->params().getParamNames(declared);
   EXPECT_EQ(declared.size(), values.size());
@@ -171,6 +172,7 @@ TEST(OmplCdfMppiPlanner, EveryParameterRoundTripsThroughTheParamSet) {
   EXPECT_TRUE(planner->settings().guided);
   EXPECT_EQ(planner->guideParameters().window, 40);
   EXPECT_DOUBLE_EQ(planner->guideParameters().planSeconds, 0.5);
+  EXPECT_FALSE(planner->guideParameters().fieldBodies);
   // Values the controller rejects are refused and leave the parameter alone.
   EXPECT_FALSE(planner->params().setParam("samples", "0"));
   EXPECT_FALSE(planner->params().setParam("mean_filter", "1.5"));
@@ -469,6 +471,49 @@ TEST(OmplGuidedMppi, PlansAFreeGuideAtAStallAndSteersAtIt) {
   ASSERT_EQ(guides[0].size(), guides[1].size());
   for (std::size_t i = 0; i < guides[0].size(); ++i)
     EXPECT_EQ(guides[0][i], guides[1][i]);
+}
+
+// With a test that calls everything free, the guide is the straight line
+// to the goal, through the fields' bodies, unless they judge it too: then
+// its vertices and its segments (at 200 points) are outside them.
+TEST(OmplGuidedMppi, AGuideKeepsOutOfTheFieldsBodies) {
+  const co::Problem problem = twoLinkPaperProblem();
+  OneStepMppi::Parameters slow = problem.parameters;
+  slow.maxVelocity = 0.05;
+  co::GuidedMppi::Parameters guide;
+  guide.window = 10;
+  const auto insideBodies = [&](const Eigen::VectorXd& q) {
+    for (const auto& field : problem.fields)
+      if (field->nearest(q).distance < 0) return true;
+    return false;
+  };
+  for (const bool fieldBodies : {false, true}) {
+    guide.fieldBodies = fieldBodies;
+    co::GuidedMppi mppi(problem.fields, problem.robot->lowerLimits(), problem.robot->upperLimits(),
+                        slow, guide, [](const Eigen::VectorXd&) { return true; });
+    mppi.reset(problem.start, problem.goal, 7);
+    Eigen::VectorXd q = problem.start, next;
+    for (int t = 0; t <= guide.window; ++t) {
+      mppi.step(q, next);
+      q = next;
+    }
+    ASSERT_EQ(mppi.guides(), 1);
+    const std::vector<Eigen::VectorXd>& w = mppi.waypoints();
+    int inside = 0;
+    Eigen::VectorXd from = q;
+    for (const Eigen::VectorXd& to : w) {
+      for (int i = 0; i <= 200; ++i)
+        inside += insideBodies(from + (to - from) * i / 200.0);
+      from = to;
+    }
+    if (fieldBodies) {
+      EXPECT_EQ(inside, 0);
+      EXPECT_GT(w.size(), 1u);
+    } else {
+      EXPECT_EQ(w.size(), 1u);  // the goal, straight
+      EXPECT_GT(inside, 0);
+    }
+  }
 }
 
 TEST(OmplGuidedMppi, RejectsBadParametersAndAnEscapeOfItsOwn) {

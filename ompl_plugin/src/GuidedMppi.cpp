@@ -44,6 +44,7 @@ const ParameterTable<GuidedMppi::Parameters>& GuidedMppi::parameterTable() {
       {"guide_plan_seconds", [](P& p) -> double& { return p.planSeconds; }, 0, true, kAny,
        "0.1:0.1:10"},
       {"guide_shortcuts", [](P& p) -> int& { return p.shortcuts; }, 0, false, kAny, "0:10:1000"},
+      {"guide_field_bodies", [](P& p) -> bool& { return p.fieldBodies; }, 0, false, 1, "0,1"},
   };
   return table;
 }
@@ -55,7 +56,9 @@ void GuidedMppi::validate(const Parameters& p) {
 GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::VectorXd upper,
                        const OneStepMppi::Parameters& mppi, const Parameters& guide,
                        FreeTest isFree)
-    : mppi_(std::move(fields), lower, upper, mppi),
+    : mppi_(fields, lower, upper, mppi),
+      fields_(std::move(fields)),
+      workspaces_(makeWorkspaces(fields_)),
       parameters_(guide),
       progress_(guide.window, guide.progress) {
   validate(guide);
@@ -71,10 +74,10 @@ GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Vect
         s, static_cast<std::uint_fast32_t>(seed_ * 7919u + static_cast<std::uint64_t>(plans_)));
   });
   si_ = std::make_shared<ob::SpaceInformation>(space);
-  si_->setStateValidityChecker(
-      [isFree = std::move(isFree), joints = joints_.get()](const ob::State* s) {
-        return isFree(joints->configuration(s));
-      });
+  si_->setStateValidityChecker([this, isFree = std::move(isFree)](const ob::State* s) {
+    const Eigen::VectorXd q = joints_->configuration(s);
+    return isFree(q) && (!parameters_.fieldBodies || outsideFieldBodies(q));
+  });
   si_->setStateValidityCheckingResolution(guide.resolution / space->getMaximumExtent());
   si_->setup();
   from_ = std::make_unique<ob::ScopedState<>>(si_);
@@ -82,6 +85,12 @@ GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Vect
 }
 
 GuidedMppi::~GuidedMppi() = default;
+
+bool GuidedMppi::outsideFieldBodies(const Eigen::VectorXd& q) const {
+  for (std::size_t k = 0; k < fields_.size(); ++k)
+    if (fields_[k]->collisionDepth(q, workspaces_[k]) < 0) return false;
+  return true;
+}
 
 void GuidedMppi::reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
                        std::uint64_t seed) {

@@ -30,6 +30,9 @@ namespace cdf_mppi::planning {
 /// executed motion is still the controller's, barrier included; the guide
 /// only moves its target. Another stall plans again from where the arm is.
 ///
+/// A guide's states are judged by the given test and, unless
+/// `fieldBodies` is off, by the fields' bodies too.
+///
 /// The plan runs inside step() and is timed with it. Planning is seeded from
 /// the episode's seed, so an episode repeats itself unless a plan runs into
 /// `planSeconds` or is interrupted.
@@ -42,6 +45,11 @@ class GuidedMppi : public Controller {
     double waypointRadius = 0.1;  ///< rad
     double planSeconds = 1.0;     ///< time limit of one plan
     int shortcuts = 100;          ///< shortcut attempts between random points of a guide
+    /// A guide's states must also be outside the fields' own bodies
+    /// (DistanceField::collisionDepth 0): the controller's barrier keeps it
+    /// there, so a guide that passes where only the judge's geometry fits
+    /// (the fields' capsules stand outside the meshes) cannot be followed.
+    bool fieldBodies = true;
   };
 
   /// Whether a configuration is free: the judge of the guide's states.
@@ -81,8 +89,12 @@ class GuidedMppi : public Controller {
   /// The path shortened by greedy and random shortcuts, both ends kept.
   std::vector<Eigen::VectorXd> shortcut(const std::vector<Eigen::VectorXd>& path) const;
   bool motionFree(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const;
+  /// Whether q is outside every field's bodies.
+  bool outsideFieldBodies(const Eigen::VectorXd& q) const;
 
   OneStepMppi mppi_;
+  DistanceFields fields_;
+  mutable std::vector<FieldWorkspace> workspaces_;  // the guide's field queries
   Parameters parameters_;
   ::ompl::base::SpaceInformationPtr si_;
   std::unique_ptr<JointStateMap> joints_;                   // of si_'s space
