@@ -11,6 +11,7 @@
 // Robots of more than 2 joints, and those whose self-collision the SRDF
 // leaves to check, need a contact library (--library, built and cached there
 // when missing); other 2-joint robots get the exact grid field.
+#include <ompl/base/PlannerData.h>
 #include <ompl/util/Console.h>
 #include <boost/program_options.hpp>
 #include <chrono>
@@ -68,6 +69,38 @@ std::map<std::string, double> parseJoints(const std::vector<std::string>& items)
   return joints;
 }
 
+/// Sets the planner's parameters (OMPL's ParamSet names, as benchmark logs
+/// record them) from NAME=VALUE items; an unknown name or a refused value is
+/// an Error naming it.
+void setPlannerParameters(ob::Planner& planner, const std::vector<std::string>& items) {
+  for (const std::string& item : items) {
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw Error("--param: '" + item + "' is not NAME=VALUE");
+    const std::string name = item.substr(0, eq), value = item.substr(eq + 1);
+    if (!planner.params().hasParam(name)) {
+      std::vector<std::string> known;
+      planner.params().getParamNames(known);
+      std::string list;
+      for (const std::string& k : known)
+        list += (list.empty() ? "" : ", ") + k;
+      throw Error("--param: " + planner.getName() + " has no parameter '" + name +
+                  "' (it has: " + list + ")");
+    }
+    if (!planner.params().setParam(name, value))
+      throw Error("--param: " + planner.getName() + " refuses " + name + " = '" + value + "'");
+  }
+}
+
+/// What the planner reports of its run (PlannerData's properties: CDF-MPPI's
+/// control steps, rate and guide plans), as OMPL's benchmark logs them.
+std::map<std::string, std::string> plannerProperties(const ob::Planner& planner,
+                                                     const co::Problem& problem) {
+  ob::PlannerData data(problem.setup->getSpaceInformation());
+  planner.getPlannerData(data);
+  return data.properties;
+}
+
 void writePath(const std::string& out, const co::Problem& problem,
                const ::ompl::geometric::PathGeometric& path, const nlohmann::json& summary) {
   const co::JointStateMap joints(problem.setup->getStateSpace(), "cdf_plan");
@@ -97,7 +130,7 @@ void writePath(const std::string& out, const co::Problem& problem,
 
 int main(int argc, char** argv) {
   std::string urdf, srdf, scenePath, start, goal, plannerName, out, libraryPath;
-  std::vector<std::string> joints;
+  std::vector<std::string> joints, parameters;
   double seconds = 5.0;
   po::options_description desc("cdf_plan options");
   desc.add_options()("help", "show this help")("urdf", po::value(&urdf), "robot URDF (required)")(
@@ -111,9 +144,12 @@ int main(int argc, char** argv) {
       "panda_finger_joint1=0.02); over the scene's and the URDF's values")(
       "planner", po::value(&plannerName)->default_value("CDF-MPPI+guided"),
       "CDF-MPPI, CDF-MPPI+restarts, CDF-MPPI+safe, CDF-MPPI+guided, RRT, RRTConnect, PRM, "
-      "RRTstar, BITstar, KPIECE1")("time", po::value(&seconds)->default_value(5.0),
-                                   "seconds to plan")("out", po::value(&out),
-                                                      "write the path to OUT.json and OUT.csv")(
+      "RRTstar, BITstar, KPIECE1")(
+      "param", po::value(&parameters)->multitoken(),
+      "planner parameters, NAME=VALUE ... (OMPL ParamSet names: guide_plan_seconds=2, "
+      "samples=400; an unknown name lists the planner's)")(
+      "time", po::value(&seconds)->default_value(5.0), "seconds to plan")(
+      "out", po::value(&out), "write the path to OUT.json and OUT.csv")(
       "library", po::value(&libraryPath),
       "contact library for robots of more than 2 joints (default cache/<robot>_full.cdflib)");
   try {
@@ -140,15 +176,21 @@ int main(int argc, char** argv) {
       options.library = bench::cachedLibrary(*robot, libraryPath, "full", 2);
     }
     co::Problem problem = co::sceneProblem(urdf, srdf, scenePath, from, to, options);
-    problem.setup->setPlanner(co::makePlanner(plannerName, problem));
+    const ob::PlannerPtr planner = co::makePlanner(plannerName, problem);
+    setPlannerParameters(*planner, parameters);
+    problem.setup->setPlanner(planner);
     const auto begin = std::chrono::steady_clock::now();
     const ob::PlannerStatus status = problem.setup->solve(seconds);
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     const bool exact = problem.setup->haveExactSolutionPath();
-    nlohmann::json summary = {{"planner", problem.setup->getPlanner()->getName()},
+    std::map<std::string, std::string> values;
+    planner->params().getParams(values);
+    nlohmann::json summary = {{"planner", planner->getName()},
+                              {"parameters", values},
                               {"status", status.asString()},
-                              {"time_seconds", elapsed}};
+                              {"time_seconds", elapsed},
+                              {"properties", plannerProperties(*planner, problem)}};
     std::printf("%s: %s in %.3f s", summary["planner"].get<std::string>().c_str(),
                 status.asString().c_str(), elapsed);
     if (problem.setup->haveSolutionPath()) {
