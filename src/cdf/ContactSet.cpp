@@ -173,43 +173,63 @@ double ContactSet::bodyClearance(const Sphere& ball, int b, const Workspace& ws,
   return best - ball.radius;
 }
 
+namespace {
+
+/// The least of a convex f on [0, 1] and where it is: golden section, 48
+/// steps (an interval of 1e-10), and the ends, where the least may sit.
+template <class F>
+double convexMinimum(const F& f, double& at) {
+  constexpr double shrink = 0.6180339887498949;
+  double lo = 0.0, hi = 1.0;
+  double t1 = hi - shrink, t2 = lo + shrink;
+  double f1 = f(t1), f2 = f(t2);
+  for (int k = 0; k < 48; ++k) {
+    if (f1 <= f2) {
+      hi = t2, t2 = t1, f2 = f1;
+      t1 = hi - shrink * (hi - lo);
+      f1 = f(t1);
+    } else {
+      lo = t1, t1 = t2, f1 = f2;
+      t2 = lo + shrink * (hi - lo);
+      f2 = f(t2);
+    }
+  }
+  double least = std::min(f1, f2);
+  at = f1 <= f2 ? t1 : t2;
+  for (const double end : {0.0, 1.0}) {
+    const double fe = f(end);
+    if (fe < least) least = fe, at = end;
+  }
+  return least;
+}
+
+}  // namespace
+
 double ContactSet::bodyClearance(const FieldSolid& solid, int b, const Workspace& ws,
                                  double* gradient, int* link, Eigen::Vector3d* nearestPoint) const {
   const CapsuleBody& body = capsules_.bodies()[b];
   const KinematicChain::Frame& frame = ws.frames[body.joint];
-  double best = std::numeric_limits<double>::infinity();
-  const Capsule* nearest = nullptr;
-  Eigen::Vector3d axisPoint = Eigen::Vector3d::Zero();
-  for (const Capsule& c : body.capsules) {
-    // The axis in the solid's own frame.
-    const Eigen::Vector3d a = frame * c.a, d = frame * c.b - a;
-    const Eigen::Vector3d la = solid.pose.inverse() * a, ld = solid.pose.linear().transpose() * d;
-    const auto distanceAt = [&](double t) { return solid.localSignedDistance(la + t * ld); };
-    // Golden section on t in [0, 1]: 48 steps leave an interval of 1e-10.
-    constexpr double shrink = 0.6180339887498949;
-    double lo = 0.0, hi = 1.0;
-    double t1 = hi - shrink * (hi - lo), t2 = lo + shrink * (hi - lo);
-    double f1 = distanceAt(t1), f2 = distanceAt(t2);
-    for (int k = 0; k < 48; ++k) {
-      if (f1 <= f2) {
-        hi = t2, t2 = t1, f2 = f1;
-        t1 = hi - shrink * (hi - lo);
-        f1 = distanceAt(t1);
-      } else {
-        lo = t1, t1 = t2, f1 = f2;
-        t2 = lo + shrink * (hi - lo);
-        f2 = distanceAt(t2);
-      }
-    }
-    // The ends too: the minimum of a convex function on [0, 1] may sit there.
-    double t = f1 <= f2 ? t1 : t2, f = std::min(f1, f2);
-    for (const double end : {0.0, 1.0}) {
-      const double fe = distanceAt(end);
-      if (fe < f) f = fe, t = end;
-    }
-    if (f - c.radius < best) best = f - c.radius, nearest = &c, axisPoint = a + t * d;
+  // A capsule's lower bound: the distance at its axis's middle less half
+  // the axis (the distance is 1-Lipschitz); one not below the best found is
+  // not searched.
+  const Eigen::Isometry3d toSolid = solid.pose.inverse();
+  double best = std::numeric_limits<double>::infinity(), bestAt = 0.0;
+  std::size_t nearest = 0;
+  for (std::size_t k = 0; k < body.capsules.size(); ++k) {
+    const Capsule& c = body.capsules[k];
+    const Eigen::Vector3d start = toSolid * (frame * c.a);
+    const Eigen::Vector3d along = toSolid.linear() * (frame.rotation * (c.b - c.a));
+    if (solid.localSignedDistance(start + 0.5 * along) - 0.5 * along.norm() - c.radius >= best)
+      continue;
+    double at;
+    const double d =
+        convexMinimum([&](double t) { return solid.localSignedDistance(start + t * along); }, at) -
+        c.radius;
+    if (d < best) best = d, bestAt = at, nearest = k;
   }
-  if (link) *link = nearest->link;
+  const Capsule& c = body.capsules[nearest];
+  const Eigen::Vector3d axisPoint = frame * (c.a + bestAt * (c.b - c.a));
+  if (link) *link = c.link;
   Eigen::Vector3d n;
   const double depth = solid.signedDistance(axisPoint, &n);
   if (nearestPoint) *nearestPoint = axisPoint - depth * n;
