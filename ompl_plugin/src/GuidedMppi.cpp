@@ -56,9 +56,8 @@ void GuidedMppi::validate(const Parameters& p) {
 GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::VectorXd upper,
                        const OneStepMppi::Parameters& mppi, const Parameters& guide,
                        FreeTest isFree)
-    : mppi_(fields, lower, upper, mppi),
-      fields_(std::move(fields)),
-      workspaces_(makeWorkspaces(fields_)),
+    : mppi_(std::move(fields), lower, upper, mppi),
+      workspaces_(makeWorkspaces(mppi_.fields())),
       parameters_(guide),
       progress_(guide.window, guide.progress) {
   validate(guide);
@@ -87,8 +86,9 @@ GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Vect
 GuidedMppi::~GuidedMppi() = default;
 
 bool GuidedMppi::outsideFieldBodies(const Eigen::VectorXd& q) const {
-  for (std::size_t k = 0; k < fields_.size(); ++k)
-    if (fields_[k]->collisionDepth(q, workspaces_[k]) < 0) return false;
+  const DistanceFields& fields = mppi_.fields();
+  for (std::size_t k = 0; k < fields.size(); ++k)
+    if (fields[k]->collisionDepth(q, workspaces_[k]) < 0) return false;
   return true;
 }
 

@@ -94,6 +94,8 @@ class OneStepMppi : public Controller {
   /// The goal direction the last step's cost used: goal (or waypoint) - q_t,
   /// or during an escape a tangent direction of the same length.
   const Eigen::VectorXd& goalDirection() const { return toGoal_; }
+  /// The fields it consults, in the order it was given them.
+  const DistanceFields& fields() const { return fields_; }
   /// Value of the first field at the last step's q_t.
   const FieldValue& lastField() const { return values_.front(); }
 

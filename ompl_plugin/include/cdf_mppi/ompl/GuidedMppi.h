@@ -93,8 +93,7 @@ class GuidedMppi : public Controller {
   bool outsideFieldBodies(const Eigen::VectorXd& q) const;
 
   OneStepMppi mppi_;
-  DistanceFields fields_;
-  mutable std::vector<FieldWorkspace> workspaces_;  // the guide's field queries
+  mutable std::vector<FieldWorkspace> workspaces_;  // the guide's queries of mppi_'s fields
   Parameters parameters_;
   ::ompl::base::SpaceInformationPtr si_;
   std::unique_ptr<JointStateMap> joints_;                   // of si_'s space
