@@ -53,6 +53,37 @@ Sphere pointNearTheArm(const RobotModel& robot, std::mt19937& rng, double offset
           0.0, 0};
 }
 
+/// What a walk along a segment saw: steps that entered the field's bodies,
+/// and steps the exact checker judged in collision.
+struct Walk {
+  int crossings = 0, judged = 0;
+};
+
+/// Walks the field from q0 to q1 in `steps` steps: its sign is that of
+/// `inside` (q in the field's own bodies) wherever |value| exceeds
+/// `signTolerance`, and it is never free where `checker` collides; `also`
+/// gets each step's (index, q, value) for checks of its own.
+template <class Inside, class Also>
+void walk(const DistanceField& field, const CollisionChecker& checker, const Eigen::VectorXd& q0,
+          const Eigen::VectorXd& q1, int steps, double signTolerance, const Inside& inside,
+          const Also& also, Walk& seen) {
+  double previous = field.nearest(q0).distance;
+  for (int k = 1; k <= steps; ++k) {
+    const Eigen::VectorXd q = q0 + (static_cast<double>(k) / steps) * (q1 - q0);
+    const double value = field.nearest(q).distance;
+    if (std::abs(value) > signTolerance) {
+      EXPECT_EQ(value < 0, inside(q)) << "step " << k << " value " << value;
+    }
+    if (checker.inCollision(q)) {
+      ++seen.judged;
+      EXPECT_LT(value, 1e-6) << "step " << k << ": the judge collides, the field is free";
+    }
+    also(k, q, value);
+    seen.crossings += previous > 0 && value <= 0;
+    previous = value;
+  }
+}
+
 std::string temporaryPath(const std::string& name) {
   return testing::TempDir() + "/" + name;
 }
@@ -94,7 +125,7 @@ TEST(ContactLibraryCdf, SignFlipsWhereItsBodiesTouchAndCoversTheExactChecker) {
     return false;
   };
   std::mt19937 rng(4);
-  int crossings = 0, judged = 0;
+  Walk seen;
   for (int trial = 0; trial < 40; ++trial) {
     // A point on the hand at q1: the segment from a random q0 to q1 ends in collision.
     const Eigen::VectorXd q0 = test::randomConfiguration(*arm.robot, rng);
@@ -105,23 +136,13 @@ TEST(ContactLibraryCdf, SignFlipsWhereItsBodiesTouchAndCoversTheExactChecker) {
     checker.setObstacles(
         {{Shape::sphere(1e-9), Eigen::Isometry3d(Eigen::Translation3d(point.centre)), "p"}});
     if (insideBodies(q0, point.centre)) continue;
-    double previous = field.nearest(q0).distance;
-    for (int k = 1; k <= 50; ++k) {
-      const Eigen::VectorXd q = q0 + (k / 50.0) * (q1 - q0);
-      const double value = field.nearest(q).distance;
-      if (std::abs(value) > 1e-6) {
-        EXPECT_EQ(value < 0, insideBodies(q, point.centre)) << "step " << k << " value " << value;
-      }
-      if (checker.inCollision(q)) {
-        ++judged;
-        EXPECT_LT(value, 1e-6) << "step " << k << ": the judge collides, the field is free";
-      }
-      crossings += previous > 0 && value <= 0;
-      previous = value;
-    }
+    walk(
+        field, checker, q0, q1, 50, 1e-6,
+        [&](const Eigen::VectorXd& q) { return insideBodies(q, point.centre); },
+        [](int, const Eigen::VectorXd&, double) {}, seen);
   }
-  EXPECT_GT(crossings, 20);
-  EXPECT_GT(judged, 20);
+  EXPECT_GT(seen.crossings, 20);
+  EXPECT_GT(seen.judged, 20);
 }
 
 // An arm driven into a joint limit (the controller's projection puts it
@@ -568,7 +589,7 @@ TEST(ContactLibraryCdf, ASolidsSignIsItsBodiesAndCoversTheExactChecker) {
   const ContactSet contacts(*arm.robot);
   ContactSet::Workspace ws;
   std::mt19937 rng(33);
-  int crossings = 0, judged = 0;
+  Walk seen;
   for (int trial = 0; trial < 30; ++trial) {
     const Eigen::VectorXd q0 = test::randomConfiguration(*arm.robot, rng);
     const Eigen::VectorXd q1 = test::randomConfiguration(*arm.robot, rng);
@@ -588,29 +609,20 @@ TEST(ContactLibraryCdf, ASolidsSignIsItsBodiesAndCoversTheExactChecker) {
       return false;
     };
     if (insideBodies(q0)) continue;
-    double previous = field.nearest(q0).distance;
-    for (int k = 1; k <= 40; ++k) {
-      const Eigen::VectorXd q = q0 + (k / 40.0) * (q1 - q0);
-      const double value = field.nearest(q).distance;
-      if (std::abs(value) > 1e-3) {
-        EXPECT_EQ(value < 0, insideBodies(q)) << "step " << k;
-      }
-      if (checker.inCollision(q)) {
-        ++judged;
-        EXPECT_LT(value, 1e-6) << "step " << k << ": the judge collides, the field is free";
-      }
-      double certified = 0;
-      const double depth = field.collisionDepth(q, fieldWs, &certified);
-      if (std::abs(value) > 1e-3) {
-        EXPECT_EQ(depth < 0, value < 0) << "step " << k;
-      }
-      if (value > 0) {
-        EXPECT_LE(certified, value + 1e-9);
-      }
-      crossings += previous > 0 && value <= 0;
-      previous = value;
-    }
+    walk(
+        field, checker, q0, q1, 40, 1e-3, insideBodies,
+        [&](int k, const Eigen::VectorXd& q, double value) {
+          double certified = 0;
+          const double depth = field.collisionDepth(q, fieldWs, &certified);
+          if (std::abs(value) > 1e-3) {
+            EXPECT_EQ(depth < 0, value < 0) << "step " << k;
+          }
+          if (value > 0) {
+            EXPECT_LE(certified, value + 1e-9);
+          }
+        },
+        seen);
   }
-  EXPECT_GT(crossings, 15);
-  EXPECT_GT(judged, 15);
+  EXPECT_GT(seen.crossings, 15);
+  EXPECT_GT(seen.judged, 15);
 }
