@@ -417,6 +417,7 @@ TEST(ContactLibraryCdf, CellsGiveTheAnswersOfVisitingEveryBall) {
   FieldWorkspace wc = cells->makeWorkspace(), wp = plain->makeWorkspace();
   FieldValue a, b;
   std::vector<FieldValue> nearA, nearB;
+  int colliding = 0;
   for (int trial = 0; trial < 40; ++trial) {
     const Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
     cells->nearest(q, wc, a);
@@ -427,8 +428,13 @@ TEST(ContactLibraryCdf, CellsGiveTheAnswersOfVisitingEveryBall) {
     EXPECT_LE((a.gradient - b.gradient).norm(), 1e-12);
     EXPECT_EQ(cells->certifiedDistance(q, wc), plain->certifiedDistance(q, wp));
     double certifiedA = 0, certifiedB = 0;
-    EXPECT_EQ(cells->collisionDepth(q, wc, &certifiedA), plain->collisionDepth(q, wp, &certifiedB));
+    const double depth = cells->collisionDepth(q, wc, &certifiedA);
+    EXPECT_EQ(depth, plain->collisionDepth(q, wp, &certifiedB));
     EXPECT_EQ(certifiedA, certifiedB);
+    // Asked for no certificate, the depth prunes at touching: the same depth.
+    EXPECT_EQ(cells->collisionDepth(q, wc), depth);
+    EXPECT_EQ(plain->collisionDepth(q, wp), depth);
+    colliding += depth < 0;
     cells->within(q, 0.2, wc, nearA);
     plain->within(q, 0.2, wp, nearB);
     ASSERT_EQ(nearA.size(), nearB.size());
@@ -437,6 +443,7 @@ TEST(ContactLibraryCdf, CellsGiveTheAnswersOfVisitingEveryBall) {
       EXPECT_EQ(nearA[k].distance, nearB[k].distance);
     }
   }
+  EXPECT_GT(colliding, 0) << "no configuration drawn collides: the depths are all 0";
   OneStepMppi::Parameters p;
   p.cost.activationDistance = 1.0;
   Eigen::VectorXd start(7), goal(7);

@@ -547,9 +547,12 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspac
   // exact clearance only where the spheres meet. The certified radius: least
   // gap (sphere or exact) over the speed bound; a cell whose gap over the
   // speed bound is past it can neither lower it nor hold a collision.
+  // Without a certificate to give, only touching pairs matter: a radius of 0
+  // prunes every pair and cell whose bounding spheres are apart, and the
+  // depth, which only touching pairs set, is the same.
   placeCells(q, ws);
   ws.colliding.clear();
-  double radius = kInf;
+  double radius = certified != nullptr ? kInf : 0.0;
   // The solids first (few, and each may lower the radius that prunes cells).
   const std::size_t balls = obstacles().size();
   for (std::size_t k = 0; k < solids_.size(); ++k) {
