@@ -41,7 +41,7 @@ class GuidedMppi : public Controller {
   struct Parameters {
     int window = 50;              ///< steps of the progress window
     double progress = 0.05;       ///< rad the target distance must fall per window
-    double resolution = 0.01;     ///< rad between the exact checks of a guide's segment
+    double resolution = 0.05;     ///< rad between the exact checks of a guide's segment
     double waypointRadius = 0.1;  ///< rad
     double planSeconds = 1.0;     ///< time limit of one plan
     int shortcuts = 100;          ///< shortcut attempts between random points of a guide
