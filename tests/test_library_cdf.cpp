@@ -498,18 +498,26 @@ Obstacle obstacleOf(const FieldSolid& solid) {
 }
 
 /// The least over body b's capsules of the solid's distance along the axis,
-/// sampled at 4001 points, less the radius: at most some 4e-5 m above the
-/// exact value (axes under 0.3 m).
+/// sampled at 4001 points and again at 2001 between the least one's two
+/// neighbours (the distance is convex along the axis, so its least lies
+/// there), less the radius: within some 3e-7 m above the exact value (axes
+/// under 0.3 m).
 double sampledClearance(const ContactSet& contacts, const FieldSolid& solid, int b,
                         const ContactSet::Workspace& ws) {
   const CapsuleBody& body = contacts.body(b);
   const KinematicChain::Frame& frame = ws.frames[body.joint];
   double best = std::numeric_limits<double>::infinity();
-  for (const Capsule& c : body.capsules)
-    for (int k = 0; k <= 4000; ++k) {
-      const Eigen::Vector3d p = frame * (c.a + (k / 4000.0) * (c.b - c.a));
-      best = std::min(best, solid.signedDistance(p) - c.radius);
-    }
+  for (const Capsule& c : body.capsules) {
+    const auto at = [&](double t) {
+      return solid.signedDistance(frame * (c.a + t * (c.b - c.a))) - c.radius;
+    };
+    int least = 0;
+    for (int k = 1; k <= 4000; ++k)
+      if (at(k / 4000.0) < at(least / 4000.0)) least = k;
+    const double from = std::max(0, least - 1) / 4000.0, to = std::min(4000, least + 1) / 4000.0;
+    for (int k = 0; k <= 2000; ++k)
+      best = std::min(best, at(from + (to - from) * k / 2000.0));
+  }
   return best;
 }
 
@@ -531,7 +539,7 @@ TEST(ContactSet, ABodysClearanceOfASolidIsItsCapsulesLeastDistance) {
       const double g = contacts.bodyClearance(solid, b, ws);
       const double sampled = sampledClearance(contacts, solid, b, ws);
       EXPECT_LE(g, sampled + 1e-9);
-      EXPECT_GE(g, sampled - 1e-4);
+      EXPECT_GE(g, sampled - 1e-6);
       ++compared;
       if (g < 0 || g > 0.3) continue;
       ++smooth;

@@ -175,32 +175,78 @@ double ContactSet::bodyClearance(const Sphere& ball, int b, const Workspace& ws,
 
 namespace {
 
-/// The least of a convex f on [0, 1] and where it is: golden section, 48
-/// steps (an interval of 1e-10), and the ends, where the least may sit.
+/// The least of a convex f on [0, 1] and the first place it is reached.
+/// Convexity settles an end at once: where f is no lower a step of 1e-9
+/// inside (higher, at the far end, whose plateau would start earlier), the
+/// least is there, to within that step. Otherwise Brent's search:
+/// parabolic steps through the three best points where f is smooth (near a
+/// solid's outside it is nearly quadratic about its least), golden-section
+/// steps where it is not (inside, where it has kinks), until the bracket is
+/// 2e-10 wide, as the 48 golden steps this replaces left it.
 template <class F>
 double convexMinimum(const F& f, double& at) {
-  constexpr double shrink = 0.6180339887498949;
-  double lo = 0.0, hi = 1.0;
-  double t1 = hi - shrink, t2 = lo + shrink;
-  double f1 = f(t1), f2 = f(t2);
-  for (int k = 0; k < 48; ++k) {
-    if (f1 <= f2) {
-      hi = t2, t2 = t1, f2 = f1;
-      t1 = hi - shrink * (hi - lo);
-      f1 = f(t1);
+  constexpr double kInside = 1e-9, kTolerance = 1e-10, kGolden = 0.3819660112501051;
+  constexpr double kFlat = 1e-14;  // m: rounding, not a slope
+  const double f0 = f(0.0);
+  if (f(kInside) >= f0) return at = 0.0, f0;
+  const double f1 = f(1.0);
+  if (f(1.0 - kInside) > f1) return at = 1.0, f1;
+  double a = kInside, b = 1.0;
+  double x = a + kGolden * (b - a), w = x, v = x;
+  double fx = f(x), fw = fx, fv = fx;
+  double step = 0.0, previous = 0.0;  // this step and the one before last
+  for (int k = 0; k < 200; ++k) {
+    const double middle = 0.5 * (a + b);
+    if (std::abs(x - middle) <= 2 * kTolerance - 0.5 * (b - a)) break;
+    bool parabolic = false;
+    if (std::abs(previous) > kTolerance) {
+      const double r = (x - w) * (fx - fv), s = (x - v) * (fx - fw);
+      double p = (x - v) * s - (x - w) * r, q = 2.0 * (s - r);
+      if (q > 0)
+        p = -p;
+      else
+        q = -q;
+      const double older = previous;
+      previous = step;
+      // Taken only inside the bracket and shorter than half the step
+      // before last, so that the bracket keeps shrinking.
+      if (std::abs(p) < std::abs(0.5 * q * older) && p > q * (a - x) && p < q * (b - x)) {
+        step = p / q;
+        if (x + step - a < 2 * kTolerance || b - (x + step) < 2 * kTolerance)
+          step = x < middle ? kTolerance : -kTolerance;
+        parabolic = true;
+      }
+    }
+    if (!parabolic) {
+      previous = (x < middle ? b : a) - x;
+      step = kGolden * previous;
+    }
+    const double u = std::abs(step) >= kTolerance ? x + step : x + std::copysign(kTolerance, step);
+    const double fu = f(u);
+    if (fu <= fx) {
+      (u < x ? b : a) = x;
+      v = w, fv = fw, w = x, fw = fx, x = u, fx = fu;
     } else {
-      lo = t1, t1 = t2, f1 = f2;
-      t2 = lo + shrink * (hi - lo);
-      f2 = f(t2);
+      (u < x ? a : b) = u;
+      if (fu <= fw || w == x)
+        v = w, fv = fw, w = u, fw = fu;
+      else if (fu <= fv || v == x || v == w)
+        v = u, fv = fu;
     }
   }
-  double least = std::min(f1, f2);
-  at = f1 <= f2 ? t1 : t2;
-  for (const double end : {0.0, 1.0}) {
-    const double fe = f(end);
-    if (fe < least) least = fe, at = end;
+  // On a plateau (an axis parallel to a face) every point is least: the
+  // first one is the answer, as the golden section gave it, by bisection on
+  // its left edge.
+  if (f(x - 1e-6) <= fx + kFlat) {
+    double lo = 0.0, hi = x;
+    while (hi - lo > 2 * kTolerance) {
+      const double middle = 0.5 * (lo + hi);
+      (f(middle) <= fx + kFlat ? hi : lo) = middle;
+    }
+    x = hi;
   }
-  return least;
+  at = x;
+  return fx;
 }
 
 }  // namespace

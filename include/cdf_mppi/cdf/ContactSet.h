@@ -93,8 +93,9 @@ class ContactSet {
 
   /// g of body b against a solid, as bodyClearance of a ball: the least
   /// over the body's capsules of the solid's signed distance along the
-  /// capsule's axis (a convex function of the axis parameter, minimised by
-  /// golden section) less its radius; `nearest` receives the solid's surface
+  /// capsule's axis (a convex function of the axis parameter: its ends
+  /// settled by convexity, else minimised by Brent's search) less its
+  /// radius; `nearest` receives the solid's surface
   /// point nearest the body (world frame).
   double bodyClearance(const FieldSolid& solid, int b, const Workspace& ws,
                        double* gradient = nullptr, int* link = nullptr,
