@@ -21,6 +21,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <numeric>
 #include <random>
 
@@ -163,11 +164,16 @@ class VolumeProbe {
     lo -= pad;
     hi += pad;
     std::uniform_real_distribution<double> unit(0.0, 1.0);
-    for (int k = 0; k < 20000; ++k)
+    const int count = 20000;
+    cell_ = (hi - lo).prod() / count;
+    for (int k = 0; k < count; ++k)
       probes_.push_back(lo +
                         Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).cwiseProduct(hi - lo));
   }
-  /// Probes inside any capsule of `set`.
+  /// Volume of the union of `set` (m^3), to the probes' resolution.
+  double volume(const std::vector<Capsule>& set) const { return inside(set) * cell_; }
+
+ private:
   int inside(const std::vector<Capsule>& set) const {
     int count = 0;
     for (const Eigen::Vector3d& p : probes_)
@@ -176,9 +182,12 @@ class VolumeProbe {
     return count;
   }
 
- private:
   std::vector<Eigen::Vector3d> probes_;
+  double cell_ = 0.0;  // volume per probe
 };
+
+/// What a link's fit makes small, of a set of capsules that covers it.
+using Size = std::function<double(const std::vector<Capsule>&)>;
 
 std::vector<Capsule> capsulesOf(const std::vector<Part>& parts) {
   std::vector<Capsule> out;
@@ -187,10 +196,10 @@ std::vector<Capsule> capsulesOf(const std::vector<Part>& parts) {
   return out;
 }
 
-/// The cut of parts[i] into two that leaves the least union volume, among
-/// planes across its principal axes and random directions, and that volume.
-std::pair<std::vector<Part>, int> bestSplit(const std::vector<Part>& parts, std::size_t i,
-                                            const VolumeProbe& probe, std::mt19937& rng) {
+/// The cut of parts[i] into two that leaves the least `size`, among planes
+/// across its principal axes and random directions, and that size.
+std::pair<std::vector<Part>, double> bestSplit(const std::vector<Part>& parts, std::size_t i,
+                                               const Size& size, std::mt19937& rng) {
   const Part& part = parts[i];
   const std::vector<Eigen::Vector3d>& v = part.hull.vertices;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -203,7 +212,7 @@ std::pair<std::vector<Part>, int> bestSplit(const std::vector<Part>& parts, std:
   std::vector<Capsule> set = capsulesOf(parts);
   set.push_back(Capsule{});
   std::normal_distribution<double> normal;
-  int bestVolume = std::numeric_limits<int>::max();
+  double bestSize = std::numeric_limits<double>::infinity();
   Eigen::Vector3d bestN = Eigen::Vector3d::Zero();
   double bestC = 0.0;
   for (int d = 0; d < 15; ++d) {
@@ -217,15 +226,15 @@ std::pair<std::vector<Part>, int> bestSplit(const std::vector<Part>& parts, std:
       const double c = lo + f * (hi - lo);
       set[i] = makePart(clip(part.hull, n, c), rng, true).capsule;
       set.back() = makePart(clip(part.hull, -n, -c), rng, true).capsule;
-      const int volume = probe.inside(set);
-      if (volume < bestVolume) bestVolume = volume, bestN = n, bestC = c;
+      const double after = size(set);
+      if (after < bestSize) bestSize = after, bestN = n, bestC = c;
     }
   }
   std::vector<Part> split{makePart(clip(part.hull, bestN, bestC), rng, false),
                           makePart(clip(part.hull, -bestN, -bestC), rng, false)};
   set[i] = split[0].capsule;
   set.back() = split[1].capsule;
-  return {std::move(split), probe.inside(set)};
+  return {std::move(split), size(set)};
 }
 
 /// Points that stand for the solid `hull`: its surface, triangles cut into
@@ -279,47 +288,73 @@ std::vector<Capsule> onSegments(const Eigen::VectorXd& x,
   return capsules;
 }
 
-/// The segments moved together, by Nelder-Mead, to shrink the union of the
+/// The segments moved together, by Nelder-Mead, to shrink the size of the
 /// capsules that cover the samples on them (onSegments).
 std::vector<Capsule> refine(const std::vector<Capsule>& capsules,
-                            const std::vector<Eigen::Vector3d>& cloud, const VolumeProbe& probe) {
+                            const std::vector<Eigen::Vector3d>& cloud, const Size& size) {
   Eigen::VectorXd x(6 * capsules.size());
   for (std::size_t k = 0; k < capsules.size(); ++k)
     x.segment<6>(6 * k) << capsules[k].a, capsules[k].b;
-  const auto cost = [&](const Eigen::VectorXd& y) {
-    return static_cast<double>(probe.inside(onSegments(y, cloud)));
-  };
+  const auto cost = [&](const Eigen::VectorXd& y) { return size(onSegments(y, cloud)); };
   const Eigen::VectorXd steps = Eigen::VectorXd::Constant(x.size(), 0.01);
   const Eigen::VectorXd best = minimize(cost, x, steps, 300 * static_cast<int>(x.size()));
-  return cost(best) < probe.inside(capsules) ? onSegments(best, cloud) : capsules;
+  return cost(best) < size(capsules) ? onSegments(best, cloud) : capsules;
 }
 
-/// Capsules covering `hull`, the convex hull of `points`. First a part is cut in two
-/// while that shrinks the union's volume by at least `gain` of it; then, as
-/// k-means does, each sample of the solid goes to the capsule that holds it
-/// deepest and each capsule is refitted around its samples, while the union
-/// shrinks; last the segments are moved together (refine). Every sample ends
-/// inside a capsule.
+/// How far the capsules reach past the solid `hull` toward `side` (a unit
+/// vector): a finger's pad, facing what it grips.
+double padExcess(const std::vector<Capsule>& capsules, const Mesh& hull,
+                 const Eigen::Vector3d& side) {
+  double pad = -std::numeric_limits<double>::infinity(), reach = pad;
+  for (const Eigen::Vector3d& v : hull.vertices)
+    pad = std::max(pad, side.dot(v));
+  for (const Capsule& c : capsules)
+    reach = std::max(reach, std::max(side.dot(c.a), side.dot(c.b)) + c.radius);
+  return reach - pad;
+}
+
+/// Volume of a closed mesh with outward triangles (m^3).
+double volumeOf(const Mesh& mesh) {
+  double volume = 0.0;
+  for (const Eigen::Vector3i& t : mesh.triangles)
+    volume += mesh.vertices[t[0]].dot(mesh.vertices[t[1]].cross(mesh.vertices[t[2]])) / 6;
+  return volume;
+}
+
+/// Capsules covering `hull`, the convex hull of `points`, made small in the
+/// union's volume or, for a finger (`pad` not zero), in its reach past the
+/// pad toward `pad` too: a millimetre of reach weighs as much as the solid's
+/// own volume of excess. First a part is cut in two while that shrinks the
+/// size by at least `gain` of it; then, as k-means does, each sample of the
+/// solid goes to the capsule that holds it deepest and each capsule is
+/// refitted around its samples, while the size shrinks; last the segments
+/// are moved together (refine). Every sample ends inside a capsule.
 std::vector<Capsule> fitLink(const std::vector<Eigen::Vector3d>& points, const Mesh& hull,
-                             int maxCapsules, double gain, double spacing, std::mt19937& rng) {
+                             int maxCapsules, double gain, double spacing,
+                             const Eigen::Vector3d& pad, std::mt19937& rng) {
   const VolumeProbe probe(points, rng);
+  const double solid = volumeOf(hull);
+  const Size size = [&](const std::vector<Capsule>& set) {
+    if (pad.isZero()) return probe.volume(set);
+    return probe.volume(set) / solid + std::max(0.0, padExcess(set, hull, pad)) / 1e-3;
+  };
   std::vector<Part> parts{partOf(hull, rng, false)};
   while (static_cast<int>(parts.size()) < maxCapsules) {
-    const int volume = probe.inside(capsulesOf(parts));
-    int best = volume;
+    const double before = size(capsulesOf(parts));
+    double best = before;
     std::size_t chosen = parts.size();
     std::vector<Part> chosenSplit;
     for (std::size_t i = 0; i < parts.size(); ++i) {
-      auto [split, after] = bestSplit(parts, i, probe, rng);
+      auto [split, after] = bestSplit(parts, i, size, rng);
       if (after < best) best = after, chosen = i, chosenSplit = std::move(split);
     }
-    if (chosen == parts.size() || best > (1.0 - gain) * volume) break;
+    if (chosen == parts.size() || best > (1.0 - gain) * before) break;
     parts[chosen] = std::move(chosenSplit[0]);
     parts.push_back(std::move(chosenSplit[1]));
   }
   std::vector<Capsule> capsules = capsulesOf(parts);
   const std::vector<Eigen::Vector3d> cloud = samples(hull, spacing);
-  int volume = probe.inside(capsules);
+  double current = size(capsules);
   for (int round = 0; round < 12; ++round) {
     std::vector<std::vector<Eigen::Vector3d>> mine(capsules.size());
     for (const Eigen::Vector3d& p : cloud) {
@@ -331,12 +366,22 @@ std::vector<Capsule> fitLink(const std::vector<Eigen::Vector3d>& points, const M
     std::vector<Capsule> next;
     for (const auto& own : mine)
       if (own.size() >= 4) next.push_back(makePart(own, rng, false).capsule);
-    const int after = probe.inside(next);
-    if (next.size() != capsules.size() || after >= volume) break;
+    if (next.size() != capsules.size()) break;
+    const double after = size(next);
+    if (after >= current) break;
     capsules = next;
-    volume = after;
+    current = after;
   }
-  return refine(capsules, cloud, probe);
+  return refine(capsules, cloud, size);
+}
+
+/// The direction a link on a prismatic joint (a finger) closes in, against
+/// the joint's axis, in the link frame; zero for other links.
+Eigen::Vector3d closingSide(const RobotModel& robot, const Link& link) {
+  if (link.parentJoint < 0) return Eigen::Vector3d::Zero();
+  const Joint& joint = robot.joints()[link.parentJoint];
+  return joint.type == Joint::Type::Prismatic ? Eigen::Vector3d(-joint.axis)
+                                              : Eigen::Vector3d::Zero();
 }
 
 /// Distance from p to the triangle abc.
@@ -400,8 +445,9 @@ std::pair<double, double> excess(const std::vector<Capsule>& capsules, const Mes
 int main(int argc, char** argv) {
   po::options_description desc("fit_capsules options");
   std::string urdf, out;
-  double margin = 1e-4, gain = 0.02, spacing = 0.003;
+  double margin = 1e-4, gain = 0.02, spacing = 0.003, fingerSpacing = 0.001;
   int maxCapsules = 2;
+  std::vector<std::string> fingerItems;
   desc.add_options()("help", "show this help")("urdf", po::value(&urdf)->required(), "URDF file")(
       "out", po::value(&out)->required(), "YAML file of the field bodies to write")(
       "margin", po::value(&margin)->default_value(1e-4),
@@ -410,23 +456,42 @@ int main(int argc, char** argv) {
       "spacing", po::value(&spacing)->default_value(0.003),
       "distance between the samples of a link's solid (m)")(
       "gain", po::value(&gain)->default_value(0.02),
-      "a cut must save this fraction of the link's capsule volume");
+      "a cut must save this fraction of the link's capsule volume")(
+      "finger-spacing", po::value(&fingerSpacing)->default_value(0.001),
+      "--spacing of the fingers' solids (m)")(
+      "fingers", po::value(&fingerItems)->multitoken(),
+      "LINK=N ...: a gripper's fingers (links on a prismatic joint), fitted with up to N "
+      "capsules to reach past the pad, the side they close toward, as little as they can");
   try {
     const std::optional<po::variables_map> vm = bench::parseCommandLine(argc, argv, desc);
     if (!vm) return 0;  // --help
     RobotModel::LoadOptions options;
     options.fieldBodies = "none";  // fit to the meshes, not to earlier bodies
     const RobotModel robot = RobotModel::loadUrdf(urdf, options);
+    std::map<std::string, int> fingers;
+    for (const std::string& item : fingerItems) {
+      const std::size_t eq = item.find('=');
+      const int n = eq == std::string::npos ? 0 : std::atoi(item.c_str() + eq + 1);
+      const int link = robot.findLink(item.substr(0, eq));
+      if (n < 1 || link < 0 || closingSide(robot, robot.links()[link]).isZero())
+        throw Error("--fingers: '" + item +
+                    "' is not LINK=N with a link on a prismatic joint and N >= 1");
+      fingers[item.substr(0, eq)] = n;
+    }
     std::ofstream yaml(out);
     if (!yaml) throw Error("cannot write '" + out + "'");
     yaml << "# Field bodies of " << std::filesystem::path(urdf).filename().string()
          << ": per link, capsules [ax, ay, az, bx, by, bz, radius] in the link\n"
          << "# frame (m), covering its collision meshes. Generated by build/bin/fit_capsules\n"
          << "# --max-capsules " << maxCapsules << " --gain " << gain << " --spacing " << spacing
-         << " --margin " << margin << " (benchmarks/fit_capsules.cpp).\n";
+         << " --margin " << margin;
+    if (!fingerItems.empty()) yaml << " --finger-spacing " << fingerSpacing;
+    for (const std::string& item : fingerItems)
+      yaml << " --fingers " << item;
+    yaml << "\n# (benchmarks/fit_capsules.cpp).\n";
     std::printf(
         "| link | capsules | mesh volume (l) | capsules volume (l) | largest excess (mm) | mean "
-        "excess (mm) |\n|---|---|---|---|---|---|\n");
+        "excess (mm) | pad reach (mm) |\n|---|---|---|---|---|---|---|\n");
     std::mt19937 rng(1);
     for (const Link& link : robot.links()) {
       std::vector<Eigen::Vector3d> points;
@@ -437,19 +502,28 @@ int main(int argc, char** argv) {
       }
       if (points.empty()) continue;
       const Mesh hull = bench::convexHull(points, link.name);
-      std::vector<Capsule> capsules = fitLink(points, hull, maxCapsules, gain, spacing, rng);
+      const Eigen::Vector3d closing = closingSide(robot, link);
+      const auto finger = fingers.find(link.name);
+      const bool isFinger = finger != fingers.end();
+      const double step = isFinger ? fingerSpacing : spacing;
+      std::vector<Capsule> capsules =
+          fitLink(points, hull, isFinger ? finger->second : maxCapsules, gain, step,
+                  isFinger ? closing : Eigen::Vector3d::Zero(), rng);
       // Samples lie within spacing / sqrt(3) of every surface point (samples())
       // and each is inside its capsule: that much more radius covers the surface.
       for (Capsule& c : capsules)
-        c.radius += spacing / std::sqrt(3.0) + margin;
-      double hullVolume = 0.0, capsuleVolume = 0.0;
-      for (const Eigen::Vector3i& t : hull.triangles)
-        hullVolume += hull.vertices[t[0]].dot(hull.vertices[t[1]].cross(hull.vertices[t[2]])) / 6;
+        c.radius += step / std::sqrt(3.0) + margin;
+      const double hullVolume = volumeOf(hull);
+      double capsuleVolume = 0.0;
       for (const Capsule& c : capsules)
         capsuleVolume += c.volume();
       const auto [worst, mean] = excess(capsules, hull);
-      std::printf("| %s | %zu | %.3f | %.3f | %.1f | %.1f |\n", link.name.c_str(), capsules.size(),
-                  hullVolume * 1e3, capsuleVolume * 1e3, worst * 1e3, mean * 1e3);
+      char reach[16] = "-";
+      if (!closing.isZero())
+        std::snprintf(reach, sizeof reach, "%.1f", padExcess(capsules, hull, closing) * 1e3);
+      std::printf("| %s | %zu | %.3f | %.3f | %.1f | %.1f | %s |\n", link.name.c_str(),
+                  capsules.size(), hullVolume * 1e3, capsuleVolume * 1e3, worst * 1e3, mean * 1e3,
+                  reach);
       yaml << link.name << ":\n";
       char line[256];
       for (const Capsule& c : capsules) {
