@@ -512,8 +512,9 @@ double sampledClearance(const ContactSet& contacts, const FieldSolid& solid, int
       return solid.signedDistance(frame * (c.a + t * (c.b - c.a))) - c.radius;
     };
     int least = 0;
+    double leastValue = at(0.0);
     for (int k = 1; k <= 4000; ++k)
-      if (at(k / 4000.0) < at(least / 4000.0)) least = k;
+      if (const double value = at(k / 4000.0); value < leastValue) least = k, leastValue = value;
     const double from = std::max(0, least - 1) / 4000.0, to = std::min(4000, least + 1) / 4000.0;
     for (int k = 0; k <= 2000; ++k)
       best = std::min(best, at(from + (to - from) * k / 2000.0));

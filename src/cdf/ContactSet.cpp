@@ -175,25 +175,19 @@ double ContactSet::bodyClearance(const Sphere& ball, int b, const Workspace& ws,
 
 namespace {
 
-/// The least of a convex f on [0, 1] and the first place it is reached.
-/// Convexity settles an end at once: where f is no lower a step of 1e-9
-/// inside (higher, at the far end, whose plateau would start earlier), the
-/// least is there, to within that step. Otherwise Brent's search:
-/// parabolic steps through the three best points where f is smooth (near a
-/// solid's outside it is nearly quadratic about its least), golden-section
+constexpr double kTolerance = 1e-10;  // of a least's place along an axis, [0, 1]
+
+/// Brent's search for the least of a convex f on [a, b], returned in x and
+/// fx: parabolic steps through the three best points where f is smooth (near
+/// a solid's outside it is nearly quadratic about its least), golden-section
 /// steps where it is not (inside, where it has kinks), until the bracket is
 /// 2e-10 wide, as the 48 golden steps this replaces left it.
 template <class F>
-double convexMinimum(const F& f, double& at) {
-  constexpr double kInside = 1e-9, kTolerance = 1e-10, kGolden = 0.3819660112501051;
-  constexpr double kFlat = 1e-14;  // m: rounding, not a slope
-  const double f0 = f(0.0);
-  if (f(kInside) >= f0) return at = 0.0, f0;
-  const double f1 = f(1.0);
-  if (f(1.0 - kInside) > f1) return at = 1.0, f1;
-  double a = kInside, b = 1.0;
-  double x = a + kGolden * (b - a), w = x, v = x;
-  double fx = f(x), fw = fx, fv = fx;
+void brentSearch(const F& f, double a, double b, double& x, double& fx) {
+  constexpr double kGolden = 0.3819660112501051;
+  x = a + kGolden * (b - a);
+  fx = f(x);
+  double w = x, v = x, fw = fx, fv = fx;
   double step = 0.0, previous = 0.0;  // this step and the one before last
   for (int k = 0; k < 200; ++k) {
     const double middle = 0.5 * (a + b);
@@ -234,18 +228,39 @@ double convexMinimum(const F& f, double& at) {
         v = u, fv = fu;
     }
   }
-  // On a plateau (an axis parallel to a face) every point is least: the
-  // first one is the answer, as the golden section gave it, by bisection on
-  // its left edge.
-  if (f(x - 1e-6) <= fx + kFlat) {
-    double lo = 0.0, hi = x;
-    while (hi - lo > 2 * kTolerance) {
-      const double middle = 0.5 * (lo + hi);
-      (f(middle) <= fx + kFlat ? hi : lo) = middle;
-    }
-    x = hi;
+}
+
+/// The first place at or before x where f is `least` (f(x)): on a plateau
+/// (an axis parallel to a face) every point is least, and the first one is
+/// the answer, as the golden section gave it; found by bisection on the
+/// plateau's left edge.
+template <class F>
+double plateauStart(const F& f, double x, double least) {
+  constexpr double kFlat = 1e-14;  // m: rounding, not a slope
+  if (f(x - 1e-6) > least + kFlat) return x;
+  double lo = 0.0, hi = x;
+  while (hi - lo > 2 * kTolerance) {
+    const double middle = 0.5 * (lo + hi);
+    (f(middle) <= least + kFlat ? hi : lo) = middle;
   }
-  at = x;
+  return hi;
+}
+
+/// The least of a convex f on [0, 1] and the first place it is reached.
+/// Convexity settles an end at once: where f is no lower a step of 1e-9
+/// inside (higher, at the far end, whose plateau would start earlier), the
+/// least is there, to within that step. Otherwise Brent's search, and the
+/// start of the plateau it may have landed on.
+template <class F>
+double convexMinimum(const F& f, double& at) {
+  constexpr double kInside = 1e-9;
+  const double f0 = f(0.0);
+  if (f(kInside) >= f0) return at = 0.0, f0;
+  const double f1 = f(1.0);
+  if (f(1.0 - kInside) > f1) return at = 1.0, f1;
+  double x = 0.0, fx = 0.0;
+  brentSearch(f, kInside, 1.0, x, fx);
+  at = plateauStart(f, x, fx);
   return fx;
 }
 
