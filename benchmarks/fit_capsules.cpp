@@ -12,6 +12,12 @@
 // smallest capsule around its corners found; a capsule is convex, so it holds
 // the whole part, and the capsules together hold the solid. A part is cut in
 // two while that saves enough volume, up to --max-capsules per link.
+//
+// A finger (--fingers LINK=N) is fitted for the least reach past its pad,
+// the side it closes toward, before the least volume: the field's bodies
+// must leave room between the pads for what a grasp holds. The Panda's
+// volume fit stands 9.2 / 7.7 mm past the pads, the finger fit 1.6 / 1.8 mm
+// with the same two capsules each (README, "The fingers' pads").
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <boost/program_options.hpp>
