@@ -367,6 +367,46 @@ TEST(Control, ProgressWindowReportsAWindowWithoutProgressOnly) {
     EXPECT_FALSE(off.stalled(1.0));
 }
 
+// A refused step ends the attempt with Collision and leaves the state; resume()
+// goes on from it with the controller as it was, where begin() resets it. Only
+// a Collision can be resumed.
+TEST(Control, AnEpisodeResumesAfterARefusedStepWithoutAReset) {
+  struct Counter : Controller {
+    int resets = 0, steps = 0;
+    std::string name() const override { return "counter"; }
+    void reset(const Eigen::VectorXd&, const Eigen::VectorXd&, std::uint64_t) override { ++resets; }
+    void step(const Eigen::VectorXd& q, Eigen::VectorXd& next) override {
+      ++steps;
+      next = q + Eigen::VectorXd::Constant(q.size(), 0.1);
+    }
+  } counter;
+  int refusals = 2;  // the first two motions collide
+  EpisodeOptions options;
+  options.maxSteps = 5;
+  options.stallSteps = 0;
+  EpisodeDriver driver(
+      counter, Eigen::VectorXd::Constant(2, -10), Eigen::VectorXd::Constant(2, 10),
+      [&](const Eigen::VectorXd&, const Eigen::VectorXd&) { return refusals-- <= 0; }, options);
+  EXPECT_FALSE(driver.resume());  // nothing to resume before a start
+  const Eigen::VectorXd start = Eigen::VectorXd::Zero(2), goal = Eigen::VectorXd::Constant(2, 5);
+  driver.begin(start, goal, 1);
+  for (int refused = 0; refused < 2; ++refused) {
+    EXPECT_EQ(driver.step(), Outcome::Collision);
+    EXPECT_EQ(driver.state(), start);
+    EXPECT_TRUE(driver.resume());
+    EXPECT_EQ(driver.outcome(), Outcome::Running);
+  }
+  EXPECT_EQ(driver.step(), Outcome::Running);
+  EXPECT_LT((driver.state() - Eigen::VectorXd::Constant(2, 0.1)).norm(), 1e-12);
+  EXPECT_EQ(counter.resets, 1);
+  EXPECT_EQ(counter.steps, 3);
+  while (driver.step() == Outcome::Running) {
+  }
+  EXPECT_EQ(driver.outcome(), Outcome::StepLimit);
+  EXPECT_FALSE(driver.resume());
+  EXPECT_EQ(driver.outcome(), Outcome::StepLimit);
+}
+
 // Two half-spaces with nearly opposite normals, a . u >= 0.1 for a = (1, e)
 // and (-1, e): a wedge whose nearest point to 0 is (0, 0.1 / e) = (0, 2).
 // Cyclic projection zig-zags down the wedge; a hundred sweeps, the old cap,

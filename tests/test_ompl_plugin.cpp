@@ -516,6 +516,77 @@ TEST(OmplGuidedMppi, AGuideKeepsOutOfTheFieldsBodies) {
   }
 }
 
+// An arm the barrier let into the fields' bodies (the judge, here, calls
+// everything free) still gets a guide: it leads out, no vertex deeper in the
+// bodies than where it starts, and ends at the goal, outside them.
+TEST(OmplGuidedMppi, AGuideLeadsOutOfTheFieldsBodiesNoDeeperThanItStarts) {
+  const co::Problem problem = twoLinkPaperProblem();
+  OneStepMppi::Parameters slow = problem.parameters;
+  slow.maxVelocity = 0.05;
+  co::GuidedMppi::Parameters guide;
+  guide.window = 10;
+  const auto depth = [&](const Eigen::VectorXd& q) {
+    double least = 0.0;
+    for (const auto& field : problem.fields)
+      least = std::min(least, field->nearest(q).distance);
+    return least;
+  };
+  // A start 0.1 rad deep, on the straight line from the paper's start to its goal.
+  Eigen::VectorXd start = problem.start;
+  for (int i = 0; i <= 1000 && depth(start) > -0.1; ++i)
+    start = problem.start + (problem.goal - problem.start) * i / 1000.0;
+  ASSERT_LT(depth(start), -0.1 + 0.01);
+  co::GuidedMppi mppi(problem.fields, problem.robot->lowerLimits(), problem.robot->upperLimits(),
+                      slow, guide, [](const Eigen::VectorXd&) { return true; });
+  mppi.reset(start, problem.goal, 7);
+  Eigen::VectorXd q = start, next, plannedFrom;
+  for (int t = 0; t <= guide.window && mppi.plans() == 0; ++t) {
+    plannedFrom = q;
+    mppi.step(q, next);
+    q = next;
+  }
+  ASSERT_EQ(mppi.plans(), 1);
+  ASSERT_EQ(mppi.guides(), 1);
+  const double startDepth = depth(plannedFrom);
+  EXPECT_LT(startDepth, -0.05);
+  const std::vector<Eigen::VectorXd>& w = mppi.waypoints();
+  for (const Eigen::VectorXd& vertex : w)
+    EXPECT_GE(depth(vertex), startDepth);
+  EXPECT_LT((w.back() - problem.goal).norm(), 1e-12);
+  EXPECT_EQ(depth(w.back()), 0.0);
+}
+
+// The space's checker refuses the first motions CDF-MPPI+guided asks: the
+// controller goes on from where it is instead of restarting (which would drop
+// its guide), and the refusals are reported with the run's properties.
+TEST(OmplGuidedMppi, GoesOnAfterARefusedStepWithoutARestart) {
+  co::Problem problem = twoLinkPaperProblem();
+  const ob::SpaceInformationPtr si = problem.setup->getSpaceInformation();
+  struct Refusing : ob::MotionValidator {
+    Refusing(const ob::SpaceInformationPtr& si, ob::MotionValidatorPtr inner)
+        : ob::MotionValidator(si), inner(std::move(inner)) {}
+    bool checkMotion(const ob::State* a, const ob::State* b) const override {
+      return refusals-- <= 0 && inner->checkMotion(a, b);
+    }
+    bool checkMotion(const ob::State* a, const ob::State* b,
+                     std::pair<ob::State*, double>& lastValid) const override {
+      return refusals-- <= 0 && inner->checkMotion(a, b, lastValid);
+    }
+    ob::MotionValidatorPtr inner;
+    mutable int refusals = 3;
+  };
+  si->setMotionValidator(std::make_shared<Refusing>(si, si->getMotionValidator()));
+  const auto planner =
+      std::dynamic_pointer_cast<co::CdfMppiPlanner>(co::makePlanner("CDF-MPPI+guided", problem));
+  problem.setup->setPlanner(planner);
+  ASSERT_EQ(problem.setup->solve(10.0), ob::PlannerStatus::EXACT_SOLUTION);
+  EXPECT_EQ(planner->statistics().restarts, 0);
+  EXPECT_EQ(planner->statistics().refusedSteps, 3);
+  ob::PlannerData data(si);
+  planner->getPlannerData(data);
+  EXPECT_EQ(data.properties.at("refused steps INTEGER"), "3");
+}
+
 TEST(OmplGuidedMppi, RejectsBadParametersAndAnEscapeOfItsOwn) {
   const co::Problem problem = twoLinkPaperProblem();
   const auto make = [&](OneStepMppi::Parameters p, co::GuidedMppi::Parameters g) {

@@ -317,6 +317,14 @@ void CdfMppiPlanner::beginAttempt(const Eigen::VectorXd& from) {
 }
 
 bool CdfMppiPlanner::nextAttempt() {
+  // A step the space's checker refused leaves the guided controller where it
+  // is: a restart would drop the guide it follows and, from the same state,
+  // often meet the same collision, again and again before any stall; going on
+  // lets the guide plan anew from here once its window sees no progress.
+  if (guided_ != nullptr && driver_->resume()) {
+    ++statistics_.refusedSteps;
+    return true;
+  }
   if (settings_.restarts) {
     ++attempt_;  // from the last valid state, with sample stream seed + attempt
     ++statistics_.restarts;
@@ -428,7 +436,10 @@ void CdfMppiPlanner::getPlannerData(ob::PlannerData& data) const {
   data.properties["control rate hz REAL"] = ::ompl::toString(s.controlRate());
   data.properties["field queries INTEGER"] = std::to_string(s.fieldQueries);
   data.properties["restarts INTEGER"] = std::to_string(s.restarts);
-  if (settings_.guided) data.properties["guide plans INTEGER"] = std::to_string(s.guidePlans);
+  if (settings_.guided) {
+    data.properties["guide plans INTEGER"] = std::to_string(s.guidePlans);
+    data.properties["refused steps INTEGER"] = std::to_string(s.refusedSteps);
+  }
   data.properties["seed INTEGER"] = std::to_string(settings_.seed);
 }
 

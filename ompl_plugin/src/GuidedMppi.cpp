@@ -75,7 +75,7 @@ GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Vect
   si_ = std::make_shared<ob::SpaceInformation>(space);
   si_->setStateValidityChecker([this, isFree = std::move(isFree)](const ob::State* s) {
     const Eigen::VectorXd q = joints_->configuration(s);
-    return isFree(q) && (!parameters_.fieldBodies || outsideFieldBodies(q));
+    return isFree(q) && (!parameters_.fieldBodies || noDeeperInFieldBodies(q));
   });
   si_->setStateValidityCheckingResolution(guide.resolution / space->getMaximumExtent());
   si_->setup();
@@ -85,11 +85,19 @@ GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Vect
 
 GuidedMppi::~GuidedMppi() = default;
 
-bool GuidedMppi::outsideFieldBodies(const Eigen::VectorXd& q) const {
+bool GuidedMppi::noDeeperInFieldBodies(const Eigen::VectorXd& q) const {
   const DistanceFields& fields = mppi_.fields();
   for (std::size_t k = 0; k < fields.size(); ++k)
-    if (fields[k]->collisionDepth(q, workspaces_[k]) < 0) return false;
+    if (fields[k]->collisionDepth(q, workspaces_[k]) < allowedDepth_) return false;
   return true;
+}
+
+double GuidedMppi::fieldBodiesDepth(const Eigen::VectorXd& q) const {
+  const DistanceFields& fields = mppi_.fields();
+  double depth = 0.0;
+  for (std::size_t k = 0; k < fields.size(); ++k)
+    depth = std::min(depth, fields[k]->collisionDepth(q, workspaces_[k]));
+  return depth;
 }
 
 void GuidedMppi::reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
@@ -126,6 +134,10 @@ void GuidedMppi::advance(const Eigen::VectorXd& q) {
 
 void GuidedMppi::plan(const Eigen::VectorXd& q) {
   ++plans_;
+  // The barrier acts on the field's estimate at discrete steps, so the arm
+  // can be in the bodies where the judge finds it free: the guide may lead
+  // out from there, no deeper than it starts.
+  allowedDepth_ = parameters_.fieldBodies ? fieldBodiesDepth(q) : 0.0;
   ob::ScopedState<> start(si_), goal(si_);
   joints_->toState(q, start.get());
   joints_->toState(goal_, goal.get());

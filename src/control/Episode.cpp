@@ -70,6 +70,12 @@ Outcome EpisodeDriver::step() {
   return Outcome::Running;
 }
 
+bool EpisodeDriver::resume() {
+  if (outcome_ != Outcome::Collision) return false;
+  outcome_ = Outcome::Running;
+  return true;
+}
+
 EpisodeResult runEpisode(Controller& controller, const CollisionChecker& judge,
                          const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
                          std::uint64_t seed, const EpisodeOptions& options) {

@@ -68,6 +68,10 @@ class EpisodeDriver {
   /// or its motion was not free (JointLimit, Collision). Running while the
   /// attempt goes on; a step after the end changes nothing.
   Outcome step();
+  /// After a Collision outcome: the refused step is dropped and the attempt
+  /// goes on from the same state, with the controller as it was (no reset).
+  /// Returns false, changing nothing, after any other outcome.
+  bool resume();
 
   const Eigen::VectorXd& state() const { return q_; }  ///< q_t
   Outcome outcome() const { return outcome_; }

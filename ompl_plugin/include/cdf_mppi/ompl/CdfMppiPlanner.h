@@ -97,6 +97,9 @@ class CdfMppiPlanner : public ::ompl::base::Planner {
     std::size_t fieldQueries = 0;
     int restarts = 0;
     int guidePlans = 0;  ///< plans GuidedMppi made (when guided)
+    /// Steps the space's checker refused that the guided controller went on
+    /// from (EpisodeDriver::resume) instead of restarting.
+    int refusedSteps = 0;
     /// Control steps per second of the loop alone (docs/design.md's hz).
     double controlRate() const { return controlSeconds > 0 ? steps / controlSeconds : 0.0; }
   };

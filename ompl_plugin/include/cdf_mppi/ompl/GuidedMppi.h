@@ -31,7 +31,9 @@ namespace cdf_mppi::planning {
 /// only moves its target. Another stall plans again from where the arm is.
 ///
 /// A guide's states are judged by the given test and, unless
-/// `fieldBodies` is off, by the fields' bodies too.
+/// `fieldBodies` is off, by the fields' bodies too: outside them, or no
+/// deeper in them than the arm is where the guide starts (the barrier acts on
+/// the field's estimate at discrete steps, so it may have let the arm in).
 ///
 /// The plan runs inside step() and is timed with it. Planning is seeded from
 /// the episode's seed, so an episode repeats itself unless a plan runs into
@@ -89,8 +91,10 @@ class GuidedMppi : public Controller {
   /// The path shortened by greedy and random shortcuts, both ends kept.
   std::vector<Eigen::VectorXd> shortcut(const std::vector<Eigen::VectorXd>& path) const;
   bool motionFree(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const;
-  /// Whether q is outside every field's bodies.
-  bool outsideFieldBodies(const Eigen::VectorXd& q) const;
+  /// Whether q is no deeper in any field's bodies than allowedDepth_.
+  bool noDeeperInFieldBodies(const Eigen::VectorXd& q) const;
+  /// The least DistanceField::collisionDepth of q over the fields (<= 0).
+  double fieldBodiesDepth(const Eigen::VectorXd& q) const;
 
   OneStepMppi mppi_;
   mutable std::vector<FieldWorkspace> workspaces_;  // the guide's queries of mppi_'s fields
@@ -104,6 +108,7 @@ class GuidedMppi : public Controller {
   std::size_t next_ = 0;  // index of the vertex being steered at
   std::uint64_t seed_ = 0;
   int plans_ = 0, guides_ = 0;
+  double allowedDepth_ = 0.0;  // collision depth a guide's states may have: the plan's start's
   std::function<bool()> interrupted_;
 };
 
