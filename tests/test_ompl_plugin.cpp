@@ -556,6 +556,38 @@ TEST(OmplGuidedMppi, AGuideLeadsOutOfTheFieldsBodiesNoDeeperThanItStarts) {
   EXPECT_EQ(depth(w.back()), 0.0);
 }
 
+// A goal inside the fields' bodies (the judge, here, calls everything free)
+// has no guide outside them; with the judge's fallback the guide is the one
+// by the judge alone, straight to the goal, without it there is none.
+TEST(OmplGuidedMppi, WhereTheBodiesCloseTheWayTheGuideIsTheJudges) {
+  const co::Problem problem = twoLinkPaperProblem();
+  OneStepMppi::Parameters slow = problem.parameters;
+  slow.maxVelocity = 0.05;
+  co::GuidedMppi::Parameters guide;
+  guide.window = 10;
+  Eigen::VectorXd goal = problem.start;
+  for (int i = 0; i <= 1000 && problem.fields[0]->nearest(goal).distance > -0.1; ++i)
+    goal = problem.start + (problem.goal - problem.start) * i / 1000.0;
+  ASSERT_LT(problem.fields[0]->nearest(goal).distance, -0.05);
+  for (const bool fallback : {false, true}) {
+    guide.judgeFallback = fallback;
+    co::GuidedMppi mppi(problem.fields, problem.robot->lowerLimits(), problem.robot->upperLimits(),
+                        slow, guide, [](const Eigen::VectorXd&) { return true; });
+    mppi.reset(problem.start, goal, 7);
+    Eigen::VectorXd q = problem.start, next;
+    for (int t = 0; t <= guide.window && mppi.plans() == 0; ++t) {
+      mppi.step(q, next);
+      q = next;
+    }
+    ASSERT_EQ(mppi.plans(), 1);
+    EXPECT_EQ(mppi.guides(), fallback ? 1 : 0);
+    if (fallback) {
+      ASSERT_EQ(mppi.waypoints().size(), 1u);
+      EXPECT_EQ(mppi.waypoints().front(), goal);
+    }
+  }
+}
+
 // The space's checker refuses the first motions CDF-MPPI+guided asks: the
 // controller goes on from where it is instead of restarting (which would drop
 // its guide), and the refusals are reported with the run's properties.

@@ -45,6 +45,7 @@ const ParameterTable<GuidedMppi::Parameters>& GuidedMppi::parameterTable() {
        "0.1:0.1:10"},
       {"guide_shortcuts", [](P& p) -> int& { return p.shortcuts; }, 0, false, kAny, "0:10:1000"},
       {"guide_field_bodies", [](P& p) -> bool& { return p.fieldBodies; }, 0, false, 1, "0,1"},
+      {"guide_judge_fallback", [](P& p) -> bool& { return p.judgeFallback; }, 0, false, 1, "0,1"},
   };
   return table;
 }
@@ -86,6 +87,7 @@ GuidedMppi::GuidedMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Vect
 GuidedMppi::~GuidedMppi() = default;
 
 bool GuidedMppi::noDeeperInFieldBodies(const Eigen::VectorXd& q) const {
+  if (allowedDepth_ == -std::numeric_limits<double>::infinity()) return true;  // judge alone
   const DistanceFields& fields = mppi_.fields();
   for (std::size_t k = 0; k < fields.size(); ++k)
     if (fields[k]->collisionDepth(q, workspaces_[k]) < allowedDepth_) return false;
@@ -138,6 +140,25 @@ void GuidedMppi::plan(const Eigen::VectorXd& q) {
   // can be in the bodies where the judge finds it free: the guide may lead
   // out from there, no deeper than it starts.
   allowedDepth_ = parameters_.fieldBodies ? fieldBodiesDepth(q) : 0.0;
+  std::vector<Eigen::VectorXd> guide = solve(q);
+  // Where no guide keeps out of the bodies (their excess over the meshes can
+  // close a passage the meshes leave open), one by the judge alone: the
+  // controller follows it as far as its barrier lets it, and a stall there
+  // plans again.
+  if (guide.empty() && parameters_.fieldBodies && parameters_.judgeFallback &&
+      !(interrupted_ && interrupted_())) {
+    allowedDepth_ = -std::numeric_limits<double>::infinity();
+    guide = solve(q);
+  }
+  if (guide.empty()) return;
+  waypoints_.assign(guide.begin() + 1, guide.end());
+  next_ = 0;
+  ++guides_;
+  progress_.restart();
+  mppi_.setWaypoint(waypoints_.front());
+}
+
+std::vector<Eigen::VectorXd> GuidedMppi::solve(const Eigen::VectorXd& q) const {
   ob::ScopedState<> start(si_), goal(si_);
   joints_->toState(q, start.get());
   joints_->toState(goal_, goal.get());
@@ -152,17 +173,12 @@ void GuidedMppi::plan(const Eigen::VectorXd& q) {
       ob::timedPlannerTerminationCondition(parameters_.planSeconds);
   if (interrupted_)
     ptc = ob::plannerOrTerminationCondition(ptc, ob::PlannerTerminationCondition(interrupted_));
-  if (planner->solve(ptc) != ob::PlannerStatus::EXACT_SOLUTION) return;
+  if (planner->solve(ptc) != ob::PlannerStatus::EXACT_SOLUTION) return {};
   const auto& path = static_cast<const og::PathGeometric&>(*problem->getSolutionPath());
   std::vector<Eigen::VectorXd> vertices;
   for (std::size_t i = 0; i < path.getStateCount(); ++i)
     vertices.push_back(joints_->configuration(path.getState(i)));
-  vertices = shortcut(vertices);
-  waypoints_.assign(vertices.begin() + 1, vertices.end());
-  next_ = 0;
-  ++guides_;
-  progress_.restart();
-  mppi_.setWaypoint(waypoints_.front());
+  return shortcut(vertices);
 }
 
 bool GuidedMppi::motionFree(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {

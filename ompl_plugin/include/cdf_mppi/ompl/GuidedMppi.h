@@ -34,6 +34,8 @@ namespace cdf_mppi::planning {
 /// `fieldBodies` is off, by the fields' bodies too: outside them, or no
 /// deeper in them than the arm is where the guide starts (the barrier acts on
 /// the field's estimate at discrete steps, so it may have let the arm in).
+/// Where no such guide is found, one by the given test alone
+/// (`judgeFallback`).
 ///
 /// The plan runs inside step() and is timed with it. Planning is seeded from
 /// the episode's seed, so an episode repeats itself unless a plan runs into
@@ -52,6 +54,11 @@ class GuidedMppi : public Controller {
     /// there, so a guide that passes where only the judge's geometry fits
     /// (the fields' capsules stand outside the meshes) cannot be followed.
     bool fieldBodies = true;
+    /// Where no guide outside the bodies is found in planSeconds, plan once
+    /// more by the given test alone (the bodies' excess over the judge's
+    /// geometry can close a passage): the controller follows it as far as
+    /// its barrier lets it.
+    bool judgeFallback = true;
   };
 
   /// Whether a configuration is free: the judge of the guide's states.
@@ -86,6 +93,9 @@ class GuidedMppi : public Controller {
  private:
   /// Plans from q to the goal; on success the controller follows the path.
   void plan(const Eigen::VectorXd& q);
+  /// One RRTConnect plan from q to the goal by si_'s test, shortcut; empty
+  /// if none was found in time.
+  std::vector<Eigen::VectorXd> solve(const Eigen::VectorXd& q) const;
   /// Moves the controller's target on past the vertices within reach.
   void advance(const Eigen::VectorXd& q);
   /// The path shortened by greedy and random shortcuts, both ends kept.
@@ -108,7 +118,9 @@ class GuidedMppi : public Controller {
   std::size_t next_ = 0;  // index of the vertex being steered at
   std::uint64_t seed_ = 0;
   int plans_ = 0, guides_ = 0;
-  double allowedDepth_ = 0.0;  // collision depth a guide's states may have: the plan's start's
+  // Collision depth a guide's states may have: the plan's start's; -infinity
+  // for the judge's test alone.
+  double allowedDepth_ = 0.0;
   std::function<bool()> interrupted_;
 };
 
