@@ -153,7 +153,8 @@ TEST(OmplCdfMppiPlanner, EveryParameterRoundTripsThroughTheParamSet) {
                                                               {"guide_waypoint_radius", 0.15},
                                                               {"guide_plan_seconds", 0.5},
                                                               {"guide_shortcuts", 30},
-                                                              {"guide_field_bodies", 0}};
+                                                              {"guide_field_bodies", 0},
+                                                              {"guide_judge_fallback", 0}};
   std::vector<std::string> declared;
   planner->params().getParamNames(declared);
   EXPECT_EQ(declared.size(), values.size());
@@ -173,6 +174,7 @@ TEST(OmplCdfMppiPlanner, EveryParameterRoundTripsThroughTheParamSet) {
   EXPECT_EQ(planner->guideParameters().window, 40);
   EXPECT_DOUBLE_EQ(planner->guideParameters().planSeconds, 0.5);
   EXPECT_FALSE(planner->guideParameters().fieldBodies);
+  EXPECT_FALSE(planner->guideParameters().judgeFallback);
   // Values the controller rejects are refused and leave the parameter alone.
   EXPECT_FALSE(planner->params().setParam("samples", "0"));
   EXPECT_FALSE(planner->params().setParam("mean_filter", "1.5"));
