@@ -50,9 +50,10 @@ class GuidedMppi : public Controller {
     double planSeconds = 1.0;     ///< time limit of one plan
     int shortcuts = 100;          ///< shortcut attempts between random points of a guide
     /// A guide's states must also be outside the fields' own bodies
-    /// (DistanceField::collisionDepth 0): the controller's barrier keeps it
-    /// there, so a guide that passes where only the judge's geometry fits
-    /// (the fields' capsules stand outside the meshes) cannot be followed.
+    /// (DistanceField::collisionDepth 0, or no lower than at the guide's
+    /// start): the controller's barrier keeps it there, so a guide that
+    /// passes where only the judge's geometry fits (the fields' capsules
+    /// stand outside the meshes) cannot always be followed.
     bool fieldBodies = true;
     /// Where no guide outside the bodies is found in planSeconds, plan once
     /// more by the given test alone (the bodies' excess over the judge's
