@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <random>
 #include <sstream>
 
@@ -74,6 +75,57 @@ co::ValidatorComparison compareAtFineResolution(const co::Problem& problem,
       c.discreteExactChecks,
       static_cast<double>(c.discreteExactChecks) / std::max<std::size_t>(1, c.cdfExactChecks));
   return c;
+}
+
+/// A window of the guide's tests: their controller, too slow to progress,
+/// stalls and plans after it.
+constexpr int kStallWindow = 10;
+
+/// GuidedMppi on the problem's fields with `guide` (its window kStallWindow),
+/// a test of the guide's states that calls everything free, and a controller
+/// stepping 0.005 rad at most.
+std::unique_ptr<co::GuidedMppi> stallingGuide(const co::Problem& problem,
+                                              co::GuidedMppi::Parameters guide = {}) {
+  OneStepMppi::Parameters slow = problem.parameters;
+  slow.maxVelocity = 0.05;
+  guide.window = kStallWindow;
+  return std::make_unique<co::GuidedMppi>(problem.fields, problem.robot->lowerLimits(),
+                                          problem.robot->upperLimits(), slow, guide,
+                                          [](const Eigen::VectorXd&) { return true; });
+}
+
+/// Steps `mppi` from `start` toward `goal` until its first plan, a window and
+/// a step at most. Returns the state it planned from; `after` gets the state
+/// after that step.
+Eigen::VectorXd stepUntilItPlans(co::GuidedMppi& mppi, const Eigen::VectorXd& start,
+                                 const Eigen::VectorXd& goal, Eigen::VectorXd* after = nullptr) {
+  mppi.reset(start, goal, 7);
+  Eigen::VectorXd q = start, next, plannedFrom = start;
+  for (int t = 0; t <= kStallWindow && mppi.plans() == 0; ++t) {
+    plannedFrom = q;
+    mppi.step(q, next);
+    q = next;
+  }
+  if (after != nullptr) *after = q;
+  return plannedFrom;
+}
+
+/// How deep q is in the problem's fields' bodies: the least field value, 0
+/// where it is outside them all.
+double bodiesDepth(const co::Problem& problem, const Eigen::VectorXd& q) {
+  double least = 0.0;
+  for (const auto& field : problem.fields)
+    least = std::min(least, field->nearest(q).distance);
+  return least;
+}
+
+/// The first configuration 0.1 rad deep in the fields' bodies on the straight
+/// line from the problem's start to its goal (1000 steps along it).
+Eigen::VectorXd deepOnTheStraightLine(const co::Problem& problem) {
+  Eigen::VectorXd q = problem.start;
+  for (int i = 0; i <= 1000 && bodiesDepth(problem, q) > -0.1; ++i)
+    q = problem.start + (problem.goal - problem.start) * i / 1000.0;
+  return q;
 }
 
 }  // namespace
@@ -480,32 +532,19 @@ TEST(OmplGuidedMppi, PlansAFreeGuideAtAStallAndSteersAtIt) {
 // its vertices and its segments (at 200 points) are outside them.
 TEST(OmplGuidedMppi, AGuideKeepsOutOfTheFieldsBodies) {
   const co::Problem problem = twoLinkPaperProblem();
-  OneStepMppi::Parameters slow = problem.parameters;
-  slow.maxVelocity = 0.05;
   co::GuidedMppi::Parameters guide;
-  guide.window = 10;
-  const auto insideBodies = [&](const Eigen::VectorXd& q) {
-    for (const auto& field : problem.fields)
-      if (field->nearest(q).distance < 0) return true;
-    return false;
-  };
   for (const bool fieldBodies : {false, true}) {
     guide.fieldBodies = fieldBodies;
-    co::GuidedMppi mppi(problem.fields, problem.robot->lowerLimits(), problem.robot->upperLimits(),
-                        slow, guide, [](const Eigen::VectorXd&) { return true; });
-    mppi.reset(problem.start, problem.goal, 7);
-    Eigen::VectorXd q = problem.start, next;
-    for (int t = 0; t <= guide.window; ++t) {
-      mppi.step(q, next);
-      q = next;
-    }
-    ASSERT_EQ(mppi.guides(), 1);
-    const std::vector<Eigen::VectorXd>& w = mppi.waypoints();
+    const auto mppi = stallingGuide(problem, guide);
+    Eigen::VectorXd q;
+    stepUntilItPlans(*mppi, problem.start, problem.goal, &q);
+    ASSERT_EQ(mppi->guides(), 1);
+    const std::vector<Eigen::VectorXd>& w = mppi->waypoints();
     int inside = 0;
     Eigen::VectorXd from = q;
     for (const Eigen::VectorXd& to : w) {
       for (int i = 0; i <= 200; ++i)
-        inside += insideBodies(from + (to - from) * i / 200.0);
+        inside += bodiesDepth(problem, from + (to - from) * i / 200.0) < 0;
       from = to;
     }
     if (fieldBodies) {
@@ -523,39 +562,21 @@ TEST(OmplGuidedMppi, AGuideKeepsOutOfTheFieldsBodies) {
 // bodies than where it starts, and ends at the goal, outside them.
 TEST(OmplGuidedMppi, AGuideLeadsOutOfTheFieldsBodiesNoDeeperThanItStarts) {
   const co::Problem problem = twoLinkPaperProblem();
-  OneStepMppi::Parameters slow = problem.parameters;
-  slow.maxVelocity = 0.05;
+  const Eigen::VectorXd start = deepOnTheStraightLine(problem);
+  ASSERT_LT(bodiesDepth(problem, start), -0.1 + 0.01);
   co::GuidedMppi::Parameters guide;
-  guide.window = 10;
-  const auto depth = [&](const Eigen::VectorXd& q) {
-    double least = 0.0;
-    for (const auto& field : problem.fields)
-      least = std::min(least, field->nearest(q).distance);
-    return least;
-  };
-  // A start 0.1 rad deep, on the straight line from the paper's start to its goal.
-  Eigen::VectorXd start = problem.start;
-  for (int i = 0; i <= 1000 && depth(start) > -0.1; ++i)
-    start = problem.start + (problem.goal - problem.start) * i / 1000.0;
-  ASSERT_LT(depth(start), -0.1 + 0.01);
-  co::GuidedMppi mppi(problem.fields, problem.robot->lowerLimits(), problem.robot->upperLimits(),
-                      slow, guide, [](const Eigen::VectorXd&) { return true; });
-  mppi.reset(start, problem.goal, 7);
-  Eigen::VectorXd q = start, next, plannedFrom;
-  for (int t = 0; t <= guide.window && mppi.plans() == 0; ++t) {
-    plannedFrom = q;
-    mppi.step(q, next);
-    q = next;
-  }
-  ASSERT_EQ(mppi.plans(), 1);
-  ASSERT_EQ(mppi.guides(), 1);
-  const double startDepth = depth(plannedFrom);
+  guide.judgeFallback = false;  // the guide by the bodies' own rule, not the judge's
+  const auto mppi = stallingGuide(problem, guide);
+  const Eigen::VectorXd plannedFrom = stepUntilItPlans(*mppi, start, problem.goal);
+  ASSERT_EQ(mppi->plans(), 1);
+  ASSERT_EQ(mppi->guides(), 1);
+  const double startDepth = bodiesDepth(problem, plannedFrom);
   EXPECT_LT(startDepth, -0.05);
-  const std::vector<Eigen::VectorXd>& w = mppi.waypoints();
+  const std::vector<Eigen::VectorXd>& w = mppi->waypoints();
   for (const Eigen::VectorXd& vertex : w)
-    EXPECT_GE(depth(vertex), startDepth);
+    EXPECT_GE(bodiesDepth(problem, vertex), startDepth);
   EXPECT_LT((w.back() - problem.goal).norm(), 1e-12);
-  EXPECT_EQ(depth(w.back()), 0.0);
+  EXPECT_EQ(bodiesDepth(problem, w.back()), 0.0);
 }
 
 // A goal inside the fields' bodies (the judge, here, calls everything free)
@@ -563,29 +584,18 @@ TEST(OmplGuidedMppi, AGuideLeadsOutOfTheFieldsBodiesNoDeeperThanItStarts) {
 // by the judge alone, straight to the goal, without it there is none.
 TEST(OmplGuidedMppi, WhereTheBodiesCloseTheWayTheGuideIsTheJudges) {
   const co::Problem problem = twoLinkPaperProblem();
-  OneStepMppi::Parameters slow = problem.parameters;
-  slow.maxVelocity = 0.05;
+  const Eigen::VectorXd goal = deepOnTheStraightLine(problem);
+  ASSERT_LT(bodiesDepth(problem, goal), -0.05);
   co::GuidedMppi::Parameters guide;
-  guide.window = 10;
-  Eigen::VectorXd goal = problem.start;
-  for (int i = 0; i <= 1000 && problem.fields[0]->nearest(goal).distance > -0.1; ++i)
-    goal = problem.start + (problem.goal - problem.start) * i / 1000.0;
-  ASSERT_LT(problem.fields[0]->nearest(goal).distance, -0.05);
   for (const bool fallback : {false, true}) {
     guide.judgeFallback = fallback;
-    co::GuidedMppi mppi(problem.fields, problem.robot->lowerLimits(), problem.robot->upperLimits(),
-                        slow, guide, [](const Eigen::VectorXd&) { return true; });
-    mppi.reset(problem.start, goal, 7);
-    Eigen::VectorXd q = problem.start, next;
-    for (int t = 0; t <= guide.window && mppi.plans() == 0; ++t) {
-      mppi.step(q, next);
-      q = next;
-    }
-    ASSERT_EQ(mppi.plans(), 1);
-    EXPECT_EQ(mppi.guides(), fallback ? 1 : 0);
+    const auto mppi = stallingGuide(problem, guide);
+    stepUntilItPlans(*mppi, problem.start, goal);
+    ASSERT_EQ(mppi->plans(), 1);
+    EXPECT_EQ(mppi->guides(), fallback ? 1 : 0);
     if (fallback) {
-      ASSERT_EQ(mppi.waypoints().size(), 1u);
-      EXPECT_EQ(mppi.waypoints().front(), goal);
+      ASSERT_EQ(mppi->waypoints().size(), 1u);
+      EXPECT_EQ(mppi->waypoints().front(), goal);
     }
   }
 }
