@@ -581,7 +581,8 @@ TEST(OmplGuidedMppi, AGuideLeadsOutOfTheFieldsBodiesNoDeeperThanItStarts) {
 
 // A goal inside the fields' bodies (the judge, here, calls everything free)
 // has no guide outside them; with the judge's fallback the guide is the one
-// by the judge alone, straight to the goal, without it there is none.
+// by the judge alone, straight to the goal, and so are the episode's later
+// plans; without it there is none.
 TEST(OmplGuidedMppi, WhereTheBodiesCloseTheWayTheGuideIsTheJudges) {
   const co::Problem problem = twoLinkPaperProblem();
   const Eigen::VectorXd goal = deepOnTheStraightLine(problem);
@@ -593,9 +594,12 @@ TEST(OmplGuidedMppi, WhereTheBodiesCloseTheWayTheGuideIsTheJudges) {
     stepUntilItPlans(*mppi, problem.start, goal);
     ASSERT_EQ(mppi->plans(), 1);
     EXPECT_EQ(mppi->guides(), fallback ? 1 : 0);
+    EXPECT_EQ(mppi->plansByJudgeAlone(), fallback);  // and so the episode's later plans
     if (fallback) {
       ASSERT_EQ(mppi->waypoints().size(), 1u);
       EXPECT_EQ(mppi->waypoints().front(), goal);
+      mppi->reset(problem.start, goal, 7);
+      EXPECT_FALSE(mppi->plansByJudgeAlone());
     }
   }
 }
@@ -629,6 +633,36 @@ TEST(OmplGuidedMppi, GoesOnAfterARefusedStepWithoutARestart) {
   ob::PlannerData data(si);
   planner->getPlannerData(data);
   EXPECT_EQ(data.properties.at("refused steps INTEGER"), "3");
+  // Refused before any guide: the controller's own steps, none along a guide.
+  EXPECT_EQ(data.properties.at("guide steps INTEGER"), "0");
+}
+
+// After a refused step the guided controller goes straight at its guide's
+// vertex, a controller step at a time, not where its barrier (which sees only
+// the fields' bodies) would steer it; without a refusal the step is the
+// controller's.
+TEST(OmplGuidedMppi, AfterARefusedStepTheArmGoesStraightAlongTheGuide) {
+  const co::Problem problem = twoLinkPaperProblem();
+  co::GuidedMppi::Parameters guide;
+  guide.waypointRadius = 0.001;  // the first vertex stays the one steered at
+  const auto mppi = stallingGuide(problem, guide);
+  Eigen::VectorXd q;
+  stepUntilItPlans(*mppi, problem.start, problem.goal, &q);
+  ASSERT_EQ(mppi->guides(), 1);
+  const Eigen::VectorXd vertex = mppi->waypoints().front();
+  const OneStepMppi::Parameters& p = mppi->controller().parameters();
+  const double length = p.maxVelocity * p.timeStep;
+  ASSERT_GT((vertex - q).norm(), guide.waypointRadius + 4 * length);
+  Eigen::VectorXd next;
+  mppi->step(q, next);
+  EXPECT_EQ(mppi->guideSteps(), 0);
+  mppi->stepRefused();  // the arm stays at q
+  for (int i = 1; i <= 3; ++i) {
+    mppi->step(q, next);
+    EXPECT_EQ(mppi->guideSteps(), i);
+    EXPECT_LT((next - q - length * (vertex - q).normalized()).norm(), 1e-12);
+    q = next;
+  }
 }
 
 TEST(OmplGuidedMppi, RejectsBadParametersAndAnEscapeOfItsOwn) {

@@ -322,6 +322,7 @@ bool CdfMppiPlanner::nextAttempt() {
   // often meet the same collision, again and again before any stall; going on
   // lets the guide plan anew from here once its window sees no progress.
   if (guided_ != nullptr && driver_->resume()) {
+    guided_->stepRefused();
     ++statistics_.refusedSteps;
     return true;
   }
@@ -355,12 +356,16 @@ void CdfMppiPlanner::stepController() {
   // (sample the velocities, query the field at q_t, score, update the
   // Gaussian, project and step), and checks the motion to q_{t+1}.
   const int plansBefore = guided_ != nullptr ? guided_->plans() : 0;
+  const long guideStepsBefore = guided_ != nullptr ? guided_->guideSteps() : 0;
   const Outcome outcome = driver_->step();
+  const bool guideStep = guided_ != nullptr && guided_->guideSteps() > guideStepsBefore;
   if (guided_ != nullptr) statistics_.guidePlans += guided_->plans() - plansBefore;
+  statistics_.guideSteps += guideStep;
   ++statistics_.steps;
   progressSteps_ = statistics_.steps;
   statistics_.controlSeconds += driver_->lastStepSeconds();
-  statistics_.fieldQueries += fieldCount_;  // OneStepMppi queries each field once a step
+  // OneStepMppi queries each field once a step; a step along the guide, none.
+  if (!guideStep) statistics_.fieldQueries += fieldCount_;
   if (outcome == Outcome::Collision || outcome == Outcome::JointLimit) return;  // the prefix stays
   appendState(driver_->state());
   if (outcome == Outcome::Reached) arrive();
@@ -439,6 +444,7 @@ void CdfMppiPlanner::getPlannerData(ob::PlannerData& data) const {
   if (settings_.guided) {
     data.properties["guide plans INTEGER"] = std::to_string(s.guidePlans);
     data.properties["refused steps INTEGER"] = std::to_string(s.refusedSteps);
+    data.properties["guide steps INTEGER"] = std::to_string(s.guideSteps);
   }
   data.properties["seed INTEGER"] = std::to_string(settings_.seed);
 }

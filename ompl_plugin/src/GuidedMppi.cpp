@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 
 #include "cdf_mppi/Error.h"
 
@@ -110,13 +111,42 @@ void GuidedMppi::reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal
   waypoints_.clear();
   progress_.restart();
   plans_ = guides_ = 0;
+  refused_ = judgeAlone_ = alongGuide_ = false;
+  guideSteps_ = 0;
 }
 
 void GuidedMppi::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
   advance(q);
   const Eigen::VectorXd& target = waypoints_.empty() ? goal_ : waypoints_[next_];
   if (progress_.stalled((target - q).norm())) plan(q);
+  // After a refused step the arm goes straight along the guide, as far as
+  // its vertex: from where it stands the barrier, acting on the bodies'
+  // estimate, may steer into the same collision again. From the plan's start
+  // that motion is free by construction; from elsewhere it may not be, so a
+  // new guide is planned from here.
+  if (std::exchange(refused_, false) && !waypoints_.empty()) {
+    alongGuide_ = stepAlongGuide(q, next);
+    if (!alongGuide_) {
+      plan(q);
+      alongGuide_ = stepAlongGuide(q, next);
+    }
+  } else if (alongGuide_) {
+    alongGuide_ = stepAlongGuide(q, next);
+  }
+  if (alongGuide_) {
+    ++guideSteps_;
+    return;
+  }
   mppi_.step(q, next);
+}
+
+bool GuidedMppi::stepAlongGuide(const Eigen::VectorXd& q, Eigen::VectorXd& next) const {
+  if (waypoints_.empty()) return false;
+  const Eigen::VectorXd toVertex = waypoints_[next_] - q;
+  const double length = mppi_.parameters().maxVelocity * mppi_.parameters().timeStep;
+  const double distance = toVertex.norm();
+  next = distance <= length ? waypoints_[next_] : q + (length / distance) * toVertex;
+  return motionFree(q, next);
 }
 
 void GuidedMppi::advance(const Eigen::VectorXd& q) {
@@ -126,6 +156,7 @@ void GuidedMppi::advance(const Eigen::VectorXd& q) {
     ++next_;
   if (next_ == before) return;
   progress_.restart();
+  alongGuide_ = false;
   if (next_ < waypoints_.size()) {
     mppi_.setWaypoint(waypoints_[next_]);
   } else {  // the last vertex is the goal: steer at it as the controller does
@@ -136,17 +167,21 @@ void GuidedMppi::advance(const Eigen::VectorXd& q) {
 
 void GuidedMppi::plan(const Eigen::VectorXd& q) {
   ++plans_;
-  // The barrier acts on the field's estimate at discrete steps, so the arm
-  // can be in the bodies where the judge finds it free: the guide may lead
-  // out from there, no deeper than it starts.
-  allowedDepth_ = parameters_.fieldBodies ? fieldBodiesDepth(q) : 0.0;
-  std::vector<Eigen::VectorXd> guide = solve(q);
-  // Where no guide keeps out of the bodies (their excess over the meshes can
-  // close a passage the meshes leave open), one by the judge alone: the
-  // controller follows it as far as its barrier lets it, and a stall there
-  // plans again.
-  if (guide.empty() && parameters_.fieldBodies && parameters_.judgeFallback &&
-      !(interrupted_ && interrupted_())) {
+  std::vector<Eigen::VectorXd> guide;
+  if (!judgeAlone_) {
+    // The barrier acts on the field's estimate at discrete steps, so the arm
+    // can be in the bodies where the judge finds it free: the guide may lead
+    // out from there, no deeper than it starts.
+    allowedDepth_ = parameters_.fieldBodies ? fieldBodiesDepth(q) : 0.0;
+    guide = solve(q);
+    // Where no guide keeps out of the bodies (their excess over the meshes
+    // can close a passage the meshes leave open), this plan and the later
+    // ones of the episode are by the judge alone: the passage stays closed,
+    // and the controller follows such a guide as far as its barrier lets it.
+    judgeAlone_ = guide.empty() && parameters_.fieldBodies && parameters_.judgeFallback &&
+                  !(interrupted_ && interrupted_());
+  }
+  if (guide.empty() && judgeAlone_) {
     allowedDepth_ = -std::numeric_limits<double>::infinity();
     guide = solve(q);
   }

@@ -90,7 +90,7 @@ class CdfMppiPlanner : public ::ompl::base::Planner {
 
   /// What the solve() calls since clear() did.
   struct Statistics {
-    long steps = 0;               ///< control steps
+    long steps = 0;               ///< control steps, guide steps included
     double controlSeconds = 0.0;  ///< in Controller::step alone
     /// Queries of the fields' nearest(): one per field and control step
     /// (OneStepMppi::queryField); the optional barrier's own are not counted.
@@ -100,6 +100,9 @@ class CdfMppiPlanner : public ::ompl::base::Planner {
     /// Steps the space's checker refused that the guided controller went on
     /// from (EpisodeDriver::resume) instead of restarting.
     int refusedSteps = 0;
+    /// Of the steps, those the guided controller took straight along its
+    /// guide after a refused step (GuidedMppi::stepRefused).
+    long guideSteps = 0;
     /// Control steps per second of the loop alone (docs/design.md's hz).
     double controlRate() const { return controlSeconds > 0 ? steps / controlSeconds : 0.0; }
   };

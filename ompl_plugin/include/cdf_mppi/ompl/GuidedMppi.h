@@ -34,8 +34,9 @@ namespace cdf_mppi::planning {
 /// `fieldBodies` is off, by the fields' bodies too: outside them, or no
 /// deeper in them than the arm is where the guide starts (the barrier acts on
 /// the field's estimate at discrete steps, so it may have let the arm in).
-/// Where no such guide is found, one by the given test alone
-/// (`judgeFallback`).
+/// Where no such guide is found, one by the given test alone, and so the
+/// episode's later plans (`judgeFallback`). A step the planner's checker
+/// refused is followed by one straight along the guide (stepRefused).
 ///
 /// The plan runs inside step() and is timed with it. Planning is seeded from
 /// the episode's seed, so an episode repeats itself unless a plan runs into
@@ -56,9 +57,9 @@ class GuidedMppi : public Controller {
     /// stand outside the meshes) cannot always be followed.
     bool fieldBodies = true;
     /// Where no guide outside the bodies is found in planSeconds, plan once
-    /// more by the given test alone (the bodies' excess over the judge's
-    /// geometry can close a passage): the controller follows it as far as
-    /// its barrier lets it.
+    /// more by the given test alone, and so every later plan of the episode
+    /// (the bodies' excess over the judge's geometry can close a passage):
+    /// the controller follows such a guide as far as its barrier lets it.
     bool judgeFallback = true;
   };
 
@@ -75,6 +76,13 @@ class GuidedMppi : public Controller {
   void reset(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
              std::uint64_t seed) override;
   void step(const Eigen::VectorXd& q, Eigen::VectorXd& next) override;
+  /// The last step was refused by a judge finer than the fields' bodies (the
+  /// planner's checker, on the robot's meshes), and the arm stayed where it
+  /// was. While a guide is followed, the next steps go straight at its
+  /// vertex, a controller step long each, as far as the vertex and while the
+  /// guide's test finds them free (from elsewhere than the plan's start, a
+  /// new guide is planned first); then the controller's again.
+  void stepRefused() { refused_ = true; }
   /// A plan also ends, without a guide, as soon as `interrupted` returns true
   /// (CdfMppiPlanner passes its solve()'s termination condition); empty: never.
   void setInterruption(std::function<bool()> interrupted) { interrupted_ = std::move(interrupted); }
@@ -83,6 +91,11 @@ class GuidedMppi : public Controller {
   /// Plans made and plans that found a path, this episode.
   int plans() const { return plans_; }
   int guides() const { return guides_; }
+  /// Whether the bodies closed the way this episode (judgeFallback), so that
+  /// plans are by the given test alone.
+  bool plansByJudgeAlone() const { return judgeAlone_; }
+  /// Steps taken straight along a guide (stepRefused), not the controller's.
+  long guideSteps() const { return guideSteps_; }
   /// The guide being followed (its vertices after q_t at planning), or empty.
   const std::vector<Eigen::VectorXd>& waypoints() const { return waypoints_; }
 
@@ -97,6 +110,9 @@ class GuidedMppi : public Controller {
   /// One RRTConnect plan from q to the goal by si_'s test, shortcut; empty
   /// if none was found in time.
   std::vector<Eigen::VectorXd> solve(const Eigen::VectorXd& q) const;
+  /// Writes a step from q straight at the guide's vertex, as long as a
+  /// controller step; false if no guide is followed or the motion is not free.
+  bool stepAlongGuide(const Eigen::VectorXd& q, Eigen::VectorXd& next) const;
   /// Moves the controller's target on past the vertices within reach.
   void advance(const Eigen::VectorXd& q);
   /// The path shortened by greedy and random shortcuts, both ends kept.
@@ -116,7 +132,11 @@ class GuidedMppi : public Controller {
   ProgressWindow progress_;
   Eigen::VectorXd goal_;
   std::vector<Eigen::VectorXd> waypoints_;
-  std::size_t next_ = 0;  // index of the vertex being steered at
+  std::size_t next_ = 0;     // index of the vertex being steered at
+  bool refused_ = false;     // the last step was refused (stepRefused)
+  bool judgeAlone_ = false;  // the bodies closed the way: plans by the judge alone
+  bool alongGuide_ = false;  // stepping straight along the guide (stepRefused)
+  long guideSteps_ = 0;
   std::uint64_t seed_ = 0;
   int plans_ = 0, guides_ = 0;
   // Collision depth a guide's states may have: the plan's start's; -infinity
