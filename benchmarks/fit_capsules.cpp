@@ -21,6 +21,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <boost/program_options.hpp>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -477,7 +478,12 @@ int main(int argc, char** argv) {
     std::map<std::string, int> fingers;
     for (const std::string& item : fingerItems) {
       const std::size_t eq = item.find('=');
-      const int n = eq == std::string::npos ? 0 : std::atoi(item.c_str() + eq + 1);
+      int n = 0;  // refused below unless the whole of what follows '=' is a count
+      if (eq != std::string::npos) {
+        const char* last = item.data() + item.size();
+        const auto [end, error] = std::from_chars(item.data() + eq + 1, last, n);
+        if (error != std::errc() || end != last) n = 0;
+      }
       const int link = robot.findLink(item.substr(0, eq));
       if (n < 1 || link < 0 || closingSide(robot, robot.links()[link]).isZero())
         throw Error("--fingers: '" + item +

@@ -86,4 +86,11 @@ if(CDF_MPPI_BUILD_BENCHMARKS)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_problem_set.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
             ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/problem_set)
   set_tests_properties(OmplBench.ProblemSet PROPERTIES TIMEOUT 600)
+  # A finger's capsule count is the whole of what follows '=': "2x" is
+  # refused, not read as 2.
+  add_test(NAME FitCapsules.RefusesAFingerCountThatIsNotANumber
+    COMMAND fit_capsules --urdf ${PROJECT_SOURCE_DIR}/robots/panda/panda.urdf
+            --fingers panda_leftfinger=2x --out ${CMAKE_CURRENT_BINARY_DIR}/fit_refused.yaml)
+  set_tests_properties(FitCapsules.RefusesAFingerCountThatIsNotANumber PROPERTIES
+    PASS_REGULAR_EXPRESSION "--fingers: 'panda_leftfinger=2x' is not LINK=N")
 endif()
