@@ -122,8 +122,8 @@ void GuidedMppi::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
   // After a refused step the arm goes straight along the guide, as far as
   // its vertex: from where it stands the barrier, acting on the bodies'
   // estimate, may steer into the same collision again. From the plan's start
-  // that motion is free by construction; from elsewhere it may not be, so a
-  // new guide is planned from here.
+  // that motion was checked when the guide was planned; from elsewhere it
+  // may not be free, and then a guide is planned from here.
   if (std::exchange(refused_, false) && !waypoints_.empty()) {
     alongGuide_ = stepAlongGuide(q, next);
     if (!alongGuide_) {

@@ -80,8 +80,9 @@ class GuidedMppi : public Controller {
   /// planner's checker, on the robot's meshes), and the arm stayed where it
   /// was. While a guide is followed, the next steps go straight at its
   /// vertex, a controller step long each, as far as the vertex and while the
-  /// guide's test finds them free (from elsewhere than the plan's start, a
-  /// new guide is planned first); then the controller's again.
+  /// guide's test finds them free (where the first is not, a guide is
+  /// planned from where the arm stands and followed so); then the
+  /// controller's again.
   void stepRefused() { refused_ = true; }
   /// A plan also ends, without a guide, as soon as `interrupted` returns true
   /// (CdfMppiPlanner passes its solve()'s termination condition); empty: never.
