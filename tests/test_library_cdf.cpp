@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -641,4 +642,52 @@ TEST(ContactLibraryCdf, ASolidsSignIsItsBodiesAndCoversTheExactChecker) {
   }
   EXPECT_GT(seen.crossings, 15);
   EXPECT_GT(seen.judged, 15);
+}
+
+// Along a controller's path (steps of 0.02 rad), the projection that starts
+// from the last contact with the last projection's model of the curvature
+// reaches the contact the identity's does, in fewer iterations: what makes a
+// tracked field's warm searches cheap without changing its answers.
+TEST(ContactSet, AWarmModelReachesTheIdentitysContactInFewerIterations) {
+  const Arm& arm = panda();
+  const ContactSet contacts(*arm.robot);
+  ContactSet::Workspace ws;
+  std::mt19937 rng(41);
+  std::normal_distribution<double> normal;
+  const int hand = contacts.bodyCount() - 1;
+  const int n = contacts.dimension(hand);
+  int compared = 0, agreeing = 0, warmIterations = 0, plainIterations = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Sphere point = pointNearTheArm(*arm.robot, rng, 0.15);
+    Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
+    ContactSet::Projection last = contacts.project(q.head(n), q.head(n), point, hand, ws, 100);
+    if (!last.converged) continue;
+    Eigen::VectorXd direction(q.size());
+    for (Eigen::Index j = 0; j < direction.size(); ++j)
+      direction[j] = normal(rng);
+    direction *= 0.02 / direction.norm();
+    for (int step = 0; step < 20; ++step) {
+      q = (q + direction).cwiseMax(arm.robot->lowerLimits()).cwiseMin(arm.robot->upperLimits());
+      const ContactSet::Vector query = q.head(n);
+      const ContactSet::Projection warm =
+          contacts.project(query, last.q, ContactSet::Condition{&point, hand}, ws, 25, 1e-9,
+                           ContactSet::kMaxStep, &last.model);
+      const ContactSet::Projection plain = contacts.project(query, last.q, point, hand, ws, 25);
+      if (!warm.converged || !plain.converged) break;
+      warmIterations += warm.iterations;
+      plainIterations += plain.iterations;
+      last = plain;
+      // At the iteration cap a projection is still sliding along the set:
+      // both are upper bounds, neither the nearest contact.
+      if (warm.iterations == 25 || plain.iterations == 25) continue;
+      ++compared;
+      agreeing += std::abs(warm.distance - plain.distance) < 1e-6;
+    }
+  }
+  std::printf("warm model: %d of %d finished projections at the identity's contact to 1e-6; "
+              "iterations %d against %d\n",
+              agreeing, compared, warmIterations, plainIterations);
+  EXPECT_GT(compared, 300);
+  EXPECT_GT(agreeing, 0.99 * compared) << agreeing << " of " << compared;
+  EXPECT_LT(warmIterations, 0.7 * plainIterations) << warmIterations << " vs " << plainIterations;
 }

@@ -200,13 +200,15 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchObstacle(const Eigen::VectorXd
                                                            FieldWorkspace& ws) const {
   const int bodies = contacts_.bodyCount();
   Found best;
-  const auto consider = [&](int b, const ContactSet::Vector& start, int iterations) {
+  const auto consider = [&](int b, const ContactSet::Vector& start, int iterations,
+                            const ContactSet::Matrix* model) {
     const ContactSet::Projection p =
         contacts_.project(q.head(contacts_.dimension(b)), start, condition(i, b), ws.robot,
-                          iterations, options_.tolerance);
-    if (p.converged && p.distance < best.distance) best = {p.distance, b, p.q};
+                          iterations, options_.tolerance, ContactSet::kMaxStep, model);
+    if (p.converged && p.distance < best.distance) best = {p.distance, b, p.q, true, p.model};
   };
-  if (warm && warm->body >= 0) consider(warm->body, warm->contact, options_.iterations);
+  if (warm && warm->body >= 0)
+    consider(warm->body, warm->contact, options_.iterations, &warm->model);
   // Bodies in order of their lower bound; stop once it exceeds the best found.
   std::pair<double, int> order[ContactSet::kMax];
   for (int b = 0; b < bodies; ++b)
@@ -227,7 +229,7 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchObstacle(const Eigen::VectorXd
       }
       conditionStarts(q, condition(i, b), stored, ws, ws.starts);
       for (const ContactSet::Vector& start : ws.starts)
-        consider(b, start, iterations);
+        consider(b, start, iterations, nullptr);
     }
     if (pruned) break;
   }
@@ -262,7 +264,7 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchInside(const Eigen::VectorXd& 
       const double norm = Eigen::Map<const Eigen::VectorXd>(gradient, query.size()).norm();
       depth = norm > 1e-12 ? std::abs(g) / norm : 0.0;
     }
-    if (-depth < deepest.distance) deepest = {-depth, b, p.converged ? p.q : query};
+    if (-depth < deepest.distance) deepest = {-depth, b, p.converged ? p.q : query, true, p.model};
   }
   return deepest;
 }
@@ -273,14 +275,15 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchPair(const Eigen::VectorXd& q,
   const ContactSet::Condition condition{nullptr, static_cast<int>(k)};
   const ContactSet::Vector query = q.head(contacts_.dimension(condition));
   Found best;
-  const auto consider = [&](const ContactSet::Vector& start) {
-    const ContactSet::Projection p = contacts_.project(query, start, condition, ws.robot,
-                                                       options_.iterations, options_.tolerance);
+  const auto consider = [&](const ContactSet::Vector& start, const ContactSet::Matrix* model) {
+    const ContactSet::Projection p =
+        contacts_.project(query, start, condition, ws.robot, options_.iterations,
+                          options_.tolerance, ContactSet::kMaxStep, model);
     if (p.converged && p.distance < std::abs(best.distance))
-      best = {clearance > 0 ? p.distance : -p.distance, 0, p.q};
+      best = {clearance > 0 ? p.distance : -p.distance, 0, p.q, true, p.model};
   };
-  if (warm && warm->body >= 0) consider(warm->contact);
-  consider(query);
+  if (warm && warm->body >= 0) consider(warm->contact, &warm->model);
+  consider(query, nullptr);
   if (best.body < 0)  // no contact found from q: what is certain is the speed bound
     best.distance = clearance / contacts_.body(contacts_.selfPairs()[k].distal).speedBound;
   return best;
@@ -321,9 +324,9 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchWarm(const Eigen::VectorXd& q,
                    : ContactSet::Condition{nullptr, static_cast<int>(term - terms)};
   const ContactSet::Projection p =
       contacts_.project(q.head(warm.contact.size()), warm.contact, c, ws.robot, options_.iterations,
-                        options_.tolerance);
+                        options_.tolerance, ContactSet::kMaxStep, &warm.model);
   Found found;
-  if (p.converged) found = {p.distance, warm.body, p.q, false};
+  if (p.converged) found = {p.distance, warm.body, p.q, false, p.model};
   return found;
 }
 

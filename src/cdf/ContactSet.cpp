@@ -377,7 +377,8 @@ void ContactSet::sqpStep(const Vector& query, double g, int n, const Vector& low
 
 ContactSet::Projection ContactSet::project(const Vector& query, const Vector& start,
                                            const Condition& condition, Workspace& ws,
-                                           int iterations, double tolerance, double maxStep) const {
+                                           int iterations, double tolerance, double maxStep,
+                                           const Matrix* model) const {
   const int n = dimension(condition);
   const Vector lower = lower_.head(n), upper = upper_.head(n);
   Projection result;
@@ -385,7 +386,10 @@ ContactSet::Projection ContactSet::project(const Vector& query, const Vector& st
   ws.gradient.resize(n);
   ws.trialGradient.resize(n);
   double g = clearance(condition, ws.x.data(), ws, ws.gradient.data());
-  ws.inverseHessian.setIdentity(n, n);
+  if (model != nullptr && model->rows() == n)
+    ws.inverseHessian = *model;
+  else
+    ws.inverseHessian.setIdentity(n, n);
   double radius = maxStep;
   // The nearest iterate on the set so far: what is returned if later
   // iterations end off the set.
@@ -410,7 +414,7 @@ ContactSet::Projection ContactSet::project(const Vector& query, const Vector& st
   // (ws.direction) rather than computed again, with its merit and scale.
   bool rejected = false;
   double multiplier = 0.0, scale = 0.0, length = 0.0, meritHere = 0.0;
-  for (int iter = 0; iter < iterations; ++iter) {
+  for (; result.iterations < iterations; ++result.iterations) {
     if (rejected) {
       ws.step = ws.direction;
     } else {
@@ -461,6 +465,7 @@ ContactSet::Projection ContactSet::project(const Vector& query, const Vector& st
     radius = std::min(maxStep, 2 * radius);
   }
   if (!result.converged) result.q = ws.x, result.distance = (query - ws.x).norm();
+  result.model = ws.inverseHessian;
   return result;
 }
 

@@ -24,10 +24,14 @@ namespace cdf_mppi {
 ///     x <- q - (g(x) + grad g(x) . (q - x)) grad g(x) / |grad g(x)|^2,
 /// and it stops at configurations x on the set with q - x normal to it (or to
 /// the limits that hold it): the local minima of |q - x|. Which one it finds
-/// depends on the start, so callers try several.
+/// depends on the start, so callers try several. A projection returns its
+/// model of the curvature, so that the projection of a nearby query (a
+/// controller's next state) can start from it instead of the identity.
 class ContactSet {
  public:
   static constexpr int kMax = KinematicChain::kMaxJoints;
+  /// project()'s default trust radius (rad): the longest step it tries.
+  static constexpr double kMaxStep = 0.5;
   using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1>;
   using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMax, kMax>;
 
@@ -44,6 +48,10 @@ class ContactSet {
     Vector q;                ///< contact configuration reached
     double distance = 0.0;   ///< |query - q| (rad)
     bool converged = false;  ///< on the set (|g| below tolerance) at the end
+    int iterations = 0;      ///< SQP iterations taken
+    /// The BFGS model of the inverse Hessian of the Lagrangian at the end:
+    /// near the contact, the curvature a nearby query's projection meets.
+    Matrix model;
   };
 
   /// Two parts of the robot that must not touch: body `distal` and body
@@ -118,10 +126,13 @@ class ContactSet {
                    int* link = nullptr) const;
 
   /// Projects `query` (dimension(c) coordinates) onto the condition's contact
-  /// set, starting from `start`. Any converged result lies on the set, so its
+  /// set, starting from `start` with the identity as the model of the
+  /// curvature, or with `model` (an earlier Projection's, of as many
+  /// coordinates) where given. Any converged result lies on the set, so its
   /// distance bounds the field from above.
   Projection project(const Vector& query, const Vector& start, const Condition& c, Workspace& ws,
-                     int iterations = 30, double tolerance = 1e-9, double maxStep = 0.5) const;
+                     int iterations = 30, double tolerance = 1e-9, double maxStep = kMaxStep,
+                     const Matrix* model = nullptr) const;
   Projection project(const Vector& query, const Vector& start, const Sphere& ball, int b,
                      Workspace& ws, int iterations = 30, double tolerance = 1e-9,
                      double maxStep = 0.5) const {

@@ -48,6 +48,9 @@ class FieldWorkspace {
     /// Every body was searched (no caller's bound cut the search short), so
     /// the distance may be remembered as the term's value.
     bool complete = true;
+    /// The projection's model of the curvature at the contact: where the
+    /// next query's warm projection starts (ContactSet::Projection::model).
+    ContactSet::Matrix model;
   };
   /// What track() remembers of one term: where its contact was at the last
   /// query that searched it, to warm-start from and to bound the field there
