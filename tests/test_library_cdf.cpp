@@ -684,10 +684,30 @@ TEST(ContactSet, AWarmModelReachesTheIdentitysContactInFewerIterations) {
       agreeing += std::abs(warm.distance - plain.distance) < 1e-6;
     }
   }
-  std::printf("warm model: %d of %d finished projections at the identity's contact to 1e-6; "
-              "iterations %d against %d\n",
-              agreeing, compared, warmIterations, plainIterations);
+  std::printf(
+      "warm model: %d of %d finished projections at the identity's contact to 1e-6; "
+      "iterations %d against %d\n",
+      agreeing, compared, warmIterations, plainIterations);
   EXPECT_GT(compared, 300);
   EXPECT_GT(agreeing, 0.99 * compared) << agreeing << " of " << compared;
   EXPECT_LT(warmIterations, 0.7 * plainIterations) << warmIterations << " vs " << plainIterations;
+}
+
+// A workspace keeps the models of the terms projected last: a term finds its
+// own in its slot until as many others as there are slots have stored theirs.
+TEST(FieldWorkspace, ModelSlotsKeepTheLatestTermsModels) {
+  FieldWorkspace::ModelSlots slots;
+  slots.resize(2);
+  const ContactSet::Matrix a = ContactSet::Matrix::Identity(3, 3), b = 2 * a, c = 3 * a;
+  const int slotA = slots.store(5, -1, a), slotB = slots.store(6, -1, b);
+  EXPECT_NE(slotA, slotB);
+  ASSERT_NE(slots.find(5, slotA), nullptr);
+  EXPECT_EQ(*slots.find(5, slotA), a);
+  EXPECT_EQ(slots.find(6, slotA), nullptr);    // another term's slot
+  EXPECT_EQ(slots.store(6, slotB, c), slotB);  // a term keeps its slot
+  EXPECT_EQ(*slots.find(6, slotB), c);
+  EXPECT_EQ(slots.store(7, -1, b), slotA);  // the oldest goes
+  EXPECT_EQ(slots.find(5, slotA), nullptr);
+  slots.clear();
+  EXPECT_EQ(slots.find(6, slotB), nullptr);
 }

@@ -15,6 +15,9 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kMaxStarts = 64;
+// Curvature models a workspace keeps (2 KB each): a Panda step in scenario 2
+// projects some 170 terms, the same ones from step to step.
+constexpr int kModelSlots = 512;
 
 double wrapAngle(double a) {
   constexpr double turn = 2.0 * M_PI;
@@ -114,6 +117,7 @@ void ContactLibraryCdf::prepare(FieldWorkspace& ws) const {
   ws.cells.reserve(cells_.size());
   ws.colliding.reserve(terms);
   ws.remembered.resize(terms + pairs);
+  ws.models.resize(kModelSlots);
   // Both rounds' starts: q and up to 4 libraryStarts + 4 stored ones.
   ws.starts.reserve(std::min(4 * options_.libraryStarts + 4, kMaxStarts) + 1);
 }
@@ -197,18 +201,21 @@ void ContactLibraryCdf::conditionStarts(const Eigen::VectorXd& q, const ContactS
 ContactLibraryCdf::Found ContactLibraryCdf::searchObstacle(const Eigen::VectorXd& q, std::size_t i,
                                                            const double* clearances, double bound,
                                                            const Found* warm,
+                                                           const ContactSet::Matrix* model,
                                                            FieldWorkspace& ws) const {
   const int bodies = contacts_.bodyCount();
   Found best;
   const auto consider = [&](int b, const ContactSet::Vector& start, int iterations,
-                            const ContactSet::Matrix* model) {
+                            const ContactSet::Matrix* startModel) {
     const ContactSet::Projection p =
         contacts_.project(q.head(contacts_.dimension(b)), start, condition(i, b), ws.robot,
-                          iterations, options_.tolerance, ContactSet::kMaxStep, model);
-    if (p.converged && p.distance < best.distance) best = {p.distance, b, p.q, true, p.model};
+                          iterations, options_.tolerance, ContactSet::kMaxStep, startModel);
+    if (p.converged && p.distance < best.distance) {
+      best = {p.distance, b, p.q};
+      ws.foundModel = p.model;
+    }
   };
-  if (warm && warm->body >= 0)
-    consider(warm->body, warm->contact, options_.iterations, &warm->model);
+  if (warm && warm->body >= 0) consider(warm->body, warm->contact, options_.iterations, model);
   // Bodies in order of their lower bound; stop once it exceeds the best found.
   std::pair<double, int> order[ContactSet::kMax];
   for (int b = 0; b < bodies; ++b)
@@ -264,25 +271,28 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchInside(const Eigen::VectorXd& 
       const double norm = Eigen::Map<const Eigen::VectorXd>(gradient, query.size()).norm();
       depth = norm > 1e-12 ? std::abs(g) / norm : 0.0;
     }
-    if (-depth < deepest.distance) deepest = {-depth, b, p.converged ? p.q : query, true, p.model};
+    if (-depth < deepest.distance) deepest = {-depth, b, p.converged ? p.q : query};
   }
   return deepest;
 }
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchPair(const Eigen::VectorXd& q, std::size_t k,
                                                        double clearance, const Found* warm,
+                                                       const ContactSet::Matrix* model,
                                                        FieldWorkspace& ws) const {
   const ContactSet::Condition condition{nullptr, static_cast<int>(k)};
   const ContactSet::Vector query = q.head(contacts_.dimension(condition));
   Found best;
-  const auto consider = [&](const ContactSet::Vector& start, const ContactSet::Matrix* model) {
+  const auto consider = [&](const ContactSet::Vector& start, const ContactSet::Matrix* startModel) {
     const ContactSet::Projection p =
         contacts_.project(query, start, condition, ws.robot, options_.iterations,
-                          options_.tolerance, ContactSet::kMaxStep, model);
-    if (p.converged && p.distance < std::abs(best.distance))
-      best = {clearance > 0 ? p.distance : -p.distance, 0, p.q, true, p.model};
+                          options_.tolerance, ContactSet::kMaxStep, startModel);
+    if (p.converged && p.distance < std::abs(best.distance)) {
+      best = {clearance > 0 ? p.distance : -p.distance, 0, p.q};
+      ws.foundModel = p.model;
+    }
   };
-  if (warm && warm->body >= 0) consider(warm->contact, &warm->model);
+  if (warm && warm->body >= 0) consider(warm->contact, model);
   consider(query, nullptr);
   if (best.body < 0)  // no contact found from q: what is certain is the speed bound
     best.distance = clearance / contacts_.body(contacts_.selfPairs()[k].distal).speedBound;
@@ -317,6 +327,7 @@ void ContactLibraryCdf::report(const Eigen::VectorXd& q, std::size_t term, const
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchWarm(const Eigen::VectorXd& q, std::size_t term,
                                                        const Found& warm,
+                                                       const ContactSet::Matrix* model,
                                                        FieldWorkspace& ws) const {
   const std::size_t terms = obstacleTerms();
   const ContactSet::Condition c =
@@ -324,9 +335,12 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchWarm(const Eigen::VectorXd& q,
                    : ContactSet::Condition{nullptr, static_cast<int>(term - terms)};
   const ContactSet::Projection p =
       contacts_.project(q.head(warm.contact.size()), warm.contact, c, ws.robot, options_.iterations,
-                        options_.tolerance, ContactSet::kMaxStep, &warm.model);
+                        options_.tolerance, ContactSet::kMaxStep, model);
   Found found;
-  if (p.converged) found = {p.distance, warm.body, p.q, false, p.model};
+  if (p.converged) {
+    found = {p.distance, warm.body, p.q, false};
+    ws.foundModel = p.model;
+  }
   return found;
 }
 
@@ -411,14 +425,16 @@ bool ContactLibraryCdf::takeTerm(FieldWorkspace& ws, std::pair<double, int>& ter
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchTerm(const Eigen::VectorXd& q, std::size_t term,
                                                        bool inside, double bound, const Found* warm,
+                                                       const ContactSet::Matrix* model,
                                                        FieldWorkspace& ws) const {
   const int bodies = contacts_.bodyCount();
   const std::size_t terms = obstacleTerms();
   if (term >= terms)
-    return searchPair(q, term - terms, ws.clearances[terms * bodies + (term - terms)], warm, ws);
+    return searchPair(q, term - terms, ws.clearances[terms * bodies + (term - terms)], warm, model,
+                      ws);
   const double* clearances = ws.clearances.data() + term * bodies;
   return inside ? searchInside(q, term, clearances, ws)
-                : searchObstacle(q, term, clearances, bound, warm, ws);
+                : searchObstacle(q, term, clearances, bound, warm, model, ws);
 }
 
 void ContactLibraryCdf::evaluateTerm(const Eigen::VectorXd& q, std::size_t term, FieldWorkspace& ws,
@@ -434,7 +450,7 @@ void ContactLibraryCdf::evaluateTerm(const Eigen::VectorXd& q, std::size_t term,
   } else {
     pairBound(term - obstacleTerms(), ws);
   }
-  report(q, term, searchTerm(q, term, inside, kInf, nullptr, ws), ws, out);
+  report(q, term, searchTerm(q, term, inside, kInf, nullptr, nullptr, ws), ws, out);
 }
 
 void ContactLibraryCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldWorkspace& ws,
@@ -493,13 +509,16 @@ void ContactLibraryCdf::search(const Eigen::VectorXd& q, FieldWorkspace& ws, boo
     if (inside ? lowerBound > 0 : lowerBound >= best.distance) break;
     FieldWorkspace::Remembered* m = remember ? &ws.remembered[term] : nullptr;
     const bool warmOnly = m && m->contact && !inside && m->age < options_.refreshSteps;
+    const Found* warm = m && m->contact ? &m->found : nullptr;
+    const ContactSet::Matrix* model = warm ? ws.models.find(term, m->model) : nullptr;
     Found found;
-    if (warmOnly) found = searchWarm(q, term, m->found, ws);
+    if (warmOnly) found = searchWarm(q, term, m->found, model, ws);
     if (!warmOnly || found.body < 0)
-      found = searchTerm(q, term, inside, best.distance, m && m->contact ? &m->found : nullptr, ws);
+      found = searchTerm(q, term, inside, best.distance, warm, model, ws);
     if (m) {
       m->valid = !inside && found.body >= 0 && found.complete;
       m->contact = !inside && found.body >= 0;
+      if (m->contact) m->model = ws.models.store(term, m->model, ws.foundModel);
       m->age = warmOnly && found.body >= 0 ? m->age + 1 : 0;
       m->q = q;
       m->found = found;
@@ -527,7 +546,7 @@ void ContactLibraryCdf::within(const Eigen::VectorXd& q, double radius, FieldWor
     const auto [lowerBound, term] = next;
     if (lowerBound >= radius) break;
     const bool termInside = inside && lowerBound <= 0;
-    const Found found = searchTerm(q, term, termInside, radius, nullptr, ws);
+    const Found found = searchTerm(q, term, termInside, radius, nullptr, nullptr, ws);
     if (found.body < 0 || !(found.distance < radius)) continue;
     out.emplace_back();
     report(q, term, found, ws, out.back());
@@ -615,7 +634,7 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspac
     const double g = contacts_.pairClearance(static_cast<int>(k), ws.placed);
     radius = std::min(radius, g / speed);
     if (g > 0) continue;
-    depth = std::min(depth, searchPair(q, k, g, nullptr, ws).distance);
+    depth = std::min(depth, searchPair(q, k, g, nullptr, nullptr, ws).distance);
   }
   if (certified) *certified = depth < 0 ? 0.0 : std::max(0.0, radius);
   return depth;

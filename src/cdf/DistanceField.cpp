@@ -9,7 +9,31 @@ namespace cdf_mppi {
 void FieldWorkspace::forget() {
   for (Remembered& r : remembered)
     r = Remembered();
+  models.clear();
   queries = 0;
+}
+
+void FieldWorkspace::ModelSlots::clear() {
+  for (auto& slot : slots_)
+    slot.first = -1;
+  next_ = 0;
+}
+
+const ContactSet::Matrix* FieldWorkspace::ModelSlots::find(int term, int slot) const {
+  if (slot < 0 || slots_[static_cast<std::size_t>(slot)].first != term) return nullptr;
+  return &slots_[static_cast<std::size_t>(slot)].second;
+}
+
+int FieldWorkspace::ModelSlots::store(int term, int slot, const ContactSet::Matrix& model) {
+  if (slots_.empty()) return -1;
+  if (find(term, slot) == nullptr) {
+    slot = static_cast<int>(next_);
+    next_ = (next_ + 1) % slots_.size();
+  }
+  auto& [owner, stored] = slots_[static_cast<std::size_t>(slot)];
+  owner = term;
+  stored = model;
+  return slot;
 }
 
 FieldWorkspace DistanceField::makeWorkspace() const {

@@ -158,17 +158,20 @@ class ContactLibraryCdf : public DistanceField {
   void evaluateTerm(const Eigen::VectorXd& q, std::size_t term, FieldWorkspace& ws,
                     FieldValue& out) const;
   /// Any term; reads the clearances obstacleBound or pairBound left in ws.
+  /// `warm`: a remembered contact to start from too, with its projection's
+  /// model where still kept; the contact's model goes to ws.foundModel.
   Found searchTerm(const Eigen::VectorXd& q, std::size_t term, bool inside, double bound,
-                   const Found* warm, FieldWorkspace& ws) const;
+                   const Found* warm, const ContactSet::Matrix* model, FieldWorkspace& ws) const;
   Found searchObstacle(const Eigen::VectorXd& q, std::size_t i, const double* clearances,
-                       double bound, const Found* warm, FieldWorkspace& ws) const;
+                       double bound, const Found* warm, const ContactSet::Matrix* model,
+                       FieldWorkspace& ws) const;
   Found searchInside(const Eigen::VectorXd& q, std::size_t i, const double* clearances,
                      FieldWorkspace& ws) const;
   Found searchPair(const Eigen::VectorXd& q, std::size_t k, double clearance, const Found* warm,
-                   FieldWorkspace& ws) const;
+                   const ContactSet::Matrix* model, FieldWorkspace& ws) const;
   /// The remembered contact alone, projected for q (free terms only).
   Found searchWarm(const Eigen::VectorXd& q, std::size_t term, const Found& warm,
-                   FieldWorkspace& ws) const;
+                   const ContactSet::Matrix* model, FieldWorkspace& ws) const;
   void report(const Eigen::VectorXd& q, std::size_t term, const Found& found, FieldWorkspace& ws,
               FieldValue& out) const;
 

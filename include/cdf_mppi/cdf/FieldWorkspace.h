@@ -48,9 +48,6 @@ class FieldWorkspace {
     /// Every body was searched (no caller's bound cut the search short), so
     /// the distance may be remembered as the term's value.
     bool complete = true;
-    /// The projection's model of the curvature at the contact: where the
-    /// next query's warm projection starts (ContactSet::Projection::model).
-    ContactSet::Matrix model;
   };
   /// What track() remembers of one term: where its contact was at the last
   /// query that searched it, to warm-start from and to bound the field there
@@ -62,6 +59,26 @@ class FieldWorkspace {
     Contact found;
     int age = 0;      ///< warm-only searches since the last full one
     long stored = 0;  ///< the query (count) at which it was stored
+    int model = -1;   ///< its slot in models, if it still holds this term's
+  };
+
+  /// The curvature models (ContactSet::Projection::model) of the terms
+  /// projected last, where their next warm projections start: a fixed
+  /// number of slots, the oldest reused first, so that a workspace does not
+  /// grow by a matrix for each of a scene's tens of thousands of terms.
+  class ModelSlots {
+   public:
+    void resize(int slots) { slots_.assign(static_cast<std::size_t>(slots), {-1, {}}); }
+    void clear();
+    /// The term's model if `slot` still holds it, else null.
+    const ContactSet::Matrix* find(int term, int slot) const;
+    /// Stores the term's model in `slot` if it still holds the term's, else
+    /// in the oldest slot; returns where.
+    int store(int term, int slot, const ContactSet::Matrix& model);
+
+   private:
+    std::vector<std::pair<int, ContactSet::Matrix>> slots_;  // (term, model)
+    std::size_t next_ = 0;
   };
 
   /// Forgets what track() remembered: the next query searches afresh, as at
@@ -80,7 +97,9 @@ class FieldWorkspace {
   std::vector<int> colliding;                     ///< terms q is inside
   FieldValue value, candidate;                    ///< a query's own values
   std::vector<Remembered> remembered;             ///< per term, for track()
-  long queries = 0;                               ///< track() calls since forget()
+  ModelSlots models;                              ///< for track()'s warm projections
+  ContactSet::Matrix foundModel;  ///< the model of the projection a search's contact came from
+  long queries = 0;               ///< track() calls since forget()
 
  private:
   friend class DistanceField;
