@@ -711,3 +711,38 @@ TEST(FieldWorkspace, ModelSlotsKeepTheLatestTermsModels) {
   slots.clear();
   EXPECT_EQ(slots.find(6, slotB), nullptr);
 }
+
+// A barrier's query along a controller's path: trackWithin, after track() at
+// each state as OneStepMppi::step calls them, finds within()'s terms (a cold
+// search from a fresh workspace) with their values to 1e-6, from what the
+// workspace remembers.
+TEST(ContactLibraryCdf, TrackWithinFindsWithinsTermsAlongAPath) {
+  const Arm& arm = panda();
+  std::vector<Sphere> bar;
+  for (int k = 0; k < 12; ++k)
+    bar.push_back({Eigen::Vector3d(0.45, -0.3 + 0.05 * k, 0.55), 0.0, 0});
+  const ContactLibraryCdf field(arm.robot, arm.library, bar);
+  FieldWorkspace tracked = field.makeWorkspace();
+  Eigen::VectorXd q(7), goal(7);
+  q << -0.8, 0.3, 0.0, -1.8, 0.0, 2.0, 0.78;
+  goal << 0.8, 0.3, 0.0, -1.8, 0.0, 2.0, 0.78;
+  const Eigen::VectorXd step = 0.02 * (goal - q).normalized();
+  FieldValue nearest;
+  std::vector<FieldValue> remembered, cold;
+  int terms = 0, matched = 0;
+  for (int t = 0; t < 80; ++t, q += step) {
+    field.track(q, tracked, nearest);
+    field.trackWithin(q, 0.5, tracked, remembered);
+    FieldWorkspace fresh = field.makeWorkspace();
+    field.within(q, 0.5, fresh, cold);
+    for (const FieldValue& c : cold) {
+      ++terms;
+      for (const FieldValue& r : remembered)
+        if (r.obstacle == c.obstacle && r.selfPair == c.selfPair &&
+            std::abs(r.distance - c.distance) < 1e-6 && (r.gradient - c.gradient).norm() < 1e-4)
+          ++matched;
+    }
+  }
+  EXPECT_GT(terms, 200);
+  EXPECT_GT(matched, 0.95 * terms) << matched << " of " << terms;
+}

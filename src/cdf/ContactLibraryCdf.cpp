@@ -477,6 +477,38 @@ void ContactLibraryCdf::track(const Eigen::VectorXd& q, FieldWorkspace& ws, Fiel
   search(q, ws, true, out);
 }
 
+double ContactLibraryCdf::rememberedBound(const Eigen::VectorXd& q, std::size_t term,
+                                          const FieldWorkspace& ws) const {
+  // A remembered distance d at q' bounds the field at q by d - |q - q'|, for
+  // refreshSteps queries (a distance that missed a nearer basin would
+  // otherwise keep its ball from ever being searched again).
+  const FieldWorkspace::Remembered& m = ws.remembered[term];
+  if (!m.valid || ws.queries - m.stored > options_.refreshSteps) return -kInf;
+  return m.found.distance - (q - m.q).norm();
+}
+
+ContactLibraryCdf::Found ContactLibraryCdf::searchRemembered(const Eigen::VectorXd& q,
+                                                             std::size_t term, bool inside,
+                                                             double bound,
+                                                             FieldWorkspace& ws) const {
+  FieldWorkspace::Remembered& m = ws.remembered[term];
+  const bool warmOnly = m.contact && !inside && m.age < options_.refreshSteps;
+  const Found* warm = m.contact ? &m.found : nullptr;
+  const ContactSet::Matrix* model =
+      warm ? ws.models.find(static_cast<int>(term), m.model) : nullptr;
+  Found found;
+  if (warmOnly) found = searchWarm(q, term, m.found, model, ws);
+  if (!warmOnly || found.body < 0) found = searchTerm(q, term, inside, bound, warm, model, ws);
+  m.valid = !inside && found.body >= 0 && found.complete;
+  m.contact = !inside && found.body >= 0;
+  if (m.contact) m.model = ws.models.store(static_cast<int>(term), m.model, ws.foundModel);
+  m.age = warmOnly && found.body >= 0 ? m.age + 1 : 0;
+  m.q = q;
+  m.found = found;
+  m.stored = ws.queries;
+  return found;
+}
+
 void ContactLibraryCdf::search(const Eigen::VectorXd& q, FieldWorkspace& ws, bool remember,
                                FieldValue& out) const {
   checkWorkspace(ws);
@@ -491,39 +523,18 @@ void ContactLibraryCdf::search(const Eigen::VectorXd& q, FieldWorkspace& ws, boo
   std::pair<double, int> next;
   while (takeTerm(ws, next)) {
     const auto [lowerBound, term] = next;
-    // A remembered distance d at q' bounds the field at q by d - |q - q'|,
-    // for refreshSteps queries (a distance that missed a nearer basin would
-    // otherwise keep its ball from ever being searched again): a term it
-    // raises goes back in the queue at the raised bound.
+    // A term the remembered bound raises goes back in the queue at that bound.
     if (remember && !inside) {
-      const FieldWorkspace::Remembered& m = ws.remembered[term];
-      if (m.valid && ws.queries - m.stored <= options_.refreshSteps) {
-        const double raised = m.found.distance - (q - m.q).norm();
-        if (raised > lowerBound) {
-          ws.order.emplace_back(raised, term);
-          std::push_heap(ws.order.begin(), ws.order.end(), std::greater<>());
-          continue;
-        }
+      const double raised = rememberedBound(q, term, ws);
+      if (raised > lowerBound) {
+        ws.order.emplace_back(raised, term);
+        std::push_heap(ws.order.begin(), ws.order.end(), std::greater<>());
+        continue;
       }
     }
     if (inside ? lowerBound > 0 : lowerBound >= best.distance) break;
-    FieldWorkspace::Remembered* m = remember ? &ws.remembered[term] : nullptr;
-    const bool warmOnly = m && m->contact && !inside && m->age < options_.refreshSteps;
-    const Found* warm = m && m->contact ? &m->found : nullptr;
-    const ContactSet::Matrix* model = warm ? ws.models.find(term, m->model) : nullptr;
-    Found found;
-    if (warmOnly) found = searchWarm(q, term, m->found, model, ws);
-    if (!warmOnly || found.body < 0)
-      found = searchTerm(q, term, inside, best.distance, warm, model, ws);
-    if (m) {
-      m->valid = !inside && found.body >= 0 && found.complete;
-      m->contact = !inside && found.body >= 0;
-      if (m->contact) m->model = ws.models.store(term, m->model, ws.foundModel);
-      m->age = warmOnly && found.body >= 0 ? m->age + 1 : 0;
-      m->q = q;
-      m->found = found;
-      m->stored = ws.queries;
-    }
+    const Found found = remember ? searchRemembered(q, term, inside, best.distance, ws)
+                                 : searchTerm(q, term, inside, best.distance, nullptr, nullptr, ws);
     if (found.body < 0) {
       if (found.distance < boundOnly.distance) boundOnly = found, boundTerm = term;
     } else if (found.distance < best.distance) {
@@ -537,6 +548,16 @@ void ContactLibraryCdf::search(const Eigen::VectorXd& q, FieldWorkspace& ws, boo
 
 void ContactLibraryCdf::within(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
                                std::vector<FieldValue>& out) const {
+  searchWithin(q, radius, ws, false, out);
+}
+
+void ContactLibraryCdf::trackWithin(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
+                                    std::vector<FieldValue>& out) const {
+  searchWithin(q, radius, ws, true, out);
+}
+
+void ContactLibraryCdf::searchWithin(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
+                                     bool remember, std::vector<FieldValue>& out) const {
   checkWorkspace(ws);
   out.clear();
   queueTerms(q, ws);
@@ -546,7 +567,15 @@ void ContactLibraryCdf::within(const Eigen::VectorXd& q, double radius, FieldWor
     const auto [lowerBound, term] = next;
     if (lowerBound >= radius) break;
     const bool termInside = inside && lowerBound <= 0;
-    const Found found = searchTerm(q, term, termInside, radius, nullptr, nullptr, ws);
+    Found found;
+    const FieldWorkspace::Remembered& m = ws.remembered[term];
+    if (remember && !termInside && m.contact && m.q == q) {
+      found = m.found;  // track() searched it at this q
+    } else if (remember && !termInside && rememberedBound(q, term, ws) >= radius) {
+      continue;
+    } else {
+      found = searchTerm(q, term, termInside, radius, nullptr, nullptr, ws);
+    }
     if (found.body < 0 || !(found.distance < radius)) continue;
     out.emplace_back();
     report(q, term, found, ws, out.back());

@@ -227,7 +227,7 @@ void OneStepMppi::applyBarrier(const Eigen::VectorXd& q) {
   polyhedron_.normals.clear();
   polyhedron_.bounds.clear();
   for (std::size_t k = 0; k < fields_.size(); ++k) {
-    fields_[k]->within(q, parameters_.safetyMargin, workspaces_[k], within_);
+    fields_[k]->trackWithin(q, parameters_.safetyMargin, workspaces_[k], within_);
     for (const FieldValue& v : within_)
       if (std::isfinite(v.distance) && hasDirection(v, control_.size())) {
         polyhedron_.normals.push_back(v.gradient);

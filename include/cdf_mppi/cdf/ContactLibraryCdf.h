@@ -80,6 +80,12 @@ class ContactLibraryCdf : public DistanceField {
   /// Searches only the balls and pairs whose lower bound is below `radius`.
   void within(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
               std::vector<FieldValue>& out) const override;
+  /// within() after track() at the same q: a term track() searched there
+  /// gives the contact it found, a term whose remembered distance keeps it
+  /// beyond `radius` is skipped, the others are searched as by within().
+  /// Reads what track() remembers, writes nothing of it.
+  void trackWithin(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
+                   std::vector<FieldValue>& out) const override;
   /// The certified radius comes from the same bounding-sphere tests.
   double collisionDepth(const Eigen::VectorXd& q, FieldWorkspace& ws,
                         double* certified = nullptr) const override;
@@ -169,6 +175,17 @@ class ContactLibraryCdf : public DistanceField {
                      FieldWorkspace& ws) const;
   Found searchPair(const Eigen::VectorXd& q, std::size_t k, double clearance, const Found* warm,
                    const ContactSet::Matrix* model, FieldWorkspace& ws) const;
+  /// within() and trackWithin().
+  void searchWithin(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws, bool remember,
+                    std::vector<FieldValue>& out) const;
+  /// The bound a term's remembered distance gives at q, while fresh; -inf
+  /// otherwise.
+  double rememberedBound(const Eigen::VectorXd& q, std::size_t term,
+                         const FieldWorkspace& ws) const;
+  /// searchTerm() from the term's remembered contact (alone while it is
+  /// fresh and q free), remembering what it finds.
+  Found searchRemembered(const Eigen::VectorXd& q, std::size_t term, bool inside, double bound,
+                         FieldWorkspace& ws) const;
   /// The remembered contact alone, projected for q (free terms only).
   Found searchWarm(const Eigen::VectorXd& q, std::size_t term, const Found& warm,
                    const ContactSet::Matrix* model, FieldWorkspace& ws) const;

@@ -64,6 +64,13 @@ class DistanceField {
   /// needs. The default evaluates every ball.
   virtual void within(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
                       std::vector<FieldValue>& out) const;
+  /// within() for a caller that called track() at q just before (a
+  /// controller's step): implementations may use what track() remembers in
+  /// `ws`. The default is within().
+  virtual void trackWithin(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
+                           std::vector<FieldValue>& out) const {
+    within(q, radius, ws, out);
+  }
 
   /// One-off queries with a workspace of their own (made, and so allocated,
   /// per call): for tests and reports, not for a loop.
