@@ -135,7 +135,7 @@ class ContactSet {
                      const Matrix* model = nullptr) const;
   Projection project(const Vector& query, const Vector& start, const Sphere& ball, int b,
                      Workspace& ws, int iterations = 30, double tolerance = 1e-9,
-                     double maxStep = 0.5) const {
+                     double maxStep = kMaxStep) const {
     return project(query, start, Condition{&ball, b}, ws, iterations, tolerance, maxStep);
   }
 
