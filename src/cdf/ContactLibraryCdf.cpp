@@ -498,7 +498,10 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchRemembered(const Eigen::Vector
       warm ? ws.models.find(static_cast<int>(term), m.model) : nullptr;
   Found found;
   if (warmOnly) found = searchWarm(q, term, m.found, model, ws);
-  if (!warmOnly || found.body < 0) found = searchTerm(q, term, inside, bound, warm, model, ws);
+  // A warm-only projection that failed would fail again as the full
+  // search's warm start (the same start, model and iterations): leave it out.
+  if (!warmOnly || found.body < 0)
+    found = searchTerm(q, term, inside, bound, warmOnly ? nullptr : warm, model, ws);
   m.valid = !inside && found.body >= 0 && found.complete;
   m.contact = !inside && found.body >= 0;
   if (m.contact) m.model = ws.models.store(static_cast<int>(term), m.model, ws.foundModel);
