@@ -235,13 +235,12 @@ void Cost(benchmark::State& state, const Setup& s) {
 
 void Update(benchmark::State& state, const Setup& s) {
   Pieces p(s);
-  const GaussianPolicy initial = p.policy;
+  // The update's arithmetic does not depend on the policy it starts from, so
+  // the policy is not restored between iterations (restoring it, or pausing
+  // the clock to, cost more than the update).
   for (auto _ : state) {
     GaussianPolicy::weightsFromCosts(p.costs, p.parameters.update.temperature, p.weights);
     benchmark::DoNotOptimize(p.policy.update(p.samples, p.weights, p.parameters.update).data());
-    state.PauseTiming();
-    p.policy = initial;
-    state.ResumeTiming();
   }
 }
 
@@ -294,6 +293,9 @@ void registerBenchmarks() {
       {"Sampling/panda_s2", [](benchmark::State& st) { Sampling(st, panda(2)); }},
       {"Cost/panda_s2", [](benchmark::State& st) { Cost(st, panda(2)); }},
       {"Update/panda_s2", [](benchmark::State& st) { Update(st, panda(2)); }},
+      {"Sampling/two_link", [](benchmark::State& st) { Sampling(st, twoLink()); }},
+      {"Cost/two_link", [](benchmark::State& st) { Cost(st, twoLink()); }},
+      {"Update/two_link", [](benchmark::State& st) { Update(st, twoLink()); }},
       {"BarrierProjection/panda_s2", [](benchmark::State& st) { BarrierProjection(st, panda(2)); }},
   };
   for (const auto& [name, run] : runs)

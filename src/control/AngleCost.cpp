@@ -16,6 +16,9 @@ double AngleCost::unit(double radians) const {
 }
 
 double AngleCost::obstacleAngle(double cosine) const {
+  // acos(cosine) < pi/2 in double precision for any cosine above 1e-15: the
+  // motions that leave the obstacle skip the arc cosine.
+  if (cosine > 1e-15) return 0.0;
   const double angle = std::acos(std::clamp(cosine, -1.0, 1.0));
   if (angle < M_PI / 2) return 0.0;
   return unit(hingeObstacleAngle ? angle - M_PI / 2 : angle);

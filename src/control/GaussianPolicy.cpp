@@ -40,8 +40,12 @@ void GaussianPolicy::sample(NormalSampler& rng, double bound, Eigen::MatrixXd& s
 
 void GaussianPolicy::weightsFromCosts(const Eigen::VectorXd& costs, double temperature,
                                       Eigen::VectorXd& weights) {
+  // Below e^-700 the exponential is subnormal, which costs x86 processors
+  // some hundred cycles an operation, here and in update()'s products; held
+  // at e^-700, such weights still add nothing to sums whose largest term is 1.
+  constexpr double kLeastExponent = -700.0;
   const double best = costs.minCoeff();
-  weights = (-(costs.array() - best) / temperature).exp();
+  weights = (-(costs.array() - best) / temperature).max(kLeastExponent).exp();
   weights /= weights.sum();
 }
 
