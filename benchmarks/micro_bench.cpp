@@ -146,9 +146,10 @@ class SteppedEpisode {
   int episodeSteps_, steps_ = 0;
 };
 
-/// The states an episode visits, for the warm query.
-std::vector<Eigen::VectorXd> episodeStates(const Setup& s, int count) {
-  SteppedEpisode episode(s, s.parameters, count);
+/// The states an episode of the controller with `p` visits.
+std::vector<Eigen::VectorXd> episodeStates(const Setup& s, const OneStepMppi::Parameters& p,
+                                           int count) {
+  SteppedEpisode episode(s, p, count);
   std::vector<Eigen::VectorXd> states;
   for (int i = 0; i < count; ++i) {
     states.push_back(episode.state());
@@ -170,7 +171,7 @@ void FieldQueryCold(benchmark::State& state, const Setup& s) {
 }
 
 void FieldQueryWarm(benchmark::State& state, const Setup& s) {
-  const auto qs = episodeStates(s, 300);
+  const auto qs = episodeStates(s, s.parameters, 300);
   const DistanceField& field = *s.fields.front();
   FieldWorkspace ws = field.makeWorkspace();
   FieldValue value;
@@ -244,37 +245,53 @@ void Update(benchmark::State& state, const Setup& s) {
   }
 }
 
-/// What the barrier adds to a step: the nearby balls' fields (within) and
-/// the projection of the control onto their half-spaces.
+/// What the barrier adds to a step, along the barrier variant's own episode:
+/// the nearby terms' fields (trackWithin after the step's track() at the same
+/// state, as OneStepMppi::applyBarrier sees them; the track() is not timed)
+/// and the projection of the straight motion to the goal onto their
+/// half-spaces. `constraints`: the mean number of half-spaces.
 void BarrierProjection(benchmark::State& state, const Setup& s) {
-  Pieces p(s);
-  const double margin = p.parameters.safetyMargin, kappa = 5.0;
-  const double dt = p.parameters.timeStep;
+  OneStepMppi::Parameters parameters = s.parameters;
+  parameters.safetyRate = co::withExtensions({}).safetyRate;
+  const auto qs = episodeStates(s, parameters, 300);
   const Eigen::VectorXd lower = s.problem.robot->lowerLimits(),
                         upper = s.problem.robot->upperLimits();
+  const double dt = parameters.timeStep;
   std::vector<FieldWorkspace> workspaces = makeWorkspaces(s.fields);
+  FieldValue tracked;
   std::vector<FieldValue> near;
   Polyhedron polyhedron;
   std::vector<double> multipliers;
   Eigen::VectorXd control;
+  std::size_t i = 0, constraints = 0;
   for (auto _ : state) {
+    const Eigen::VectorXd& q = qs[i++ % qs.size()];
+    state.PauseTiming();
+    for (std::size_t k = 0; k < s.fields.size(); ++k) {
+      if (i % qs.size() == 1) workspaces[k].forget();  // the episode starts again
+      s.fields[k]->track(q, workspaces[k], tracked);
+    }
+    state.ResumeTiming();
     polyhedron.normals.clear();
     polyhedron.bounds.clear();
     for (std::size_t k = 0; k < s.fields.size(); ++k) {
-      s.fields[k]->within(p.q, margin, workspaces[k], near);
+      s.fields[k]->trackWithin(q, parameters.safetyMargin, workspaces[k], near);
       for (const FieldValue& v : near)
         if (std::isfinite(v.distance) && v.gradient.squaredNorm() > 1e-12) {
           polyhedron.normals.push_back(v.gradient);
-          polyhedron.bounds.push_back(-kappa * (v.distance - p.parameters.safetyDistance));
+          polyhedron.bounds.push_back(-parameters.safetyRate *
+                                      (v.distance - parameters.safetyDistance));
         }
     }
-    polyhedron.lower = (lower - p.q) / dt;
-    polyhedron.upper = (upper - p.q) / dt;
-    control = p.policy.mean();
+    constraints += polyhedron.normals.size();
+    polyhedron.lower = (lower - q) / dt;
+    polyhedron.upper = (upper - q) / dt;
+    control = (s.problem.goal - q).normalized() * parameters.maxVelocity;
     projectOntoPolyhedron(polyhedron, control, multipliers);
     benchmark::DoNotOptimize(control.data());
   }
-  state.counters["constraints"] = static_cast<double>(polyhedron.normals.size());
+  state.counters["constraints"] =
+      static_cast<double>(constraints) / static_cast<double>(std::max<std::size_t>(i, 1));
 }
 
 void registerBenchmarks() {
