@@ -6,6 +6,7 @@
 #include <fstream>
 #include <limits>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "TestRobots.h"
@@ -745,4 +746,59 @@ TEST(ContactLibraryCdf, TrackWithinFindsWithinsTermsAlongAPath) {
   }
   EXPECT_GT(terms, 200);
   EXPECT_GT(matched, 0.95 * terms) << matched << " of " << terms;
+}
+
+// A term's field is the least over its bodies, so a barrier that constrains
+// only the nearest body lets the arm drive another into the ball where the
+// two nearly tie (bench_panda scenario 2, seed 1, trial 15: link 6 and link
+// 7 on one wall ball). trackWithin, the barrier's query, gives every body
+// within the radius its own contact: the least of a ball's values is its
+// field, each lies on its own body's contact set, and balls near two bodies
+// do occur in these draws.
+TEST(ContactLibraryCdf, TrackWithinGivesEveryBodyNearABallItsOwnContact) {
+  const Arm& arm = panda();
+  const ContactSet contacts(*arm.robot);
+  const auto bodyOf = [&](int link) {
+    for (int b = 0; b < contacts.bodyCount(); ++b)
+      for (const Capsule& c : contacts.body(b).capsules)
+        if (c.link == link) return b;
+    return -1;
+  };
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const char* const links[] = {"panda_link4", "panda_link5", "panda_link6", "panda_hand"};
+  int outside = 0, onTheirSets = 0, severalBodies = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    // A point some 10 cm from a distal link at q: near one body or several.
+    const Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
+    const auto poses = arm.robot->forwardKinematics(q);
+    const Eigen::Vector3d offset(unit(rng), unit(rng), unit(rng));
+    const Sphere ball{poses[arm.robot->findLink(links[rng() % 4])] * (0.15 * offset), 0.0, 0};
+    const ContactLibraryCdf field(arm.robot, arm.library, {ball});
+    FieldWorkspace ws = field.makeWorkspace();
+    std::vector<FieldValue> near;
+    FieldValue nearest;
+    field.track(q, ws, nearest);
+    field.trackWithin(q, 0.5, ws, near);
+    if (near.empty()) continue;
+    double least = near.front().distance;
+    std::set<int> seen;
+    for (const FieldValue& v : near) {
+      least = std::min(least, v.distance);
+      EXPECT_TRUE(seen.insert(v.link).second) << "link " << v.link << " twice";
+      EXPECT_LT(v.distance, 0.5);
+      if (!(v.distance > 1e-6)) continue;  // inside: its depth, not a contact
+      ++outside;
+      // Its contact: q moved back along the gradient by the distance.
+      const Eigen::VectorXd contact = q - v.distance * v.gradient;
+      ContactSet::Workspace cws;
+      onTheirSets += std::abs(contacts.clearance(contact.data(), ball, bodyOf(v.link), cws)) < 1e-6;
+    }
+    severalBodies += near.size() > 1;
+    EXPECT_NEAR(least, nearest.distance, 1e-9);
+  }
+  std::printf("trackWithin: %d balls near several bodies; %d of %d contacts on their body's set\n",
+              severalBodies, onTheirSets, outside);
+  EXPECT_GT(severalBodies, 10);
+  EXPECT_GT(onTheirSets, 0.95 * outside) << onTheirSets << " of " << outside;
 }

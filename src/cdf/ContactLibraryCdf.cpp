@@ -198,6 +198,26 @@ void ContactLibraryCdf::conditionStarts(const Eigen::VectorXd& q, const ContactS
   }
 }
 
+void ContactLibraryCdf::considerStart(const Eigen::VectorXd& q, std::size_t i, int b,
+                                      const ContactSet::Vector& start, int iterations,
+                                      const ContactSet::Matrix* model, FieldWorkspace& ws,
+                                      Found& best) const {
+  const ContactSet::Projection p =
+      contacts_.project(q.head(contacts_.dimension(b)), start, condition(i, b), ws.robot,
+                        iterations, options_.tolerance, ContactSet::kMaxStep, model);
+  if (p.converged && p.distance < best.distance) {
+    best = {p.distance, b, p.q};
+    ws.foundModel = p.model;
+  }
+}
+
+void ContactLibraryCdf::searchBody(const Eigen::VectorXd& q, std::size_t i, int b, int stored,
+                                   int iterations, FieldWorkspace& ws, Found& best) const {
+  conditionStarts(q, condition(i, b), stored, ws, ws.starts);
+  for (const ContactSet::Vector& start : ws.starts)
+    considerStart(q, i, b, start, iterations, nullptr, ws, best);
+}
+
 ContactLibraryCdf::Found ContactLibraryCdf::searchObstacle(const Eigen::VectorXd& q, std::size_t i,
                                                            const double* clearances, double bound,
                                                            const Found* warm,
@@ -205,17 +225,8 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchObstacle(const Eigen::VectorXd
                                                            FieldWorkspace& ws) const {
   const int bodies = contacts_.bodyCount();
   Found best;
-  const auto consider = [&](int b, const ContactSet::Vector& start, int iterations,
-                            const ContactSet::Matrix* startModel) {
-    const ContactSet::Projection p =
-        contacts_.project(q.head(contacts_.dimension(b)), start, condition(i, b), ws.robot,
-                          iterations, options_.tolerance, ContactSet::kMaxStep, startModel);
-    if (p.converged && p.distance < best.distance) {
-      best = {p.distance, b, p.q};
-      ws.foundModel = p.model;
-    }
-  };
-  if (warm && warm->body >= 0) consider(warm->body, warm->contact, options_.iterations, model);
+  if (warm && warm->body >= 0)
+    considerStart(q, i, warm->body, warm->contact, options_.iterations, model, ws, best);
   // Bodies in order of their lower bound; stop once it exceeds the best found.
   std::pair<double, int> order[ContactSet::kMax];
   for (int b = 0; b < bodies; ++b)
@@ -234,9 +245,7 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchObstacle(const Eigen::VectorXd
         pruned = lowerBound >= bound;
         break;
       }
-      conditionStarts(q, condition(i, b), stored, ws, ws.starts);
-      for (const ContactSet::Vector& start : ws.starts)
-        consider(b, start, iterations, nullptr);
+      searchBody(q, i, b, stored, iterations, ws, best);
     }
     if (pruned) break;
   }
@@ -259,21 +268,27 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchInside(const Eigen::VectorXd& 
   deepest.distance = 1.0;  // replaced by the first body inside
   for (int b = 0; b < contacts_.bodyCount(); ++b) {
     if (clearances[b] > 0) continue;
-    const ContactSet::Vector query = q.head(contacts_.dimension(b));
-    const ContactSet::Condition c = condition(i, b);
-    const ContactSet::Projection p =
-        contacts_.project(query, query, c, ws.robot, options_.iterations, options_.tolerance);
-    // Unconverged: the linearised depth |g| / |grad g| stands in.
-    double depth = p.distance;
-    if (!p.converged) {
-      double gradient[ContactSet::kMax];
-      const double g = contacts_.clearance(c, query.data(), ws.robot, gradient);
-      const double norm = Eigen::Map<const Eigen::VectorXd>(gradient, query.size()).norm();
-      depth = norm > 1e-12 ? std::abs(g) / norm : 0.0;
-    }
-    if (-depth < deepest.distance) deepest = {-depth, b, p.converged ? p.q : query};
+    const Found depth = insideBody(q, i, b, ws);
+    if (depth.distance < deepest.distance) deepest = depth;
   }
   return deepest;
+}
+
+ContactLibraryCdf::Found ContactLibraryCdf::insideBody(const Eigen::VectorXd& q, std::size_t i,
+                                                       int b, FieldWorkspace& ws) const {
+  const ContactSet::Vector query = q.head(contacts_.dimension(b));
+  const ContactSet::Condition c = condition(i, b);
+  const ContactSet::Projection p =
+      contacts_.project(query, query, c, ws.robot, options_.iterations, options_.tolerance);
+  // Unconverged: the linearised depth |g| / |grad g| stands in.
+  double depth = p.distance;
+  if (!p.converged) {
+    double gradient[ContactSet::kMax];
+    const double g = contacts_.clearance(c, query.data(), ws.robot, gradient);
+    const double norm = Eigen::Map<const Eigen::VectorXd>(gradient, query.size()).norm();
+    depth = norm > 1e-12 ? std::abs(g) / norm : 0.0;
+  }
+  return {-depth, b, p.converged ? p.q : query};
 }
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchPair(const Eigen::VectorXd& q, std::size_t k,
@@ -579,6 +594,26 @@ void ContactLibraryCdf::searchWithin(const Eigen::VectorXd& q, double radius, Fi
     } else {
       found = searchTerm(q, term, termInside, radius, nullptr, nullptr, ws);
     }
+    if (found.body < 0 || !(found.distance < radius)) continue;
+    out.emplace_back();
+    report(q, term, found, ws, out.back());
+    if (remember && static_cast<std::size_t>(term) < obstacleTerms())
+      otherBodiesWithin(q, term, radius, found.body, ws, out);
+  }
+}
+
+void ContactLibraryCdf::otherBodiesWithin(const Eigen::VectorXd& q, std::size_t term, double radius,
+                                          int nearest, FieldWorkspace& ws,
+                                          std::vector<FieldValue>& out) const {
+  const int bodies = contacts_.bodyCount();
+  const double* clearances = ws.clearances.data() + term * bodies;
+  for (int b = 0; b < bodies; ++b) {
+    if (b == nearest || clearances[b] / contacts_.body(b).speedBound >= radius) continue;
+    Found found;
+    if (clearances[b] <= 0)
+      found = insideBody(q, term, b, ws);
+    else
+      searchBody(q, term, b, options_.libraryStarts, options_.iterations, ws, found);
     if (found.body < 0 || !(found.distance < radius)) continue;
     out.emplace_back();
     report(q, term, found, ws, out.back());

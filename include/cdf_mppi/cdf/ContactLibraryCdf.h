@@ -80,10 +80,14 @@ class ContactLibraryCdf : public DistanceField {
   /// Searches only the balls and pairs whose lower bound is below `radius`.
   void within(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
               std::vector<FieldValue>& out) const override;
-  /// within() after track() at the same q: a term track() searched there
-  /// gives the contact it found, a term whose remembered distance keeps it
-  /// beyond `radius` is skipped, the others are searched as by within().
-  /// Reads what track() remembers, writes nothing of it.
+  /// within() after track() at the same q, for a barrier: a term track()
+  /// searched there gives the contact it found, a term whose remembered
+  /// distance keeps it beyond `radius` is skipped, the others are searched
+  /// as by within(). And every body of a ball or solid within `radius` gives
+  /// its own contact, not only the nearest: a term's field is the least over
+  /// its bodies, so a barrier on the nearest alone lets the arm move another
+  /// body into the obstacle where two nearly tie. Reads what track()
+  /// remembers, writes nothing of it.
   void trackWithin(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
                    std::vector<FieldValue>& out) const override;
   /// The certified radius comes from the same bounding-sphere tests.
@@ -173,6 +177,21 @@ class ContactLibraryCdf : public DistanceField {
                        FieldWorkspace& ws) const;
   Found searchInside(const Eigen::VectorXd& q, std::size_t i, const double* clearances,
                      FieldWorkspace& ws) const;
+  /// Obstacle term i's contact set of body b (inside it) nearest q: the
+  /// projection of q, or the linearised depth where it does not converge.
+  Found insideBody(const Eigen::VectorXd& q, std::size_t i, int b, FieldWorkspace& ws) const;
+  /// Projects q onto body b's contact set with obstacle term i from `start`,
+  /// keeping the result in `best` (and its model in ws.foundModel) if nearer.
+  void considerStart(const Eigen::VectorXd& q, std::size_t i, int b,
+                     const ContactSet::Vector& start, int iterations,
+                     const ContactSet::Matrix* model, FieldWorkspace& ws, Found& best) const;
+  /// considerStart() from q and `stored` of the library's starts for body b.
+  void searchBody(const Eigen::VectorXd& q, std::size_t i, int b, int stored, int iterations,
+                  FieldWorkspace& ws, Found& best) const;
+  /// trackWithin()'s contacts of obstacle term `term` with its bodies other
+  /// than the nearest (`nearest`), those within `radius`.
+  void otherBodiesWithin(const Eigen::VectorXd& q, std::size_t term, double radius, int nearest,
+                         FieldWorkspace& ws, std::vector<FieldValue>& out) const;
   Found searchPair(const Eigen::VectorXd& q, std::size_t k, double clearance, const Found* warm,
                    const ContactSet::Matrix* model, FieldWorkspace& ws) const;
   /// within() and trackWithin().
