@@ -78,6 +78,7 @@ add_library(cdf_mppi
   src/control/AngleCost.cpp
   src/control/ProgressWindow.cpp
   src/control/PolyhedronProjection.cpp
+  src/control/ControlBarrier.cpp
   src/control/OneStepMppi.cpp
   src/control/Episode.cpp
 )

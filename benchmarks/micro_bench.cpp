@@ -32,6 +32,7 @@
 #include "TrialRunner.h"
 #include "cdf_mppi/cdf/CapsuleModel.h"
 #include "cdf_mppi/cdf/ContactLibraryCdf.h"
+#include "cdf_mppi/control/ControlBarrier.h"
 #include "cdf_mppi/control/OneStepMppi.h"
 #include "cdf_mppi/experiments/ProblemFactory.h"
 #include "cdf_mppi/experiments/Scenarios.h"
@@ -246,22 +247,21 @@ void Update(benchmark::State& state, const Setup& s) {
 }
 
 /// What the barrier adds to a step, along the barrier variant's own episode:
-/// the nearby terms' fields (trackWithin after the step's track() at the same
-/// state, as OneStepMppi::applyBarrier sees them; the track() is not timed)
-/// and the projection of the straight motion to the goal onto their
-/// half-spaces. `constraints`: the mean number of half-spaces.
+/// ControlBarrier's half-spaces (trackWithin after the step's track() at the
+/// same state, as the controller calls them; the track() is not timed) and
+/// the projection of the straight motion to the goal onto them. `constraints`: the mean number of
+/// half-spaces.
 void BarrierProjection(benchmark::State& state, const Setup& s) {
   OneStepMppi::Parameters parameters = s.parameters;
   parameters.safetyRate = co::withExtensions({}).safetyRate;
   const auto qs = episodeStates(s, parameters, 300);
   const Eigen::VectorXd lower = s.problem.robot->lowerLimits(),
                         upper = s.problem.robot->upperLimits();
-  const double dt = parameters.timeStep;
   std::vector<FieldWorkspace> workspaces = makeWorkspaces(s.fields);
+  // The controller lowers delta to half the goal's clearance where that is less.
+  const std::vector<double> deltas(s.fields.size(), parameters.safetyDistance);
   FieldValue tracked;
-  std::vector<FieldValue> near;
-  Polyhedron polyhedron;
-  std::vector<double> multipliers;
+  ControlBarrier barrier;
   Eigen::VectorXd control;
   std::size_t i = 0, constraints = 0;
   for (auto _ : state) {
@@ -272,22 +272,12 @@ void BarrierProjection(benchmark::State& state, const Setup& s) {
       s.fields[k]->track(q, workspaces[k], tracked);
     }
     state.ResumeTiming();
-    polyhedron.normals.clear();
-    polyhedron.bounds.clear();
-    for (std::size_t k = 0; k < s.fields.size(); ++k) {
-      s.fields[k]->trackWithin(q, parameters.safetyMargin, workspaces[k], near);
-      for (const FieldValue& v : near)
-        if (std::isfinite(v.distance) && v.gradient.squaredNorm() > 1e-12) {
-          polyhedron.normals.push_back(v.gradient);
-          polyhedron.bounds.push_back(-parameters.safetyRate *
-                                      (v.distance - parameters.safetyDistance));
-        }
-    }
-    constraints += polyhedron.normals.size();
-    polyhedron.lower = (lower - q) / dt;
-    polyhedron.upper = (upper - q) / dt;
+    barrier.constrain(s.fields, workspaces, q, parameters.safetyRate, parameters.safetyMargin,
+                      deltas);
+    constraints += barrier.halfSpaces();
+    barrier.limit(q, lower, upper, parameters.timeStep);
     control = (s.problem.goal - q).normalized() * parameters.maxVelocity;
-    projectOntoPolyhedron(polyhedron, control, multipliers);
+    barrier.project(control);
     benchmark::DoNotOptimize(control.data());
   }
   state.counters["constraints"] =

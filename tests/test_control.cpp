@@ -6,6 +6,7 @@
 #include "TestRobots.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/cdf/GridCdf.h"
+#include "cdf_mppi/control/ControlBarrier.h"
 #include "cdf_mppi/control/Episode.h"
 #include "cdf_mppi/control/NormalSampler.h"
 #include "cdf_mppi/control/OneStepMppi.h"
@@ -411,6 +412,35 @@ TEST(Control, AnEpisodeResumesAfterARefusedStepWithoutAReset) {
 // and (-1, e): a wedge whose nearest point to 0 is (0, 0.1 / e) = (0, 2).
 // Cyclic projection zig-zags down the wedge; a hundred sweeps, the old cap,
 // stop far short of it.
+// At 0.1 rad from a disc, heading into it: the barrier lets the control
+// approach at rate * (f - delta) and no faster; a margin below the field
+// leaves the control alone; the joint limits clip one step's motion.
+TEST(Control, ControlBarrierHoldsTheNearTermsAndTheLimits) {
+  const DistanceFields fields = {std::make_shared<DiscField>(Eigen::Vector2d::Zero(), 0.5)};
+  std::vector<FieldWorkspace> workspaces = makeWorkspaces(fields);
+  const Eigen::Vector2d q(0.6, 0.0), lower(-3, -3), upper(3, 3);
+  const std::vector<double> deltas = {0.05};
+  ControlBarrier barrier;
+  barrier.constrain(fields, workspaces, q, 5.0, 0.3, deltas);
+  ASSERT_EQ(barrier.halfSpaces(), 1u);
+  barrier.limit(q, lower, upper, 0.01);
+  Eigen::VectorXd u = Eigen::Vector2d(-10, 1);
+  EXPECT_TRUE(barrier.project(u));
+  EXPECT_NEAR(u[0], -5.0 * (0.1 - 0.05), 1e-9);
+  EXPECT_NEAR(u[1], 1.0, 1e-9);
+
+  barrier.constrain(fields, workspaces, q, 5.0, 0.05, deltas);
+  EXPECT_EQ(barrier.halfSpaces(), 0u);
+  u = Eigen::Vector2d(-10, 1);
+  EXPECT_TRUE(barrier.project(u));
+  EXPECT_EQ(u, Eigen::VectorXd(Eigen::Vector2d(-10, 1)));
+
+  barrier.limit(q, lower, Eigen::Vector2d(0.61, 3), 0.01);
+  u = Eigen::Vector2d(10, 0);
+  EXPECT_TRUE(barrier.project(u));
+  EXPECT_NEAR(u[0], 1.0, 1e-9);
+}
+
 TEST(Control, PolyhedronProjectionConvergesInAPinch) {
   Polyhedron p;
   p.normals = {Eigen::Vector2d(1, 0.05), Eigen::Vector2d(-1, 0.05)};

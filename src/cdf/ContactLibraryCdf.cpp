@@ -201,21 +201,24 @@ void ContactLibraryCdf::conditionStarts(const Eigen::VectorXd& q, const ContactS
 void ContactLibraryCdf::considerStart(const Eigen::VectorXd& q, std::size_t i, int b,
                                       const ContactSet::Vector& start, int iterations,
                                       const ContactSet::Matrix* model, FieldWorkspace& ws,
-                                      Found& best) const {
+                                      Found& best, Found* own) const {
   const ContactSet::Projection p =
       contacts_.project(q.head(contacts_.dimension(b)), start, condition(i, b), ws.robot,
                         iterations, options_.tolerance, ContactSet::kMaxStep, model);
-  if (p.converged && p.distance < best.distance) {
+  if (!p.converged) return;
+  if (own && p.distance < own->distance) *own = {p.distance, b, p.q};
+  if (p.distance < best.distance) {
     best = {p.distance, b, p.q};
     ws.foundModel = p.model;
   }
 }
 
 void ContactLibraryCdf::searchBody(const Eigen::VectorXd& q, std::size_t i, int b, int stored,
-                                   int iterations, FieldWorkspace& ws, Found& best) const {
+                                   int iterations, FieldWorkspace& ws, Found& best,
+                                   Found* own) const {
   conditionStarts(q, condition(i, b), stored, ws, ws.starts);
   for (const ContactSet::Vector& start : ws.starts)
-    considerStart(q, i, b, start, iterations, nullptr, ws, best);
+    considerStart(q, i, b, start, iterations, nullptr, ws, best, own);
 }
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchObstacle(const Eigen::VectorXd& q, std::size_t i,
@@ -232,6 +235,7 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchObstacle(const Eigen::VectorXd
   for (int b = 0; b < bodies; ++b)
     order[b] = {clearances[b] / contacts_.body(b).speedBound, b};
   std::sort(order, order + bodies);
+  std::fill(ws.bodySearched, ws.bodySearched + bodies, false);
   bool pruned = false;
   // A second, wider round (more stored starts, more iterations) only when the
   // first found no contact at all (the warm start aside).
@@ -245,7 +249,12 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchObstacle(const Eigen::VectorXd
         pruned = lowerBound >= bound;
         break;
       }
-      searchBody(q, i, b, stored, iterations, ws, best);
+      Found* own = nullptr;
+      if (round == 0) {
+        ws.bodySearched[b] = true;
+        own = &(ws.bodyFound[b] = Found());
+      }
+      searchBody(q, i, b, stored, iterations, ws, best, own);
     }
     if (pruned) break;
   }
@@ -586,6 +595,7 @@ void ContactLibraryCdf::searchWithin(const Eigen::VectorXd& q, double radius, Fi
     if (lowerBound >= radius) break;
     const bool termInside = inside && lowerBound <= 0;
     Found found;
+    bool searched = false;
     const FieldWorkspace::Remembered& m = ws.remembered[term];
     if (remember && !termInside && m.contact && m.q == q) {
       found = m.found;  // track() searched it at this q
@@ -593,17 +603,18 @@ void ContactLibraryCdf::searchWithin(const Eigen::VectorXd& q, double radius, Fi
       continue;
     } else {
       found = searchTerm(q, term, termInside, radius, nullptr, nullptr, ws);
+      searched = !termInside;
     }
     if (found.body < 0 || !(found.distance < radius)) continue;
     out.emplace_back();
     report(q, term, found, ws, out.back());
     if (remember && static_cast<std::size_t>(term) < obstacleTerms())
-      otherBodiesWithin(q, term, radius, found.body, ws, out);
+      otherBodiesWithin(q, term, radius, found.body, searched, ws, out);
   }
 }
 
 void ContactLibraryCdf::otherBodiesWithin(const Eigen::VectorXd& q, std::size_t term, double radius,
-                                          int nearest, FieldWorkspace& ws,
+                                          int nearest, bool searched, FieldWorkspace& ws,
                                           std::vector<FieldValue>& out) const {
   const int bodies = contacts_.bodyCount();
   const double* clearances = ws.clearances.data() + term * bodies;
@@ -612,6 +623,8 @@ void ContactLibraryCdf::otherBodiesWithin(const Eigen::VectorXd& q, std::size_t 
     Found found;
     if (clearances[b] <= 0)
       found = insideBody(q, term, b, ws);
+    else if (searched && ws.bodySearched[b])
+      found = ws.bodyFound[b];
     else
       searchBody(q, term, b, options_.libraryStarts, options_.iterations, ws, found);
     if (found.body < 0 || !(found.distance < radius)) continue;

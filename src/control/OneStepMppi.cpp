@@ -8,14 +8,6 @@
 
 namespace cdf_mppi {
 
-namespace {
-
-/// Whether a field value has a direction the controller can use in R^n.
-bool hasDirection(const FieldValue& v, Eigen::Index n) {
-  return v.gradient.size() == n && v.gradient.squaredNorm() > 1e-12;
-}
-}  // namespace
-
 const ParameterTable<OneStepMppi::Parameters>& OneStepMppi::parameterTable() {
   using P = Parameters;
   constexpr bool kOpen = true;
@@ -184,7 +176,7 @@ void OneStepMppi::beginEscape() {
 void OneStepMppi::followLevelSet() {
   const FieldValue* nearest = nullptr;
   for (const FieldValue& v : values_)
-    if (hasDirection(v, toGoal_.size()) && (nearest == nullptr || v.distance < nearest->distance))
+    if (v.hasDirection(toGoal_.size()) && (nearest == nullptr || v.distance < nearest->distance))
       nearest = &v;
   if (nearest != nullptr)
     escapeDirection_ -= escapeDirection_.dot(nearest->gradient) / nearest->gradient.squaredNorm() *
@@ -222,22 +214,11 @@ void OneStepMppi::arrive(const Eigen::VectorXd& q) {
 }
 
 void OneStepMppi::applyBarrier(const Eigen::VectorXd& q) {
-  // The nearest control to the MPPI mean with
-  //   grad f_i . u >= -kappa (f_i - delta),  lower <= q + dt u <= upper.
-  polyhedron_.normals.clear();
-  polyhedron_.bounds.clear();
-  for (std::size_t k = 0; k < fields_.size(); ++k) {
-    fields_[k]->trackWithin(q, parameters_.safetyMargin, workspaces_[k], within_);
-    for (const FieldValue& v : within_)
-      if (std::isfinite(v.distance) && hasDirection(v, control_.size())) {
-        polyhedron_.normals.push_back(v.gradient);
-        polyhedron_.bounds.push_back(-parameters_.safetyRate * (v.distance - safetyDistances_[k]));
-      }
-  }
-  const double dt = parameters_.timeStep;
-  polyhedron_.lower = (lower_ - q) / dt;
-  polyhedron_.upper = (upper_ - q) / dt;
-  projectOntoPolyhedron(polyhedron_, control_, multipliers_);
+  // The nearest control to the MPPI mean that the barrier allows.
+  barrier_.constrain(fields_, workspaces_, q, parameters_.safetyRate, parameters_.safetyMargin,
+                     safetyDistances_);
+  barrier_.limit(q, lower_, upper_, parameters_.timeStep);
+  barrier_.project(control_);
 }
 
 }  // namespace cdf_mppi

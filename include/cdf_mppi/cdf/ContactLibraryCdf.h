@@ -181,17 +181,21 @@ class ContactLibraryCdf : public DistanceField {
   /// projection of q, or the linearised depth where it does not converge.
   Found insideBody(const Eigen::VectorXd& q, std::size_t i, int b, FieldWorkspace& ws) const;
   /// Projects q onto body b's contact set with obstacle term i from `start`,
-  /// keeping the result in `best` (and its model in ws.foundModel) if nearer.
+  /// keeping the result in `best` (and its model in ws.foundModel) if nearer,
+  /// and in `own` (the body's own best) if nearer that.
   void considerStart(const Eigen::VectorXd& q, std::size_t i, int b,
                      const ContactSet::Vector& start, int iterations,
-                     const ContactSet::Matrix* model, FieldWorkspace& ws, Found& best) const;
+                     const ContactSet::Matrix* model, FieldWorkspace& ws, Found& best,
+                     Found* own = nullptr) const;
   /// considerStart() from q and `stored` of the library's starts for body b.
   void searchBody(const Eigen::VectorXd& q, std::size_t i, int b, int stored, int iterations,
-                  FieldWorkspace& ws, Found& best) const;
+                  FieldWorkspace& ws, Found& best, Found* own = nullptr) const;
   /// trackWithin()'s contacts of obstacle term `term` with its bodies other
-  /// than the nearest (`nearest`), those within `radius`.
+  /// than the nearest (`nearest`), those within `radius`. `searched`: the
+  /// term's contact came from searchObstacle() at q, whose per-body results
+  /// (ws.bodySearched, ws.bodyFound) are taken rather than searched again.
   void otherBodiesWithin(const Eigen::VectorXd& q, std::size_t term, double radius, int nearest,
-                         FieldWorkspace& ws, std::vector<FieldValue>& out) const;
+                         bool searched, FieldWorkspace& ws, std::vector<FieldValue>& out) const;
   Found searchPair(const Eigen::VectorXd& q, std::size_t k, double clearance, const Found* warm,
                    const ContactSet::Matrix* model, FieldWorkspace& ws) const;
   /// within() and trackWithin().

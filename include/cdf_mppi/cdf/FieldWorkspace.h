@@ -22,6 +22,11 @@ struct FieldValue {
   int solid = -1;     ///< solid in contact instead (ContactLibraryCdf::solids()), or -1
   int selfPair = -1;  ///< self-collision pair in contact instead, or -1
   int link = -1;      ///< robot link in contact
+
+  /// Whether the gradient is a direction in R^n (not empty, not zero).
+  bool hasDirection(Eigen::Index n) const {
+    return gradient.size() == n && gradient.squaredNorm() > 1e-12;
+  }
 };
 
 /// What one caller writes while it queries a DistanceField: the field is
@@ -99,7 +104,11 @@ class FieldWorkspace {
   std::vector<Remembered> remembered;             ///< per term, for track()
   ModelSlots models;                              ///< for track()'s warm projections
   ContactSet::Matrix foundModel;  ///< the model of the projection a search's contact came from
-  long queries = 0;               ///< track() calls since forget()
+  /// The last obstacle search's first round, per body: whether it searched
+  /// the body, and the body's own nearest contact (for trackWithin).
+  bool bodySearched[ContactSet::kMax] = {};
+  Contact bodyFound[ContactSet::kMax];
+  long queries = 0;  ///< track() calls since forget()
 
  private:
   friend class DistanceField;

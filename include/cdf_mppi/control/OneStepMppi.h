@@ -6,11 +6,11 @@
 
 #include "cdf_mppi/cdf/DistanceField.h"
 #include "cdf_mppi/control/AngleCost.h"
+#include "cdf_mppi/control/ControlBarrier.h"
 #include "cdf_mppi/control/Controller.h"
 #include "cdf_mppi/control/GaussianPolicy.h"
 #include "cdf_mppi/control/NormalSampler.h"
 #include "cdf_mppi/control/ParameterTable.h"
-#include "cdf_mppi/control/PolyhedronProjection.h"
 #include "cdf_mppi/control/ProgressWindow.h"
 
 namespace cdf_mppi {
@@ -133,10 +133,8 @@ class OneStepMppi : public Controller {
   const Eigen::VectorXd* executed_ = nullptr;
   std::vector<FieldValue> values_;
   std::vector<FieldWorkspace> workspaces_;  // one per field; forgotten at each reset
-  std::vector<FieldValue> within_;
-  std::vector<double> safetyDistances_;  // per field, this episode's delta
-  Polyhedron polyhedron_;                // the barrier's allowed controls
-  std::vector<double> multipliers_;
+  std::vector<double> safetyDistances_;     // per field, this episode's delta
+  ControlBarrier barrier_;
   Eigen::VectorXd escapeDirection_;
   std::optional<Eigen::VectorXd> waypoint_;
   ProgressWindow progress_;
