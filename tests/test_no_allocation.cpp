@@ -122,9 +122,10 @@ TEST(NoAllocation, TwoLinkStep) {
   EXPECT_LT(nearest, p.cost.activationDistance);  // the obstacle term was on
 }
 
-// The Panda among a bar of points, with its own field (self pairs), the
-// escape and the arrival cap on: every path of step() but the barrier.
-TEST(NoAllocation, PandaStepWithItsOwnField) {
+/// The Panda among a bar of points, with its own field (self pairs), the
+/// escape and the arrival cap on; the least value of the bar's field goes to
+/// `nearest`, and the allocations of each of 150 steps are returned.
+std::vector<long> pandaAmongABar(double safetyRate, double& nearest) {
   const auto robot = load("robots/panda/panda.urdf");
   const auto library = std::make_shared<const ContactLibrary>(
       ContactLibrary::build(*robot, ContactLibrary::Options::small()));
@@ -141,6 +142,7 @@ TEST(NoAllocation, PandaStepWithItsOwnField) {
   p.cost.activationDistance = 1.0;
   p.escapeWindow = 20;
   p.goalGain = 3.0;
+  p.safetyRate = safetyRate;
   OneStepMppi controller(DistanceFields{std::make_shared<ContactLibraryCdf>(robot, library, bar),
                                         std::make_shared<ContactLibraryCdf>(
                                             robot, library, std::vector<Sphere>{}, self)},
@@ -148,7 +150,21 @@ TEST(NoAllocation, PandaStepWithItsOwnField) {
   Eigen::VectorXd start(7), goal(7);
   start << -0.8, 0.3, 0.0, -1.8, 0.0, 2.0, 0.78;
   goal << 0.8, 0.3, 0.0, -1.8, 0.0, 2.0, 0.78;
+  return allocationsPerStep(controller, start, goal, 150, nearest);
+}
+
+// Every path of step() but the barrier.
+TEST(NoAllocation, PandaStepWithItsOwnField) {
   double nearest = kFar;
-  expectNone(allocationsPerStep(controller, start, goal, 150, nearest));
-  EXPECT_LT(nearest, p.cost.activationDistance);  // the obstacle term was on
+  expectNone(pandaAmongABar(0.0, nearest));
+  EXPECT_LT(nearest, 1.0);  // the obstacle term was on (its activation distance)
+}
+
+// With the barrier on (the safe variants): the terms within its margin and
+// their half-spaces reuse the buffers of earlier steps (Recycled.h), made
+// with the workspaces and the controller (DistanceField::kValuesWithin).
+TEST(NoAllocation, PandaStepWithTheBarrier) {
+  double nearest = kFar;
+  expectNone(pandaAmongABar(5.0, nearest));
+  EXPECT_LT(nearest, 0.2);  // the bar came within the barrier's margin
 }

@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/Recycled.h"
 
 namespace cdf_mppi {
 
@@ -586,7 +587,7 @@ void ContactLibraryCdf::trackWithin(const Eigen::VectorXd& q, double radius, Fie
 void ContactLibraryCdf::searchWithin(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
                                      bool remember, std::vector<FieldValue>& out) const {
   checkWorkspace(ws);
-  out.clear();
+  recycle(out, ws.spareValues);
   queueTerms(q, ws);
   const bool inside = leastBound(ws) <= 0;
   std::pair<double, int> next;
@@ -606,8 +607,7 @@ void ContactLibraryCdf::searchWithin(const Eigen::VectorXd& q, double radius, Fi
       searched = !termInside;
     }
     if (found.body < 0 || !(found.distance < radius)) continue;
-    out.emplace_back();
-    report(q, term, found, ws, out.back());
+    report(q, term, found, ws, appendRecycled(out, ws.spareValues));
     if (remember && static_cast<std::size_t>(term) < obstacleTerms())
       otherBodiesWithin(q, term, radius, found.body, searched, ws, out);
   }
@@ -628,8 +628,7 @@ void ContactLibraryCdf::otherBodiesWithin(const Eigen::VectorXd& q, std::size_t 
     else
       searchBody(q, term, b, options_.libraryStarts, options_.iterations, ws, found);
     if (found.body < 0 || !(found.distance < radius)) continue;
-    out.emplace_back();
-    report(q, term, found, ws, out.back());
+    report(q, term, found, ws, appendRecycled(out, ws.spareValues));
   }
 }
 

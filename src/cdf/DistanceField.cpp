@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "cdf_mppi/Error.h"
+#include "cdf_mppi/cdf/Recycled.h"
 
 namespace cdf_mppi {
 
@@ -40,6 +41,7 @@ FieldWorkspace DistanceField::makeWorkspace() const {
   FieldWorkspace ws(*this);
   ws.value.gradient.setZero(static_cast<Eigen::Index>(dof()));
   ws.candidate.gradient.setZero(static_cast<Eigen::Index>(dof()));
+  ws.spareValues.assign(kValuesWithin, ws.candidate);
   prepare(ws);
   return ws;
 }
@@ -65,11 +67,11 @@ void DistanceField::nearest(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldV
 void DistanceField::within(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
                            std::vector<FieldValue>& out) const {
   checkWorkspace(ws);
-  out.clear();
+  recycle(out, ws.spareValues);
   FieldValue& value = ws.candidate;
   for (std::size_t i = 0; i < obstacles_.size(); ++i) {
     evaluate(q, i, ws, value);
-    if (value.distance < radius) out.push_back(value);
+    if (value.distance < radius) appendRecycled(out, ws.spareValues) = value;
   }
 }
 

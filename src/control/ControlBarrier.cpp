@@ -2,18 +2,34 @@
 
 #include <cmath>
 
+#include "cdf_mppi/cdf/Recycled.h"
+
 namespace cdf_mppi {
+
+ControlBarrier::ControlBarrier(Eigen::Index dof, std::size_t fields)
+    : within_(fields),
+      spareNormals_(fields * DistanceField::kValuesWithin, Eigen::VectorXd::Zero(dof)) {
+  const std::size_t halfSpaces = spareNormals_.size();
+  for (auto& values : within_)
+    values.reserve(DistanceField::kValuesWithin);
+  polyhedron_.normals.reserve(halfSpaces);
+  polyhedron_.bounds.reserve(halfSpaces);
+  polyhedron_.lower.resize(dof);
+  polyhedron_.upper.resize(dof);
+  multipliers_.reserve(halfSpaces + 2 * static_cast<std::size_t>(dof));
+}
 
 void ControlBarrier::constrain(const DistanceFields& fields,
                                std::vector<FieldWorkspace>& workspaces, const Eigen::VectorXd& q,
                                double rate, double margin, const std::vector<double>& deltas) {
-  polyhedron_.normals.clear();
+  recycle(polyhedron_.normals, spareNormals_);
   polyhedron_.bounds.clear();
+  within_.resize(fields.size());
   for (std::size_t k = 0; k < fields.size(); ++k) {
-    fields[k]->trackWithin(q, margin, workspaces[k], within_);
-    for (const FieldValue& v : within_)
+    fields[k]->trackWithin(q, margin, workspaces[k], within_[k]);
+    for (const FieldValue& v : within_[k])
       if (std::isfinite(v.distance) && v.hasDirection(q.size())) {
-        polyhedron_.normals.push_back(v.gradient);
+        appendRecycled(polyhedron_.normals, spareNormals_) = v.gradient;
         polyhedron_.bounds.push_back(-rate * (v.distance - deltas[k]));
       }
   }

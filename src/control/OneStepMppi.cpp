@@ -84,6 +84,7 @@ OneStepMppi::OneStepMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Ve
   for (FieldValue& v : values_)
     v.gradient.setZero(n);
   workspaces_ = makeWorkspaces(fields_);
+  barrier_ = ControlBarrier(n, fields_.size());
   widenPolicy(Eigen::VectorXd::Zero(n));
   policy_.reserve(parameters_.samples);
 }

@@ -64,6 +64,9 @@ class DistanceField {
   /// needs. The default evaluates every ball.
   virtual void within(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
                       std::vector<FieldValue>& out) const;
+  /// Values of within() a new workspace holds buffers for: a caller whose
+  /// `out` has this capacity allocates nothing while no more are within.
+  static constexpr std::size_t kValuesWithin = 64;
   /// within() for a caller that called track() at q just before (a
   /// controller's step): implementations may use what track() remembers in
   /// `ws`. The default is within().

@@ -108,7 +108,8 @@ class FieldWorkspace {
   /// the body, and the body's own nearest contact (for trackWithin).
   bool bodySearched[ContactSet::kMax] = {};
   Contact bodyFound[ContactSet::kMax];
-  long queries = 0;  ///< track() calls since forget()
+  std::vector<FieldValue> spareValues;  ///< within()'s earlier values, recycled (Recycled.h)
+  long queries = 0;                     ///< track() calls since forget()
 
  private:
   friend class DistanceField;

@@ -16,6 +16,10 @@ namespace cdf_mppi {
 /// q), and the joint limits lower <= q + dt u <= upper.
 class ControlBarrier {
  public:
+  /// Buffers for `fields` fields of `dof` joints, each with up to
+  /// DistanceField::kValuesWithin terms within the margin, made now: steps
+  /// with no more allocate nothing (beyond, they grow as needed).
+  explicit ControlBarrier(Eigen::Index dof = 0, std::size_t fields = 0);
   /// Sets the half-spaces at q; deltas[k] is field k's delta. A term whose
   /// value is not finite or whose gradient has no direction is left out.
   void constrain(const DistanceFields& fields, std::vector<FieldWorkspace>& workspaces,
@@ -31,8 +35,9 @@ class ControlBarrier {
   std::size_t halfSpaces() const { return polyhedron_.normals.size(); }
 
  private:
-  std::vector<FieldValue> within_;
+  std::vector<std::vector<FieldValue>> within_;  // per field: its values return to its workspace
   Polyhedron polyhedron_;
+  std::vector<Eigen::VectorXd> spareNormals_;  // recycled (Recycled.h)
   std::vector<double> multipliers_;
 };
 
