@@ -165,6 +165,35 @@ TEST(GridCdf, CertifiedRadiusOfCollisionDepthIsFree) {
   EXPECT_GT(certifiedSome, 250);  // the test certifies something
 }
 
+// nearest() skips the balls whose grid bound is not below the least value
+// found: it must give what evaluating every ball gives (DistanceField's own
+// loop), in collision too, on a coarse grid where the bound's slack is widest.
+TEST(GridCdf, NearestSkipsNoBallTheFullLoopWouldPick) {
+  const auto robot = twoLinkRobot();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), reach(1.2, 3.2), size(0.1, 0.4);
+  std::vector<Sphere> balls;
+  for (int k = 0; k < 6; ++k) {
+    const double a = angle(rng), r = reach(rng);
+    balls.push_back({Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0), size(rng), k});
+  }
+  const GridCdf field(robot, balls, 96);
+  FieldWorkspace fast = field.makeWorkspace(), plain = field.makeWorkspace();
+  FieldValue a, b;
+  int inside = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Eigen::VectorXd q = Eigen::Vector2d(angle(rng), angle(rng));
+    field.nearest(q, fast, a);
+    field.DistanceField::nearest(q, plain, b);
+    ASSERT_EQ(a.distance, b.distance) << q.transpose();
+    ASSERT_EQ(a.obstacle, b.obstacle) << q.transpose();
+    ASSERT_EQ(a.link, b.link) << q.transpose();
+    ASSERT_EQ(a.gradient, b.gradient) << q.transpose();
+    if (a.distance < 0) ++inside;
+  }
+  EXPECT_GT(inside, 30);  // configurations in collision were compared too
+}
+
 TEST(GridCdf, RejectsRobotsThatAreNotPlanar2Dof) {
   const auto panda = std::make_shared<const RobotModel>(test::panda());
   EXPECT_THROW(GridCdf(panda, paperCircles(), 64), Error);

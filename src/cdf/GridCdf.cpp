@@ -157,6 +157,43 @@ GridCdf::Layer GridCdf::buildLayer(const Sphere& ball) const {
   return layer;
 }
 
+void GridCdf::prepare(FieldWorkspace& ws) const {
+  ws.order.reserve(obstacles().size());
+}
+
+double GridCdf::gridBound(const Eigen::VectorXd& q, std::size_t i) const {
+  const Layer& layer = layers_[i];
+  const int node = nearestNodeIndex(q);
+  if (layer.crossings.empty()) return -std::numeric_limits<double>::infinity();
+  // A node's value is the distance to one crossing of the node the distance
+  // transform found nearest: at most half an edge from that node, as the
+  // nearest crossing is from its own, and every point of the curve within
+  // a cell's diagonal of a crossing. Three diagonals bound those errors.
+  const Eigen::Vector2d at =
+      lower_ + Eigen::Vector2d(node / n_ * spacing_[0], node % n_ * spacing_[1]);
+  return layer.nodeDistance[node] - (q.head<2>() - at).norm() - 3.0 * spacing_.norm();
+}
+
+void GridCdf::nearest(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const {
+  checkWorkspace(ws);
+  out.distance = std::numeric_limits<double>::infinity();
+  out.obstacle = out.selfPair = out.link = -1;
+  ws.order.clear();
+  for (std::size_t i = 0; i < obstacles().size(); ++i)
+    ws.order.emplace_back(gridBound(q, i), static_cast<int>(i));
+  std::sort(ws.order.begin(), ws.order.end());
+  FieldValue& candidate = ws.candidate;
+  for (const auto& [bound, i] : ws.order) {
+    if (bound > out.distance) break;
+    evaluate(q, static_cast<std::size_t>(i), ws, candidate);
+    // Ties go to the first ball, as in DistanceField::nearest().
+    if (candidate.distance < out.distance ||
+        (candidate.distance == out.distance && candidate.obstacle < out.obstacle))
+      std::swap(out, candidate);
+  }
+  if (out.obstacle < 0) out.gradient.setZero(q.size());
+}
+
 int GridCdf::nearestNodeIndex(const Eigen::VectorXd& q) const {
   const auto index = [&](int k) {
     const double u = (q[k] - lower_[k]) / spacing_[k] + 0.5;

@@ -31,6 +31,13 @@ class GridCdf : public DistanceField {
   void evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldWorkspace& ws,
                 FieldValue& out) const override;
   using DistanceField::evaluate;
+  /// The least of evaluate() over the balls, as DistanceField::nearest()
+  /// gives it, but a ball whose grid bound (its nearest node's value less
+  /// that node's distance from q and the crossings' error) is not below the
+  /// least value found is not evaluated: the balls are taken in the order
+  /// of their bounds.
+  void nearest(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const override;
+  using DistanceField::nearest;
   /// The certified radius from the nearest node's values where they prove q
   /// free, from the value where they do not: no query far from contact.
   double collisionDepth(const Eigen::VectorXd& q, FieldWorkspace& ws,
@@ -60,7 +67,10 @@ class GridCdf : public DistanceField {
     std::vector<float> nodeDistance;  // per node, signed distance to that node's crossings
   };
 
+  void prepare(FieldWorkspace& ws) const override;
   Layer buildLayer(const Sphere& ball) const;
+  /// A lower bound of evaluate(q, i) from ball i's node values (1-Lipschitz).
+  double gridBound(const Eigen::VectorXd& q, std::size_t i) const;
   Eigen::VectorXd nodePosition(int i, int j) const;
   int nearestNodeIndex(const Eigen::VectorXd& q) const;
 
