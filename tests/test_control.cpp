@@ -6,8 +6,10 @@
 #include "TestRobots.h"
 #include "cdf_mppi/Error.h"
 #include "cdf_mppi/cdf/GridCdf.h"
+#include "cdf_mppi/control/AngleCost.h"
 #include "cdf_mppi/control/ControlBarrier.h"
 #include "cdf_mppi/control/Episode.h"
+#include "cdf_mppi/control/GaussianPolicy.h"
 #include "cdf_mppi/control/NormalSampler.h"
 #include "cdf_mppi/control/OneStepMppi.h"
 #include "cdf_mppi/control/PolyhedronProjection.h"
@@ -233,6 +235,48 @@ TEST(Control, NormalSamplerIsStandardAndReproducible) {
   EXPECT_NEAR(sum2 / n, 1.0, 0.01);
   EXPECT_NEAR(tail / n, 0.0027, 0.0006);  // P(|X| > 3)
   EXPECT_NE(NormalSampler(42)(), c());
+}
+
+// sample() and score() loop over each sample's coordinates, unrolled for
+// 2, 6 and 7 joints (FixedSize.h): they must give what the plain Eigen
+// expressions give, for those sizes and for any other (the dynamic path).
+// Eigen's sums run in an order that depends on the SIMD width it was built
+// for, so the comparison allows the last bits.
+TEST(Control, SampleAndScoreKernelsMatchThePlainExpressions) {
+  for (const int n : {2, 3, 6, 7, 9}) {
+    Eigen::MatrixXd a = Eigen::MatrixXd::Random(n, n);
+    const Eigen::MatrixXd covariance =
+        0.1 * a * a.transpose() + 0.01 * Eigen::MatrixXd::Identity(n, n);
+    const Eigen::VectorXd mean = 0.5 * Eigen::VectorXd::Random(n);
+    GaussianPolicy policy(mean, covariance);
+    NormalSampler rng(9), replay(9);
+    Eigen::MatrixXd samples(n, 300);
+    const double bound = 0.8;  // some coordinates clip
+    policy.sample(rng, bound, samples);
+    Eigen::MatrixXd draws(n, samples.cols());
+    for (Eigen::Index i = 0; i < draws.cols(); ++i)
+      for (int k = 0; k < n; ++k)
+        draws(k, i) = replay();
+    const Eigen::MatrixXd plain =
+        ((covariance.llt().matrixL() * draws).colwise() + mean).cwiseMax(-bound).cwiseMin(bound);
+    ASSERT_LT((samples - plain).cwiseAbs().maxCoeff(), 1e-14) << n << " joints";
+
+    AngleCost cost;
+    FieldValue field;
+    field.distance = 0.1;
+    field.gradient = Eigen::VectorXd::Random(n);
+    const Eigen::VectorXd toGoal = Eigen::VectorXd::Random(n);
+    Eigen::VectorXd costs;
+    cost.score(samples, toGoal, field, costs);
+    for (Eigen::Index i = 0; i < samples.cols(); ++i) {
+      const auto u = samples.col(i);
+      const double expected =
+          cost.goalAngleWeight * angleFromDot(u.dot(toGoal), u.norm(), toGoal.norm()) +
+          cost.obstacleAngleWeight *
+              cost.obstacleAngle(u.dot(field.gradient) / (u.norm() * field.gradient.norm()));
+      ASSERT_NEAR(costs[i], expected, 1e-12) << n << " joints, sample " << i;
+    }
+  }
 }
 
 TEST(Control, CovarianceStaysSymmetricPositiveDefinite) {

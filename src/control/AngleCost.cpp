@@ -3,7 +3,29 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cdf_mppi/control/FixedSize.h"
+
 namespace cdf_mppi {
+
+namespace {
+
+/// a . b over n coordinates, in pairs as Eigen's SSE2 reductions add up to
+/// seven of them (even and odd coordinates apart, then together): the same
+/// sums as Eigen's dot() and norm() gave, without their dispatch on
+/// dynamic sizes.
+inline double dot(const double* a, const double* b, Eigen::Index n) {
+  double even = 0.0, odd = 0.0;
+  Eigen::Index k = 0;
+  for (; k + 1 < n; k += 2) {
+    even += a[k] * b[k];
+    odd += a[k + 1] * b[k + 1];
+  }
+  double sum = even + odd;
+  if (k < n) sum += a[k] * b[k];
+  return sum;
+}
+
+}  // namespace
 
 double angleFromDot(double dot, double normA, double normB) {
   const double denominator = normA * normB;
@@ -48,16 +70,19 @@ void AngleCost::score(const Eigen::MatrixXd& motions, const Eigen::VectorXd& toG
       active[count] = &f, gradientNorms[count++] = norm;
   }
   costs.resize(motions.cols());
-  for (Eigen::Index i = 0; i < motions.cols(); ++i) {
-    const auto u = motions.col(i);
-    const double norm = u.norm();
-    double c = goalAngleWeight * unit(angleFromDot(u.dot(toGoal), norm, goalDistance));
-    if (norm > 0)
-      for (int k = 0; k < count; ++k)
-        c += obstacleAngleWeight *
-             obstacleAngle(u.dot(active[k]->gradient) / (norm * gradientNorms[k]));
-    costs[i] = c;
-  }
+  withFixedSize(motions.rows(), [&](auto size) {
+    const Eigen::Index n = fixedOr<decltype(size)::value>(motions.rows());
+    for (Eigen::Index i = 0; i < motions.cols(); ++i) {
+      const double* u = motions.data() + i * n;
+      const double norm = std::sqrt(dot(u, u, n));
+      double c = goalAngleWeight * unit(angleFromDot(dot(u, toGoal.data(), n), norm, goalDistance));
+      if (norm > 0)
+        for (int k = 0; k < count; ++k)
+          c += obstacleAngleWeight *
+               obstacleAngle(dot(u, active[k]->gradient.data(), n) / (norm * gradientNorms[k]));
+      costs[i] = c;
+    }
+  });
 }
 
 }  // namespace cdf_mppi

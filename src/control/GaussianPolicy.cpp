@@ -1,6 +1,9 @@
 #include "cdf_mppi/control/GaussianPolicy.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "cdf_mppi/control/FixedSize.h"
 
 namespace cdf_mppi {
 
@@ -18,24 +21,43 @@ void GaussianPolicy::reserve(Eigen::Index samples) {
   factor_.resize(n, n);
   weightedCovariance_.resize(n, n);
   weightedMean_.resize(n);
-  draws_.resize(n, samples);
+  draws_.resize(n, 1);
   deviations_.resize(n, samples);
   weightedDeviations_.resize(n, samples);
 }
 
 void GaussianPolicy::sample(NormalSampler& rng, double bound, Eigen::MatrixXd& samples) {
   factor_ = covariance_;
+  // In place: the lower triangle of factor_ becomes L.
   const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> cholesky(factor_);
-  const Eigen::Index n = mean_.size();
-  draws_.resize(n, samples.cols());
-  for (Eigen::Index i = 0; i < samples.cols(); ++i)
-    for (Eigen::Index k = 0; k < n; ++k)
-      draws_(k, i) = rng();
-  // Into samples directly: the product of an expression would be evaluated
-  // into a temporary, allocated at every call.
-  samples.noalias() = cholesky.matrixL() * draws_;
-  samples.colwise() += mean_;
-  samples = samples.cwiseMax(-bound).cwiseMin(bound);
+  draws_.resize(mean_.size(), 1);
+  // L z + mean a sample at a time, in the order Eigen's triangular product
+  // over all of them sums (SSE2: from zero, in panels of four columns of L,
+  // each from zero): the same numbers, without the product's block packing
+  // and dynamic-size loops, which cost more than its arithmetic for a
+  // handful of joints.
+  withFixedSize(mean_.size(), [&](auto size) {
+    constexpr int N = decltype(size)::value;
+    constexpr Eigen::Index kPanel = 4;
+    const Eigen::Index n = fixedOr<N>(mean_.size());
+    const double *L = factor_.data(), *mean = mean_.data();
+    double* z = draws_.data();
+    for (Eigen::Index i = 0; i < samples.cols(); ++i) {
+      for (Eigen::Index k = 0; k < n; ++k)
+        z[k] = rng();
+      double* s = samples.data() + i * n;
+      for (Eigen::Index r = 0; r < n; ++r) {
+        double v = 0.0;
+        for (Eigen::Index c0 = 0; c0 <= r; c0 += kPanel) {
+          double panel = 0.0;
+          for (Eigen::Index c = c0; c <= std::min(r, c0 + kPanel - 1); ++c)
+            panel += L[c * n + r] * z[c];
+          v += panel;
+        }
+        s[r] = std::clamp(v + mean[r], -bound, bound);
+      }
+    }
+  });
 }
 
 void GaussianPolicy::weightsFromCosts(const Eigen::VectorXd& costs, double temperature,

@@ -7,44 +7,34 @@ namespace cdf_mppi {
 
 namespace {
 
-/// The 128 layers of the ziggurat under exp(-x^2 / 2).
-struct Tables {
-  std::uint32_t k[128];
-  double w[128], f[128];
-
-  Tables() {
-    const double m1 = 2147483648.0;  // 2^31
-    const double v = 9.91256303526217e-3;
-    double d = 3.442619855899, t = d;
-    const double q = v / std::exp(-0.5 * d * d);
-    k[0] = static_cast<std::uint32_t>((d / q) * m1);
-    k[1] = 0;
-    w[0] = q / m1;
-    w[127] = d / m1;
-    f[0] = 1.0;
-    f[127] = std::exp(-0.5 * d * d);
-    for (int i = 126; i >= 1; --i) {
-      d = std::sqrt(-2.0 * std::log(v / d + std::exp(-0.5 * d * d)));
-      k[i + 1] = static_cast<std::uint32_t>((d / t) * m1);
-      t = d;
-      f[i] = std::exp(-0.5 * d * d);
-      w[i] = d / m1;
-    }
-  }
-};
-
-const Tables& tables() {
-  static const Tables t;
-  return t;
-}
-
-std::uint64_t rotl(std::uint64_t x, int k) {
-  return (x << k) | (x >> (64 - k));
-}
-
 constexpr double kTailStart = 3.442620;
 
 }  // namespace
+
+NormalSampler::Tables::Tables() {
+  const double m1 = 2147483648.0;  // 2^31
+  const double v = 9.91256303526217e-3;
+  double d = 3.442619855899, t = d;
+  const double q = v / std::exp(-0.5 * d * d);
+  k[0] = static_cast<std::uint32_t>((d / q) * m1);
+  k[1] = 0;
+  w[0] = q / m1;
+  w[127] = d / m1;
+  f[0] = 1.0;
+  f[127] = std::exp(-0.5 * d * d);
+  for (int i = 126; i >= 1; --i) {
+    d = std::sqrt(-2.0 * std::log(v / d + std::exp(-0.5 * d * d)));
+    k[i + 1] = static_cast<std::uint32_t>((d / t) * m1);
+    t = d;
+    f[i] = std::exp(-0.5 * d * d);
+    w[i] = d / m1;
+  }
+}
+
+const NormalSampler::Tables& NormalSampler::Tables::get() {
+  static const Tables tables;
+  return tables;
+}
 
 void NormalSampler::reseed(std::uint64_t seed) {
   for (std::uint64_t& s : state_) {  // SplitMix64 fills the state
@@ -55,29 +45,8 @@ void NormalSampler::reseed(std::uint64_t seed) {
   }
 }
 
-std::uint64_t NormalSampler::next() {
-  const std::uint64_t result = state_[0] + state_[3];
-  const std::uint64_t t = state_[1] << 17;
-  state_[2] ^= state_[0];
-  state_[3] ^= state_[1];
-  state_[1] ^= state_[2];
-  state_[0] ^= state_[3];
-  state_[2] ^= t;
-  state_[3] = rotl(state_[3], 45);
-  return result;
-}
-
-double NormalSampler::operator()() {
-  const Tables& tab = tables();
-  const auto hz = static_cast<std::int32_t>(next() >> 32);
-  const int iz = hz & 127;
-  if (static_cast<std::uint32_t>(std::abs(static_cast<std::int64_t>(hz))) < tab.k[iz])
-    return hz * tab.w[iz];
-  return tail(hz, iz);
-}
-
 double NormalSampler::tail(std::int32_t hz, int iz) {
-  const Tables& tab = tables();
+  const Tables& tab = *tables_;
   for (;;) {
     const double x = hz * tab.w[iz];
     if (iz == 0) {  // the base strip: sample the tail beyond kTailStart
