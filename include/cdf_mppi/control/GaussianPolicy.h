@@ -50,8 +50,8 @@ class GaussianPolicy {
  private:
   Eigen::VectorXd mean_, weightedMean_;
   Eigen::MatrixXd covariance_, deviations_, weightedDeviations_, weightedCovariance_;
-  Eigen::MatrixXd factor_,
-      draws_;  // sample()'s scratch: the Cholesky factor, in place; one N(0, I) draw
+  // sample()'s scratch: the Cholesky factor (in place), one sample's N(0, I) draws.
+  Eigen::MatrixXd factor_, draws_;
 };
 
 }  // namespace cdf_mppi
