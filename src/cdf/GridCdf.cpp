@@ -61,7 +61,7 @@ GridCdf::GridCdf(std::shared_ptr<const RobotModel> robot, std::vector<Sphere> ob
     layers_.push_back(buildLayer(ball));
 }
 
-Eigen::VectorXd GridCdf::nodePosition(int i, int j) const {
+Eigen::Vector2d GridCdf::nodePosition(int i, int j) const {
   return lower_ + Eigen::Vector2d(i * spacing_[0], j * spacing_[1]);
 }
 
@@ -161,26 +161,26 @@ void GridCdf::prepare(FieldWorkspace& ws) const {
   ws.order.reserve(obstacles().size());
 }
 
-double GridCdf::gridBound(const Eigen::VectorXd& q, std::size_t i) const {
-  const Layer& layer = layers_[i];
-  const int node = nearestNodeIndex(q);
-  if (layer.crossings.empty()) return -std::numeric_limits<double>::infinity();
-  // A node's value is the distance to one crossing of the node the distance
-  // transform found nearest: at most half an edge from that node, as the
-  // nearest crossing is from its own, and every point of the curve within
-  // a cell's diagonal of a crossing. Three diagonals bound those errors.
-  const Eigen::Vector2d at =
-      lower_ + Eigen::Vector2d(node / n_ * spacing_[0], node % n_ * spacing_[1]);
-  return layer.nodeDistance[node] - (q.head<2>() - at).norm() - 3.0 * spacing_.norm();
-}
-
 void GridCdf::nearest(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const {
   checkWorkspace(ws);
   out.distance = std::numeric_limits<double>::infinity();
   out.obstacle = out.selfPair = out.link = -1;
+  // Every ball's lower bound, from its value at the node nearest q (the
+  // field is 1-Lipschitz). A node's value is the distance to one crossing
+  // of the node the distance transform found nearest: at most half an edge
+  // from that node, as the nearest crossing is from its own, and every
+  // point of the curve within a cell's diagonal of a crossing. Three
+  // diagonals bound those errors.
+  const int node = nearestNodeIndex(q);
+  const double slack =
+      (q.head<2>() - nodePosition(node / n_, node % n_)).norm() + 3.0 * spacing_.norm();
   ws.order.clear();
-  for (std::size_t i = 0; i < obstacles().size(); ++i)
-    ws.order.emplace_back(gridBound(q, i), static_cast<int>(i));
+  for (std::size_t i = 0; i < obstacles().size(); ++i) {
+    const Layer& layer = layers_[i];
+    const double bound = layer.crossings.empty() ? -std::numeric_limits<double>::infinity()
+                                                 : layer.nodeDistance[node] - slack;
+    ws.order.emplace_back(bound, static_cast<int>(i));
+  }
   std::sort(ws.order.begin(), ws.order.end());
   FieldValue& candidate = ws.candidate;
   for (const auto& [bound, i] : ws.order) {

@@ -69,9 +69,7 @@ class GridCdf : public DistanceField {
 
   void prepare(FieldWorkspace& ws) const override;
   Layer buildLayer(const Sphere& ball) const;
-  /// A lower bound of evaluate(q, i) from ball i's node values (1-Lipschitz).
-  double gridBound(const Eigen::VectorXd& q, std::size_t i) const;
-  Eigen::VectorXd nodePosition(int i, int j) const;
+  Eigen::Vector2d nodePosition(int i, int j) const;
   int nearestNodeIndex(const Eigen::VectorXd& q) const;
 
   std::shared_ptr<const RobotModel> robot_;
