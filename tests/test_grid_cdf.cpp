@@ -32,6 +32,17 @@ std::unique_ptr<CollisionChecker> paperCirclesChecker(
   return checker;
 }
 
+/// `count` balls of radius 0.1 to 0.4 m within the arm's reach (links of 2 m).
+std::vector<Sphere> randomBalls(std::mt19937& rng, int count) {
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), reach(1.2, 3.2), size(0.1, 0.4);
+  std::vector<Sphere> balls;
+  for (int k = 0; k < count; ++k) {
+    const double a = angle(rng), r = reach(rng);
+    balls.push_back({Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0), size(rng), k});
+  }
+  return balls;
+}
+
 /// Brute-force contact set: along every line q1 = const and q2 = const of an
 /// m x m grid, each sign change of the clearance, located by bisection.
 std::vector<Eigen::Vector2d> denseContacts(const GridCdf& field, const Sphere& ball, int m) {
@@ -171,13 +182,8 @@ TEST(GridCdf, CertifiedRadiusOfCollisionDepthIsFree) {
 TEST(GridCdf, NearestSkipsNoBallTheFullLoopWouldPick) {
   const auto robot = twoLinkRobot();
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> angle(-M_PI, M_PI), reach(1.2, 3.2), size(0.1, 0.4);
-  std::vector<Sphere> balls;
-  for (int k = 0; k < 6; ++k) {
-    const double a = angle(rng), r = reach(rng);
-    balls.push_back({Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0), size(rng), k});
-  }
-  const GridCdf field(robot, balls, 96);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  const GridCdf field(robot, randomBalls(rng, 6), 96);
   FieldWorkspace fast = field.makeWorkspace(), plain = field.makeWorkspace();
   FieldValue a, b;
   int inside = 0;
@@ -192,6 +198,34 @@ TEST(GridCdf, NearestSkipsNoBallTheFullLoopWouldPick) {
     if (a.distance < 0) ++inside;
   }
   EXPECT_GT(inside, 30);  // configurations in collision were compared too
+}
+
+// collisionDepth's certified radius, where the coarse grid's node values
+// give it without a query, is a lower bound of the distance to contact: never
+// above what a fine grid's exact query finds (a distance to a configuration in
+// contact, so no lower than the true one). Certificates near their bound's
+// edge are what the coarse grid (slack of a third of a radian) makes many of.
+TEST(GridCdf, CertifiedRadiusOfCollisionDepthIsBelowTheDistance) {
+  const auto robot = twoLinkRobot();
+  std::mt19937 rng(17);
+  const std::vector<Sphere> balls = randomBalls(rng, 6);
+  const GridCdf coarse(robot, balls, 64), fine(robot, balls, 512);
+  FieldWorkspace ws = coarse.makeWorkspace(), reference = fine.makeWorkspace();
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  int certified = 0, nearEdge = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Eigen::VectorXd q = Eigen::Vector2d(angle(rng), angle(rng));
+    double radius = -1.0;
+    coarse.collisionDepth(q, ws, &radius);
+    FieldValue value;
+    fine.nearest(q, reference, value);
+    const double distance = value.distance;
+    ASSERT_LE(radius, std::max(0.0, distance) + 1e-9) << q.transpose();
+    certified += radius > 0;
+    nearEdge += radius > 0.8 * distance;
+  }
+  EXPECT_GT(certified, 1000);
+  EXPECT_GT(nearEdge, 10);
 }
 
 TEST(GridCdf, RejectsRobotsThatAreNotPlanar2Dof) {

@@ -165,15 +165,9 @@ void GridCdf::nearest(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& 
   checkWorkspace(ws);
   out.distance = std::numeric_limits<double>::infinity();
   out.obstacle = out.selfPair = out.link = -1;
-  // Every ball's lower bound, from its value at the node nearest q (the
-  // field is 1-Lipschitz). A node's value is the distance to one crossing
-  // of the node the distance transform found nearest: at most half an edge
-  // from that node, as the nearest crossing is from its own, and every
-  // point of the curve within a cell's diagonal of a crossing. Three
-  // diagonals bound those errors.
+  // Every ball's lower bound, from its value at the node nearest q.
   const int node = nearestNodeIndex(q);
-  const double slack =
-      (q.head<2>() - nodePosition(node / n_, node % n_)).norm() + 3.0 * spacing_.norm();
+  const double slack = boundSlack(q, node);
   ws.order.clear();
   for (std::size_t i = 0; i < obstacles().size(); ++i) {
     const Layer& layer = layers_[i];
@@ -194,6 +188,16 @@ void GridCdf::nearest(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& 
   if (out.obstacle < 0) out.gradient.setZero(q.size());
 }
 
+double GridCdf::boundSlack(const Eigen::VectorXd& q, int node) const {
+  // The field is 1-Lipschitz, so it moves by at most |q - node| from the
+  // node. A node's value is the distance to one crossing of the node the
+  // distance transform found nearest: at most half an edge from that node,
+  // as the nearest crossing is from its own, and every point of the curve
+  // within a cell's diagonal of a crossing. Three diagonals bound those
+  // errors.
+  return (q.head<2>() - nodePosition(node / n_, node % n_)).norm() + 3.0 * spacing_.norm();
+}
+
 int GridCdf::nearestNodeIndex(const Eigen::VectorXd& q) const {
   const auto index = [&](int k) {
     const double u = (q[k] - lower_[k]) / spacing_[k] + 0.5;
@@ -210,11 +214,10 @@ double GridCdf::certifiedDistance(const Eigen::VectorXd& q, FieldWorkspace& ws) 
 double GridCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspace& ws,
                                double* certified) const {
   checkWorkspace(ws);
-  // The field is 1-Lipschitz: a node value above the node's distance from q
-  // (plus the crossings' own error) proves q free without a query, and the
-  // excess is a certified radius.
-  const double margin = 2.0 * spacing_.norm();
+  // A node value above nearest()'s slack proves q free without a query, and
+  // the excess is a certified radius.
   const int node = nearestNodeIndex(q);
+  const double margin = boundSlack(q, node);
   double depth = 0.0, radius = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < obstacles().size(); ++i) {
     const Layer& layer = layers_[i];

@@ -19,7 +19,11 @@ namespace cdf_mppi {
 /// nodes around q and projects q onto the curve from there (ContactSet), so
 /// the value is exact up to the projection's tolerance wherever the nearest
 /// curve point is found; its sign comes from the exact clearance at q.
-/// Contact configurations are those inside the joint limits.
+/// Contact configurations are those inside the joint limits. A contact
+/// region that holds no grid node is not seen at all, so the grid must be
+/// fine against the smallest region: at 32 nodes per joint, balls of 0.1 m
+/// around a 2 m link give regions between the nodes, and certificates
+/// above the true distance (GridCdf tests use 64 nodes and up).
 class GridCdf : public DistanceField {
  public:
   /// `resolution`: grid nodes per joint (at least 16). Throws Error unless the
@@ -71,6 +75,9 @@ class GridCdf : public DistanceField {
   Layer buildLayer(const Sphere& ball) const;
   Eigen::Vector2d nodePosition(int i, int j) const;
   int nearestNodeIndex(const Eigen::VectorXd& q) const;
+  /// How far a ball's field at q may lie below its value at `node` (the
+  /// node nearest q): the grid bounds of nearest() and collisionDepth().
+  double boundSlack(const Eigen::VectorXd& q, int node) const;
 
   std::shared_ptr<const RobotModel> robot_;
   ContactSet contacts_;
