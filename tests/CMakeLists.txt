@@ -14,6 +14,7 @@ endfunction()
 
 cdf_mppi_test(test_robot_model)
 cdf_mppi_test(test_collision)
+target_link_libraries(test_collision PRIVATE fcl)  # FCL's own distances as the reference
 cdf_mppi_test(test_scene)
 cdf_mppi_test(test_grid_cdf)
 cdf_mppi_test(test_control)

@@ -1,3 +1,7 @@
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/convex.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -208,6 +212,71 @@ TEST(CollisionChecker, FieldBodiesCoverTheJudgesMeshesTightly) {
   // per link reach 94.5 %). Held here so that it cannot fall back.
   EXPECT_GE(agree, 0.93 * trials);
   EXPECT_GT(bothHit, trials / 10);
+}
+
+// ConvexSolid::segmentClearance, between a segment and the Panda's base hull:
+// while apart, FCL's distance from the hull to a 1 mm capsule around the
+// segment (with a tolerance of 1e-9), plus that radius, to 1e-6; below the radius exactly where FCL
+// finds the capsule in collision. Its nearest point lies on the segment, and the hull's surface
+// lies that distance from it along the normal. segmentDistance is no more than the plane distance
+// of any point of the segment.
+TEST(ConvexSolid, SegmentClearanceIsTheDistanceFclFinds) {
+  const RobotModel robot = test::panda();
+  const PlacedShape& base = robot.links()[robot.findLink("panda_link0")].collision.front();
+  const ConvexSolid solid = ConvexSolid::mesh(*base.shape.mesh, base.pose);
+  ASSERT_GE(solid.normals.size(), 4u);
+  const std::vector<Eigen::Vector3i> triangles = convexOutwardTriangles(*base.shape.mesh);
+  auto faces = std::make_shared<std::vector<int>>();
+  for (const Eigen::Vector3i& t : triangles)
+    faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+  fcl::CollisionObjectd hull(std::make_shared<fcl::Convexd>(
+      std::make_shared<const std::vector<Eigen::Vector3d>>(solid.vertices),
+      static_cast<int>(triangles.size()), faces));
+  constexpr double radius = 1e-3;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> x(-0.3, 0.2), y(-0.2, 0.2), z(-0.05, 0.3),
+      length(0.01, 0.2), unit(-1.0, 1.0);
+  int apart = 0, meeting = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Eigen::Vector3d centre(x(rng), y(rng), z(rng));
+    const Eigen::Vector3d axis = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+    const double l = length(rng);
+    const Eigen::Vector3d a = centre - l / 2 * axis, b = centre + l / 2 * axis;
+    Eigen::Vector3d onSegment, normal;
+    const double d = solid.segmentClearance(a, b, onSegment, normal);
+    EXPECT_LT(((onSegment - a).cross(axis)).norm(), 1e-9);
+    EXPECT_LE((onSegment - centre).norm(), l / 2 + 1e-9);
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translation() = centre;
+    pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).matrix();
+    fcl::CollisionObjectd capsule(std::make_shared<fcl::Capsuled>(radius, l), pose);
+    fcl::CollisionResultd collision;
+    fcl::collide(&hull, &capsule, fcl::CollisionRequestd(), collision);
+    double least = std::numeric_limits<double>::infinity();
+    for (int k = 0; k <= 200; ++k)
+      least = std::min(least, solid.planeDistance(a + k / 200.0 * (b - a)));
+    double t = 0.0;
+    int face = 0;
+    EXPECT_LE(solid.segmentDistance(a, b, t, face), least + 1e-12);
+    if (std::abs(d - radius) < 1e-6) continue;  // too near contact to tell
+    EXPECT_EQ(collision.isCollision(), d < radius) << d;
+    if (d < radius) {
+      ++meeting;
+      continue;
+    }
+    ++apart;
+    fcl::DistanceRequestd request;
+    request.distance_tolerance = 1e-9;
+    fcl::DistanceResultd distance;
+    fcl::distance(&hull, &capsule, request, distance);
+    // Both are distances to a point of the Minkowski difference, so upper
+    // bounds of the true one; FCL stops earlier.
+    EXPECT_LE(d - radius, distance.min_distance + 1e-12);
+    EXPECT_GE(d - radius, distance.min_distance - 1e-6);
+    EXPECT_NEAR(solid.planeDistance(onSegment - d * normal), 0.0, 1e-9);
+  }
+  EXPECT_GT(apart, 500);
+  EXPECT_GT(meeting, 150);
 }
 
 // A pick as users set it up: the hand level, its fingers open 0.04 m each,

@@ -567,6 +567,72 @@ TEST(ContactSet, ABodysClearanceOfASolidIsItsCapsulesLeastDistance) {
   EXPECT_GT(agreeing, 0.9 * smooth) << agreeing << " of " << smooth;
 }
 
+// A base without field bodies is seen by the self pairs as its mesh is (the
+// Panda's, a convex hull), not as a capsule around it: nothing of it below
+// the mounting plane, a base pair's clearance no more than zero wherever the
+// judge finds the base in collision with that pair's links, and its
+// gradient the clearance's slope. (The Panda's moving links, without their
+// field bodies too, are the capsules around their meshes.)
+TEST(ContactSet, ABaseWithoutFieldBodiesIsItsHullToTheSelfPairs) {
+  RobotModel::LoadOptions bare;
+  bare.fieldBodies = "none";
+  const auto robot = std::make_shared<const RobotModel>(
+      RobotModel::loadUrdf(dataPath("robots/panda/panda.urdf"), bare));
+  CollisionChecker::Options options;
+  options.srdfPath = dataPath("robots/panda/panda.srdf");
+  const CollisionChecker judge(robot, options);
+  const std::vector<std::pair<int, int>> checked = judge.selfCollisionPairs();
+  const ContactSet contacts(*robot, checked);
+  EXPECT_TRUE(contacts.staticCapsules().empty());
+  ASSERT_EQ(contacts.staticSolids().size(), 1u);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& v : contacts.staticSolids().front().vertices)
+    lowest = std::min(lowest, v.z());
+  EXPECT_GE(lowest, 0.0);
+  const int base = robot->findLink("panda_link0");
+  ContactSet::Workspace ws;
+  std::mt19937 rng(12);
+  int judgedInCollision = 0, near = 0, agreeing = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const Eigen::VectorXd q = test::randomConfiguration(*robot, rng);
+    contacts.place(q.data(), ws);
+    double least = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < contacts.selfPairs().size(); ++k) {
+      if (contacts.selfPairs()[k].proximal >= 0) continue;
+      const double g = contacts.pairClearance(static_cast<int>(k), ws);
+      least = std::min(least, g);
+      if (!(g > 0.005 && g < 0.1)) continue;
+      ++near;
+      const ContactSet::Condition pair{nullptr, static_cast<int>(k)};
+      const int n = contacts.dimension(pair);
+      double gradient[ContactSet::kMax];
+      contacts.clearance(pair, q.data(), ws, gradient);
+      Eigen::VectorXd numeric(n);
+      for (int j = 0; j < n; ++j) {
+        Eigen::VectorXd ahead = q, behind = q;
+        ahead[j] += 1e-6, behind[j] -= 1e-6;
+        numeric[j] = (contacts.clearance(pair, ahead.data(), ws) -
+                      contacts.clearance(pair, behind.data(), ws)) /
+                     2e-6;
+      }
+      agreeing += (numeric - Eigen::Map<Eigen::VectorXd>(gradient, n)).norm() < 1e-4;
+      contacts.place(q.data(), ws);
+    }
+    for (const auto& [a, b] : judge.collidingLinkPairs(q)) {
+      if (a != base ||
+          std::find(checked.begin(), checked.end(), std::make_pair(a, b)) == checked.end())
+        continue;
+      ++judgedInCollision;
+      EXPECT_LE(least, 0.0) << "the judge has link0 on link " << b << " at " << q.transpose();
+    }
+  }
+  std::printf("base pairs: %d judged in collision, %d near (gradient agreeing %d)\n",
+              judgedInCollision, near, agreeing);
+  EXPECT_GT(judgedInCollision, 20);
+  EXPECT_GT(near, 100);
+  EXPECT_GT(agreeing, 0.95 * near) << agreeing << " of " << near;
+}
+
 // A solid term against bare points on its surface at 1 cm: the same field, up
 // to the points' spacing and the basins either search misses. Its
 // gradient has unit norm and the field's slope along it is one.

@@ -56,6 +56,25 @@ Capsule coveringCapsule(const PlacedShape& placed) {
   return {};
 }
 
+std::vector<ConvexSolid> staticLinkSolids(const RobotModel& robot, int link,
+                                          const Eigen::Isometry3d& frame) {
+  const Link& l = robot.links()[link];
+  if (robot.lastMovingJoint(link) >= 0 || !l.fieldBodies.empty()) return {};
+  std::vector<ConvexSolid> solids;
+  for (const PlacedShape& s : l.collision) {
+    const Eigen::Isometry3d pose = frame * s.pose;
+    if (s.shape.type == Shape::Type::Box)
+      solids.push_back(ConvexSolid::box(s.shape.size, pose));
+    else if (s.shape.type == Shape::Type::Mesh)
+      solids.push_back(ConvexSolid::mesh(*s.shape.mesh, pose));
+    else
+      return {};
+    if (solids.back().normals.empty()) return {};  // not convex
+    solids.back().link = link;
+  }
+  return solids;
+}
+
 std::vector<Capsule> linkCapsules(const RobotModel& robot, int link) {
   if (!robot.links()[link].fieldBodies.empty()) return robot.links()[link].fieldBodies;
   std::vector<Capsule> all;

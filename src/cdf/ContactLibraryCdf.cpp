@@ -63,14 +63,20 @@ ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
     bounds_.push_back(sphere);
   }
   staticBound_ = {Eigen::Vector3d::Zero(), 0.0};
-  if (!contacts_.staticCapsules().empty()) {
-    Eigen::AlignedBox3d box;
-    for (const Capsule& c : contacts_.staticCapsules())
-      box.extend(c.a), box.extend(c.b);
+  Eigen::AlignedBox3d box;
+  for (const Capsule& c : contacts_.staticCapsules())
+    box.extend(c.a), box.extend(c.b);
+  for (const ConvexSolid& solid : contacts_.staticSolids())
+    for (const Eigen::Vector3d& v : solid.vertices)
+      box.extend(v);
+  if (!box.isEmpty()) {
     staticBound_.centre = box.center();
     for (const Capsule& c : contacts_.staticCapsules())
       staticBound_.radius = std::max({staticBound_.radius, (c.a - box.center()).norm() + c.radius,
                                       (c.b - box.center()).norm() + c.radius});
+    for (const ConvexSolid& solid : contacts_.staticSolids())
+      for (const Eigen::Vector3d& v : solid.vertices)
+        staticBound_.radius = std::max(staticBound_.radius, (v - box.center()).norm());
   }
   makeCells();
 }

@@ -54,39 +54,60 @@ ContactSet::ContactSet(const RobotModel& robot, const std::vector<std::pair<int,
   for (std::size_t l = 0; l < robot.links().size(); ++l) {
     const int link = static_cast<int>(l);
     if (robot.lastMovingJoint(link) >= 0) continue;
+    const std::vector<ConvexSolid> solids = staticLinkSolids(robot, link, chain_.linkOffset(link));
+    if (!solids.empty()) {
+      staticSolids_.insert(staticSolids_.end(), solids.begin(), solids.end());
+      continue;
+    }
     for (Capsule c : linkCapsules(robot, link)) {
       c.a = chain_.linkOffset(link) * c.a;
       c.b = chain_.linkOffset(link) * c.b;
       static_.push_back(c);
     }
   }
-  // Where does each link's geometry live: (body or -1 for static, capsule index).
-  const auto capsulesOf = [&](int link) {
-    std::vector<std::pair<int, int>> found;
+  // Where each link's geometry lives: a body's capsule (body -1: a static
+  // capsule), or a static solid.
+  struct Part {
+    int body = -1, capsule = -1, solid = -1;
+  };
+  const auto partsOf = [&](int link) {
+    std::vector<Part> found;
     for (std::size_t k = 0; k < static_.size(); ++k)
-      if (static_[k].link == link) found.emplace_back(-1, static_cast<int>(k));
+      if (static_[k].link == link) found.push_back({-1, static_cast<int>(k), -1});
+    for (std::size_t k = 0; k < staticSolids_.size(); ++k)
+      if (staticSolids_[k].link == link) found.push_back({-1, -1, static_cast<int>(k)});
     for (int b = 0; b < bodyCount(); ++b)
       for (std::size_t k = 0; k < body(b).capsules.size(); ++k)
-        if (body(b).capsules[k].link == link) found.emplace_back(b, static_cast<int>(k));
+        if (body(b).capsules[k].link == link) found.push_back({b, static_cast<int>(k), -1});
     return found;
   };
   for (const auto& [linkA, linkB] : selfPairs) {
-    for (const auto& [bodyA, capsuleA] : capsulesOf(linkA)) {
-      for (const auto& [bodyB, capsuleB] : capsulesOf(linkB)) {
-        if (bodyA == bodyB) continue;  // rigidly joined: their distance never changes
-        const bool aFirst = bodyA < bodyB;
-        const int proximal = aFirst ? bodyA : bodyB, distal = aFirst ? bodyB : bodyA;
-        const std::pair<int, int> pair =
-            aFirst ? std::make_pair(capsuleA, capsuleB) : std::make_pair(capsuleB, capsuleA);
-        auto it = std::find_if(selfPairs_.begin(), selfPairs_.end(), [&](const SelfPair& p) {
-          return p.proximal == proximal && p.distal == distal;
-        });
-        if (it == selfPairs_.end())
-          it = selfPairs_.insert(selfPairs_.end(), SelfPair{proximal, distal, {}});
-        it->capsules.push_back(pair);
+    for (const Part& a : partsOf(linkA)) {
+      for (const Part& b : partsOf(linkB)) {
+        if (a.body == b.body) continue;  // rigidly joined: their distance never changes
+        if (a.solid >= 0 || b.solid >= 0) {
+          const Part& solid = a.solid >= 0 ? a : b;
+          const Part& moving = a.solid >= 0 ? b : a;
+          pairWith(-1, moving.body).solids.emplace_back(solid.solid, moving.capsule);
+          continue;
+        }
+        const bool aFirst = a.body < b.body;
+        pairWith(aFirst ? a.body : b.body, aFirst ? b.body : a.body)
+            .capsules.emplace_back(aFirst ? a.capsule : b.capsule, aFirst ? b.capsule : a.capsule);
       }
     }
   }
+}
+
+ContactSet::SelfPair& ContactSet::pairWith(int proximal, int distal) {
+  auto it = std::find_if(selfPairs_.begin(), selfPairs_.end(), [&](const SelfPair& p) {
+    return p.proximal == proximal && p.distal == distal;
+  });
+  if (it == selfPairs_.end()) {
+    it = selfPairs_.insert(selfPairs_.end(), SelfPair());
+    it->proximal = proximal, it->distal = distal;
+  }
+  return *it;
 }
 
 double ContactSet::pairClearance(int k, const Workspace& ws, double* gradient,
@@ -95,7 +116,9 @@ double ContactSet::pairClearance(int k, const Workspace& ws, double* gradient,
   const CapsuleBody& distal = body(pair.distal);
   const KinematicChain::Frame& fd = ws.frames[distal.joint];
   double best = std::numeric_limits<double>::infinity();
-  Eigen::Vector3d bestA = Eigen::Vector3d::Zero(), bestB = Eigen::Vector3d::Zero();
+  // The distal body's point nearest the other part, and the direction that
+  // parts them there.
+  Eigen::Vector3d point = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
   for (const auto& [ia, ib] : pair.capsules) {
     const Capsule& ca = pair.proximal < 0 ? static_[ia] : body(pair.proximal).capsules[ia];
     Eigen::Vector3d a0 = ca.a, a1 = ca.b;
@@ -109,23 +132,33 @@ double ContactSet::pairClearance(int k, const Workspace& ws, double* gradient,
     double s = 0.0, t = 0.0;
     closestSegmentParameters(a0, a1, b0, b1, s, t);
     const Eigen::Vector3d pa = a0 + s * (a1 - a0), pb = b0 + t * (b1 - b0);
-    const double d = (pb - pa).norm() - ca.radius - cb.radius;
+    const Eigen::Vector3d offset = pb - pa;
+    const double norm = offset.norm(), d = norm - ca.radius - cb.radius;
     if (d < best) {
-      best = d, bestA = pa, bestB = pb;
+      best = d, point = pb;
+      normal = norm > 1e-12 ? Eigen::Vector3d(offset / norm) : Eigen::Vector3d::Zero();
       if (links) *links = {ca.link, cb.link};
+    }
+  }
+  for (const auto& [solid, ib] : pair.solids) {
+    const ConvexSolid& fixed = staticSolids_[solid];
+    const Capsule& cb = distal.capsules[ib];
+    const Eigen::Vector3d b0 = fd * cb.a, b1 = fd * cb.b;
+    Eigen::Vector3d onAxis, away;
+    const double d = fixed.segmentClearance(b0, b1, onAxis, away) - cb.radius;
+    if (d < best) {
+      best = d, point = onAxis, normal = away;
+      if (links) *links = {fixed.link, cb.link};
     }
   }
   if (gradient) {
     // Joints that move both parts leave their distance alone; the others
     // move only the distal point.
-    const Eigen::Vector3d offset = bestB - bestA;
-    const double norm = offset.norm();
-    const Eigen::Vector3d n =
-        norm > 1e-12 ? Eigen::Vector3d(offset / norm) : Eigen::Vector3d::Zero();
     const int shared = pair.proximal < 0 ? -1 : body(pair.proximal).joint;
     for (int j = 0; j <= distal.joint; ++j)
-      gradient[j] =
-          j <= shared ? 0.0 : chain_.axis(ws.frames, j).cross(bestB - ws.frames[j].origin).dot(n);
+      gradient[j] = j <= shared
+                        ? 0.0
+                        : chain_.axis(ws.frames, j).cross(point - ws.frames[j].origin).dot(normal);
   }
   return best;
 }

@@ -24,35 +24,18 @@ namespace {
 
 using GeometryPtr = std::shared_ptr<fcl::CollisionGeometryd>;
 
-/// The mesh as FCL's convex solid when it bounds one (every corner on the
-/// inner side of every triangle's plane, to 1e-5 of its size: the rounding
-/// of a mesh file), else null.
-/// FCL sees any other mesh as a surface of triangles, whose inside is free:
-/// a ball inside a hull would pass unseen.
+/// The mesh as FCL's convex solid when it bounds one (convexOutwardTriangles),
+/// else null. FCL sees any other mesh as a surface of triangles, whose inside
+/// is free: a ball inside a hull would pass unseen.
 GeometryPtr convexSolid(const Mesh& mesh) {
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& v : mesh.vertices)
-    centre += v;
-  centre /= static_cast<double>(mesh.vertices.size());
-  double size = 0.0;
-  for (const Eigen::Vector3d& v : mesh.vertices)
-    size = std::max(size, (v - centre).norm());
+  const std::vector<Eigen::Vector3i> triangles = convexOutwardTriangles(mesh);
+  if (triangles.empty()) return nullptr;
   auto faces = std::make_shared<std::vector<int>>();
-  for (const Eigen::Vector3i& t : mesh.triangles) {
-    const Eigen::Vector3d& a = mesh.vertices[t[0]];
-    Eigen::Vector3d n = (mesh.vertices[t[1]] - a).cross(mesh.vertices[t[2]] - a);
-    if (!(n.norm() > 1e-12 * size * size)) continue;  // no area: no plane
-    n.normalize();
-    const bool outward = n.dot(a - centre) >= 0;
-    if (!outward) n = -n;
-    for (const Eigen::Vector3d& v : mesh.vertices)
-      if (n.dot(v - a) > 1e-5 * size) return nullptr;
-    faces->insert(faces->end(), {3, t[0], outward ? t[1] : t[2], outward ? t[2] : t[1]});
-  }
-  const int count = static_cast<int>(faces->size() / 4);
-  if (count < 4) return nullptr;
+  for (const Eigen::Vector3i& t : triangles)
+    faces->insert(faces->end(), {3, t[0], t[1], t[2]});
   return std::make_shared<fcl::Convexd>(
-      std::make_shared<const std::vector<Eigen::Vector3d>>(mesh.vertices), count, faces);
+      std::make_shared<const std::vector<Eigen::Vector3d>>(mesh.vertices),
+      static_cast<int>(triangles.size()), faces);
 }
 
 GeometryPtr makeGeometry(const Shape& shape) {

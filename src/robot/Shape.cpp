@@ -1,7 +1,10 @@
 #include "cdf_mppi/robot/Shape.h"
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "cdf_mppi/Error.h"
@@ -76,6 +79,238 @@ Eigen::Vector3d Capsule::closestPoint(const Eigen::Vector3d& p) const {
   const double len2 = ab.squaredNorm();
   const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
   return a + t * ab;
+}
+
+ConvexSolid ConvexSolid::box(const Eigen::Vector3d& size, const Eigen::Isometry3d& pose) {
+  ConvexSolid solid;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (const double side : {-1.0, 1.0}) {
+      const Eigen::Vector3d n = side * pose.linear().col(axis);
+      solid.normals.push_back(n);
+      solid.offsets.push_back(n.dot(pose.translation()) + size[axis] / 2);
+    }
+  }
+  for (int k = 0; k < 8; ++k)
+    solid.vertices.push_back(pose * (0.5 * size.cwiseProduct(Eigen::Vector3d(
+                                               k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1))));
+  return solid;
+}
+
+ConvexSolid ConvexSolid::mesh(const Mesh& mesh, const Eigen::Isometry3d& pose) {
+  ConvexSolid solid;
+  const std::vector<Eigen::Vector3i> triangles = convexOutwardTriangles(mesh);
+  if (triangles.empty()) return solid;
+  for (const Eigen::Vector3d& v : mesh.vertices)
+    solid.vertices.push_back(pose * v);
+  for (const Eigen::Vector3i& t : triangles) {
+    const Eigen::Vector3d& a = solid.vertices[t[0]];
+    const Eigen::Vector3d n =
+        (solid.vertices[t[1]] - a).cross(solid.vertices[t[2]] - a).normalized();
+    // A face of many triangles is one plane: kept once, at its outermost.
+    const double d = n.dot(a);
+    bool known = false;
+    for (std::size_t k = 0; k < solid.normals.size() && !known; ++k) {
+      if ((solid.normals[k] - n).norm() < 1e-9 && std::abs(solid.offsets[k] - d) < 1e-9) {
+        solid.offsets[k] = std::max(solid.offsets[k], d);
+        known = true;
+      }
+    }
+    if (!known) solid.normals.push_back(n), solid.offsets.push_back(d);
+  }
+  return solid;
+}
+
+double ConvexSolid::planeDistance(const Eigen::Vector3d& x, int* face) const {
+  double best = -std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < normals.size(); ++k) {
+    const double d = normals[k].dot(x) - offsets[k];
+    if (d > best) {
+      best = d;
+      if (face) *face = static_cast<int>(k);
+    }
+  }
+  return best;
+}
+
+double ConvexSolid::segmentDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double& t,
+                                    int& face) const {
+  const Eigen::Vector3d ab = b - a;
+  // Face k's distance along the segment is value(k) + slope(k) t.
+  const auto value = [&](std::size_t k) { return normals[k].dot(a) - offsets[k]; };
+  const auto slope = [&](std::size_t k) { return normals[k].dot(ab); };
+  std::size_t current = 0;
+  for (std::size_t k = 1; k < normals.size(); ++k) {
+    const double v = value(k), w = value(current);
+    if (v > w || (v == w && slope(k) > slope(current))) current = k;
+  }
+  t = 0.0;
+  while (slope(current) < 0.0) {
+    // The face whose line overtakes the current one first, beyond t.
+    double next = 1.0;
+    std::size_t overtaking = current;
+    for (std::size_t k = 0; k < normals.size(); ++k) {
+      const double rise = slope(k) - slope(current);
+      if (!(rise > 0.0)) continue;
+      const double at = std::max(t, (value(current) - value(k)) / rise);
+      if (at < next || (at == next && overtaking != current && slope(k) > slope(overtaking)))
+        next = at, overtaking = k;
+    }
+    t = next;
+    if (overtaking == current) break;  // the envelope falls to the segment's end
+    current = overtaking;
+  }
+  face = static_cast<int>(current);
+  return value(current) + slope(current) * t;
+}
+
+namespace {
+
+/// A point of the Minkowski difference segment - solid, with the two points
+/// it is the difference of.
+struct Support {
+  Eigen::Vector3d w, onSegment, onSolid;
+};
+
+/// GJK's simplex: at most four points, with their weights in its point
+/// nearest the origin. Fixed size: a control step allocates nothing.
+struct Simplex {
+  Support points[4];
+  double weights[4] = {1, 0, 0, 0};
+  int size = 0;
+
+  Eigen::Vector3d nearest() const {
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (int i = 0; i < size; ++i)
+      p += weights[i] * points[i].w;
+    return p;
+  }
+  Eigen::Vector3d nearestOnSegment() const {
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (int i = 0; i < size; ++i)
+      p += weights[i] * points[i].onSegment;
+    return p;
+  }
+  /// Cuts the simplex to the face whose affine minimiser is the point of
+  /// its hull nearest the origin, and weighs its points so: the nearest
+  /// point lies inside some face, and is that face's affine minimiser.
+  void reduce() {
+    double best = std::numeric_limits<double>::infinity();
+    int bestMask = 0;
+    double bestWeights[4] = {0, 0, 0, 0};
+    for (int mask = 1; mask < (1 << size); ++mask) {
+      int index[4], k = 0;
+      for (int i = 0; i < size; ++i)
+        if (mask & (1 << i)) index[k++] = i;
+      double lambda[4] = {1, 0, 0, 0};
+      if (k > 1 && !affineWeights(index, k, lambda)) continue;
+      Eigen::Vector3d point = Eigen::Vector3d::Zero();
+      bool inside = true;
+      for (int i = 0; i < k; ++i) {
+        inside = inside && lambda[i] > 0.0;
+        point += lambda[i] * points[index[i]].w;
+      }
+      if (!inside || !(point.squaredNorm() < best)) continue;
+      best = point.squaredNorm(), bestMask = mask;
+      std::copy(lambda, lambda + 4, bestWeights);
+    }
+    int kept = 0;
+    for (int i = 0, k = 0; i < size; ++i) {
+      if (!(bestMask & (1 << i))) continue;
+      points[kept] = points[i];
+      weights[kept++] = bestWeights[k++];
+    }
+    size = kept;
+  }
+  /// The weights (summing to one) of the face's affine minimiser; false for
+  /// a flat face, whose points are no face of the hull.
+  bool affineWeights(const int* index, int k, double* lambda) const {
+    using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
+    Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 3> edges(3, k - 1);
+    for (int i = 1; i < k; ++i)
+      edges.col(i - 1) = points[index[i]].w - points[index[0]].w;
+    const Small gram = edges.transpose() * edges;
+    const Eigen::LDLT<Small> ldlt(gram);
+    if (ldlt.info() != Eigen::Success ||
+        !(ldlt.vectorD().cwiseAbs().minCoeff() > 1e-14 * gram.diagonal().maxCoeff()))
+      return false;
+    const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> mu =
+        ldlt.solve(-edges.transpose() * points[index[0]].w);
+    lambda[0] = 1.0 - mu.sum();
+    for (int i = 1; i < k; ++i)
+      lambda[i] = mu[i - 1];
+    return true;
+  }
+};
+
+}  // namespace
+
+double ConvexSolid::segmentClearance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                     Eigen::Vector3d& onSegment, Eigen::Vector3d& normal) const {
+  const auto support = [&](const Eigen::Vector3d& d) {  // of the difference, along d
+    Support s;
+    s.onSegment = d.dot(b) > d.dot(a) ? b : a;
+    s.onSolid = vertices.front();
+    for (const Eigen::Vector3d& v : vertices)
+      if (v.dot(d) < s.onSolid.dot(d)) s.onSolid = v;
+    s.w = s.onSegment - s.onSolid;
+    return s;
+  };
+  const double size = (vertices.front() - a).norm() + (b - a).norm();
+  Simplex simplex;
+  simplex.points[0] = support(vertices.front() - a);
+  simplex.size = 1;
+  Eigen::Vector3d v = simplex.points[0].w;
+  bool meet = false;
+  for (int iteration = 0; iteration < 64 && !meet; ++iteration) {
+    meet = v.norm() < 1e-12 * size;  // a point of both
+    if (meet) break;
+    const Support next = support(-v);
+    // Done when no support point comes nearer along v.
+    if (v.squaredNorm() - v.dot(next.w) <= 1e-12 * v.squaredNorm()) break;
+    simplex.points[simplex.size++] = next;
+    simplex.reduce();
+    const Eigen::Vector3d nearer = simplex.nearest();
+    // The origin inside the tetrahedron, or no nearer than before (rounding).
+    meet = simplex.size == 4;
+    const bool nearerThanBefore = nearer.squaredNorm() < v.squaredNorm();
+    v = nearer;
+    if (!nearerThanBefore) break;
+  }
+  if (!meet) {
+    onSegment = simplex.nearestOnSegment();
+    normal = v.normalized();
+    return v.norm();
+  }
+  double t = 0.0;
+  int face = 0;
+  const double depth = segmentDistance(a, b, t, face);
+  onSegment = a + t * (b - a);
+  normal = normals[face];
+  return depth;
+}
+
+std::vector<Eigen::Vector3i> convexOutwardTriangles(const Mesh& mesh) {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& v : mesh.vertices)
+    centre += v;
+  centre /= static_cast<double>(mesh.vertices.size());
+  double size = 0.0;
+  for (const Eigen::Vector3d& v : mesh.vertices)
+    size = std::max(size, (v - centre).norm());
+  std::vector<Eigen::Vector3i> outward;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[t[0]];
+    Eigen::Vector3d n = (mesh.vertices[t[1]] - a).cross(mesh.vertices[t[2]] - a);
+    if (!(n.norm() > 1e-12 * size * size)) continue;  // no area: no plane
+    n.normalize();
+    const bool out = n.dot(a - centre) >= 0;
+    if (!out) n = -n;
+    for (const Eigen::Vector3d& v : mesh.vertices)
+      if (n.dot(v - a) > 1e-5 * size) return {};
+    outward.push_back(out ? t : Eigen::Vector3i(t[0], t[2], t[1]));
+  }
+  if (outward.size() < 4) return {};
+  return outward;
 }
 
 const char* toString(Shape::Type type) {

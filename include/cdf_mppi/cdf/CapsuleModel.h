@@ -23,6 +23,13 @@ Capsule coveringCapsule(const PlacedShape& shape);
 /// balls) are dropped, that capsule grown to hold them.
 std::vector<Capsule> linkCapsules(const RobotModel& robot, int link);
 
+/// A link no joint moves, with no field bodies, whose collision shapes are
+/// all boxes and convex meshes: those shapes as solids, placed by `frame`
+/// (the link's frame in the one wanted); empty for any other link. The
+/// fields' self pairs see such a link as it is (ContactSet::staticSolids).
+std::vector<ConvexSolid> staticLinkSolids(const RobotModel& robot, int link,
+                                          const Eigen::Isometry3d& frame);
+
 /// What moves with exactly joints 0..joint: the capsules of every link whose
 /// last moving joint is `joint`, in that joint's frame (KinematicChain).
 struct CapsuleBody {

@@ -60,6 +60,7 @@ class ContactSet {
   struct SelfPair {
     int proximal = -1, distal = -1;
     std::vector<std::pair<int, int>> capsules;  // (index in proximal, index in distal)
+    std::vector<std::pair<int, int>> solids;    // (static solid, index in distal)
   };
 
   /// What a contact set is defined by: a ball or a solid touching a body,
@@ -110,8 +111,15 @@ class ContactSet {
                        Eigen::Vector3d* nearest = nullptr) const;
 
   const std::vector<SelfPair>& selfPairs() const { return selfPairs_; }
-  /// Capsules of the links no joint moves, in the base frame.
+  /// Capsules of the links no joint moves that staticLinkSolids() cannot
+  /// take as they are, in the base frame.
   const std::vector<Capsule>& staticCapsules() const { return static_; }
+  /// The other links no joint moves, as they are (staticLinkSolids), in the
+  /// base frame: the base of an arm needs no capsule reaching below its
+  /// mounting plane. The self pairs see them through
+  /// ConvexSolid::planeDistance, exact but at the solids' edges, where it
+  /// errs towards contact.
+  const std::vector<ConvexSolid>& staticSolids() const { return staticSolids_; }
   /// Clearance (m) of self pair k at the configuration placed in ws;
   /// `gradient` receives dimension(distal) entries, `links` the two links.
   double pairClearance(int k, const Workspace& ws, double* gradient = nullptr,
@@ -142,12 +150,15 @@ class ContactSet {
  private:
   void sqpStep(const Vector& query, double g, int n, const Vector& lower, const Vector& upper,
                Workspace& ws) const;
+  /// The self pair of the two bodies, made when new.
+  SelfPair& pairWith(int proximal, int distal);
 
   const RobotModel& robot_;
   KinematicChain chain_;
   CapsuleModel capsules_;
   Eigen::VectorXd lower_, upper_;
   std::vector<Capsule> static_;
+  std::vector<ConvexSolid> staticSolids_;
   std::vector<SelfPair> selfPairs_;
 };
 

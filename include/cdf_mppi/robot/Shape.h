@@ -57,6 +57,45 @@ struct Capsule {
   }
 };
 
+/// A convex solid as the planes of its faces, x inside when n . x <= d for
+/// every face (n its unit outward normal): how the field sees a link no
+/// joint moves, whose convex meshes and boxes need no capsules around them.
+struct ConvexSolid {
+  std::vector<Eigen::Vector3d> normals;
+  std::vector<double> offsets;
+  std::vector<Eigen::Vector3d> vertices;
+  int link = -1;  ///< robot link it is
+
+  /// A box's six faces, in the frame `pose` places it in.
+  static ConvexSolid box(const Eigen::Vector3d& size, const Eigen::Isometry3d& pose);
+  /// The mesh's face planes, in the frame `pose` places it in, when it bounds
+  /// a convex solid (convexOutwardTriangles); no faces otherwise.
+  static ConvexSolid mesh(const Mesh& mesh, const Eigen::Isometry3d& pose);
+
+  /// The greatest n . x - d over the faces: the signed distance inside and
+  /// on the surface; outside it is a lower bound, exact where the nearest
+  /// surface point lies inside a face. `face` receives the face.
+  double planeDistance(const Eigen::Vector3d& x, int* face = nullptr) const;
+  /// The least planeDistance over the segment [a, b], found exactly (the
+  /// greatest of linear functions of the segment's parameter is convex:
+  /// its upper envelope is walked from a until its slope turns positive);
+  /// `t` receives the parameter there, `face` the face.
+  double segmentDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double& t,
+                         int& face) const;
+  /// Signed distance between the segment [a, b] and the solid: Euclidean
+  /// while apart (GJK on the vertices: smooth, as a projection onto the
+  /// contact set needs), segmentDistance() once they meet. `onSegment`
+  /// receives the segment's point nearest the solid (deepest inside it),
+  /// `normal` the unit direction from the solid to that point.
+  double segmentClearance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                          Eigen::Vector3d& onSegment, Eigen::Vector3d& normal) const;
+};
+
+/// The mesh's triangles wound outward when it bounds a convex solid (every
+/// vertex on the inner side of every triangle's plane, to 1e-5 of its size:
+/// the rounding of a mesh file; at least four with area); empty otherwise.
+std::vector<Eigen::Vector3i> convexOutwardTriangles(const Mesh& mesh);
+
 /// "sphere", "box", "cylinder" or "mesh".
 const char* toString(Shape::Type type);
 
