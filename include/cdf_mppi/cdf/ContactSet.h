@@ -117,8 +117,7 @@ class ContactSet {
   /// The other links no joint moves, as they are (staticLinkSolids), in the
   /// base frame: the base of an arm needs no capsule reaching below its
   /// mounting plane. The self pairs see them through
-  /// ConvexSolid::planeDistance, exact but at the solids' edges, where it
-  /// errs towards contact.
+  /// ConvexSolid::segmentClearance.
   const std::vector<ConvexSolid>& staticSolids() const { return staticSolids_; }
   /// Clearance (m) of self pair k at the configuration placed in ws;
   /// `gradient` receives dimension(distal) entries, `links` the two links.
