@@ -13,6 +13,11 @@
 // the whole part, and the capsules together hold the solid. A part is cut in
 // two while that saves enough volume, up to --max-capsules per link.
 //
+// A link no joint moves whose shapes are all boxes and convex meshes (a
+// base) gets no capsules: the fields see it as those solids
+// (staticLinkSolids), which reach nowhere the meshes do not. Its row in the
+// table still says what capsules would cost there.
+//
 // A finger (--fingers LINK=N) is fitted for the least reach past its pad,
 // the side it closes toward, before the least volume: the field's bodies
 // must leave room between the pads for what a grasp holds. The Panda's
@@ -506,6 +511,9 @@ int main(int argc, char** argv) {
         "excess (mm) | pad reach (mm) |\n|---|---|---|---|---|---|---|\n");
     std::mt19937 rng(1);
     for (const Link& link : robot.links()) {
+      const int index = static_cast<int>(&link - robot.links().data());
+      const bool seenAsItIs =
+          !staticLinkSolids(robot, index, Eigen::Isometry3d::Identity()).empty();
       std::vector<Eigen::Vector3d> points;
       for (const PlacedShape& s : link.collision) {
         if (s.shape.type != Shape::Type::Mesh) continue;
@@ -533,9 +541,10 @@ int main(int argc, char** argv) {
       char reach[16] = "-";
       if (!closing.isZero())
         std::snprintf(reach, sizeof reach, "%.1f", padExcess(capsules, hull, closing) * 1e3);
-      std::printf("| %s | %zu | %.3f | %.3f | %.1f | %.1f | %s |\n", link.name.c_str(),
-                  capsules.size(), hullVolume * 1e3, capsuleVolume * 1e3, worst * 1e3, mean * 1e3,
-                  reach);
+      std::printf("| %s | %s | %.3f | %.3f | %.1f | %.1f | %s |\n", link.name.c_str(),
+                  seenAsItIs ? "none (its solids)" : std::to_string(capsules.size()).c_str(),
+                  hullVolume * 1e3, capsuleVolume * 1e3, worst * 1e3, mean * 1e3, reach);
+      if (seenAsItIs) continue;
       yaml << link.name << ":\n";
       char line[256];
       for (const Capsule& c : capsules) {

@@ -1,3 +1,4 @@
+#include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/convex.h>
 #include <fcl/narrowphase/collision.h>
@@ -208,30 +209,24 @@ TEST(CollisionChecker, FieldBodiesCoverTheJudgesMeshesTightly) {
       "bodies only %d, meshes only %d\n",
       trials, 100.0 * agree / trials, bothHit, bodiesOnly, meshOnly);
   EXPECT_EQ(meshOnly, 0);
-  // Issue 12 asks for 97 %: not reached by these capsules (94.2 %; up to four
-  // per link reach 94.5 %). Held here so that it cannot fall back.
+  // Issue 12 asks for 97 %: not reached by these capsules (93.7 %, the
+  // fingers fitted for their pads; 94.2 % fitted for volume alone, up to four
+  // capsules per link 94.5 %). Held here so that it cannot fall back.
   EXPECT_GE(agree, 0.93 * trials);
   EXPECT_GT(bothHit, trials / 10);
 }
 
-// ConvexSolid::segmentClearance, between a segment and the Panda's base hull:
-// while apart, FCL's distance from the hull to a 1 mm capsule around the
-// segment (with a tolerance of 1e-9), plus that radius, to 1e-6; below the radius exactly where FCL
-// finds the capsule in collision. Its nearest point lies on the segment, and the hull's surface
-// lies that distance from it along the normal. segmentDistance is no more than the plane distance
-// of any point of the segment.
-TEST(ConvexSolid, SegmentClearanceIsTheDistanceFclFinds) {
-  const RobotModel robot = test::panda();
-  const PlacedShape& base = robot.links()[robot.findLink("panda_link0")].collision.front();
-  const ConvexSolid solid = ConvexSolid::mesh(*base.shape.mesh, base.pose);
-  ASSERT_GE(solid.normals.size(), 4u);
-  const std::vector<Eigen::Vector3i> triangles = convexOutwardTriangles(*base.shape.mesh);
-  auto faces = std::make_shared<std::vector<int>>();
-  for (const Eigen::Vector3i& t : triangles)
-    faces->insert(faces->end(), {3, t[0], t[1], t[2]});
-  fcl::CollisionObjectd hull(std::make_shared<fcl::Convexd>(
-      std::make_shared<const std::vector<Eigen::Vector3d>>(solid.vertices),
-      static_cast<int>(triangles.size()), faces));
+// ConvexSolid::segmentClearance, between random segments in a box around the
+// origin and `solid` (FCL's `hull`, the same solid): while apart, FCL's
+// distance from the hull to a 1 mm capsule around the segment (with a
+// tolerance of 1e-9), plus that radius, to 1e-6; below the radius exactly
+// where FCL finds the capsule in collision. Its nearest point lies on the
+// segment, and the solid's surface lies that distance from it along the
+// normal. segmentDistance is no more than the plane distance of any point of
+// the segment.
+namespace {
+
+void expectSegmentClearanceIsFcls(const ConvexSolid& solid, const fcl::CollisionObjectd& hull) {
   constexpr double radius = 1e-3;
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> x(-0.3, 0.2), y(-0.2, 0.2), z(-0.05, 0.3),
@@ -279,6 +274,46 @@ TEST(ConvexSolid, SegmentClearanceIsTheDistanceFclFinds) {
   EXPECT_GT(meeting, 150);
 }
 
+}  // namespace
+
+// The Panda's base hull, a convex mesh.
+TEST(ConvexSolid, SegmentClearanceIsTheDistanceFclFinds) {
+  const RobotModel robot = test::panda();
+  const PlacedShape& base = robot.links()[robot.findLink("panda_link0")].collision.front();
+  const ConvexSolid solid = ConvexSolid::mesh(*base.shape.mesh, base.pose);
+  ASSERT_GE(solid.normals.size(), 4u);
+  const std::vector<Eigen::Vector3i> triangles = convexOutwardTriangles(*base.shape.mesh);
+  auto faces = std::make_shared<std::vector<int>>();
+  for (const Eigen::Vector3i& t : triangles)
+    faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+  const fcl::CollisionObjectd hull(std::make_shared<fcl::Convexd>(
+      std::make_shared<const std::vector<Eigen::Vector3d>>(solid.vertices),
+      static_cast<int>(triangles.size()), faces));
+  expectSegmentClearanceIsFcls(solid, hull);
+}
+
+// A base whose collision shape is a box, turned and moved by its origin: the
+// self pairs see it as that box (staticLinkSolids, ConvexSolid::box).
+TEST(ConvexSolid, ABoxBaseIsTheBoxFclSees) {
+  const std::string urdf = R"(<robot name="box_base">
+  <link name="base"><collision><origin xyz="-0.05 0.02 0.12" rpy="0.3 -0.2 0.5"/>
+    <geometry><box size="0.25 0.2 0.15"/></geometry></collision></link>
+  <link name="arm"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
+    <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint></robot>)";
+  const RobotModel robot = RobotModel::parseUrdf(urdf, "box_base.urdf", ".");
+  const int base = robot.findLink("base");
+  const std::vector<ConvexSolid> solids =
+      staticLinkSolids(robot, base, Eigen::Isometry3d::Identity());
+  ASSERT_EQ(solids.size(), 1u);
+  EXPECT_EQ(solids[0].link, base);
+  ASSERT_EQ(solids[0].normals.size(), 6u);
+  const PlacedShape& box = robot.links()[base].collision.front();
+  const fcl::CollisionObjectd hull(std::make_shared<fcl::Boxd>(box.shape.size), box.pose);
+  expectSegmentClearanceIsFcls(solids[0], hull);
+}
+
 // A pick as users set it up: the hand level, its fingers open 0.04 m each,
 // around an upright can of 6 cm diameter centred between the finger pads
 // (at the grasp target frame). Valid with the fingers open, in collision
@@ -304,19 +339,25 @@ TEST(CollisionChecker, OpenFingersHoldASixCentimetreCan) {
   }
 }
 
-// A table top at z = 0, where the robot stands, touches nothing at home.
+// A table top at z = 0, where the robot stands, touches nothing at home:
+// neither the judge's meshes nor the field's bodies (the base has none and
+// is its hull to them, as to the self pairs: staticLinkSolids).
 TEST(CollisionChecker, ATableUnderTheBaseIsFreeAtHome) {
   CollisionChecker::Options options;
   options.srdfPath = dataPath("robots/panda/panda.srdf");
-  CollisionChecker checker(shared(test::panda()), options);
-  PlacedShape table{Shape::box({1.0, 1.0, 0.1}), Eigen::Isometry3d::Identity(), "table"};
-  table.pose.translation() = Eigen::Vector3d(0.0, 0.0, -0.05);
-  checker.setObstacles({table});
-  Eigen::VectorXd home(7);
-  home << 0, -0.785, 0, -2.356, 0, 1.571, 0.785;
-  Contact contact;
-  EXPECT_FALSE(checker.inCollision(home, &contact)) << checker.describe(contact);
-  table.pose.translation().z() = -0.049;  // 1 mm into the base
-  checker.setObstacles({table});
-  EXPECT_TRUE(checker.inCollision(home));
+  const RobotModel panda = test::panda();
+  ASSERT_TRUE(panda.links()[panda.findLink("panda_link0")].fieldBodies.empty());
+  for (const RobotModel& robot : {panda, panda.withFieldBodiesAsCollision()}) {
+    CollisionChecker checker(shared(robot), options);
+    PlacedShape table{Shape::box({1.0, 1.0, 0.1}), Eigen::Isometry3d::Identity(), "table"};
+    table.pose.translation() = Eigen::Vector3d(0.0, 0.0, -0.05);
+    checker.setObstacles({table});
+    Eigen::VectorXd home(7);
+    home << 0, -0.785, 0, -2.356, 0, 1.571, 0.785;
+    Contact contact;
+    EXPECT_FALSE(checker.inCollision(home, &contact)) << checker.describe(contact);
+    table.pose.translation().z() = -0.049;  // 1 mm into the base
+    checker.setObstacles({table});
+    EXPECT_TRUE(checker.inCollision(home));
+  }
 }

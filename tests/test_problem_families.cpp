@@ -205,7 +205,7 @@ TEST_P(ProblemFamilies, TheGoalDoesTheFamilysTask) {
         const Obstacle* can = find(scene, "target_can");
         const double top = table->pose.translation().z() + table->size.z() / 2;
         EXPECT_NEAR(can->pose.translation().z() - can->length / 2, top, 1e-6);
-        EXPECT_LE(top, -0.03);  // below the base plane: the field's link0 reaches 2.2 cm under it
+        EXPECT_LE(top, -0.03);  // below the base plane (ProblemFamilies.h says why)
         EXPECT_GE(scene.obstacles().size(), 2u + 3u);
         EXPECT_LE(scene.obstacles().size(), 2u + 8u);
         break;

@@ -90,10 +90,17 @@ ConvexSolid ConvexSolid::box(const Eigen::Vector3d& size, const Eigen::Isometry3
       solid.offsets.push_back(n.dot(pose.translation()) + size[axis] / 2);
     }
   }
-  for (int k = 0; k < 8; ++k)
-    solid.vertices.push_back(pose * (0.5 * size.cwiseProduct(Eigen::Vector3d(
-                                               k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1))));
+  for (const Eigen::Vector3d& corner : boxCorners(size))
+    solid.vertices.push_back(pose * corner);
   return solid;
+}
+
+std::vector<Eigen::Vector3d> boxCorners(const Eigen::Vector3d& size) {
+  std::vector<Eigen::Vector3d> corners;
+  for (int k = 0; k < 8; ++k)
+    corners.push_back(
+        0.5 * size.cwiseProduct(Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1)));
+  return corners;
 }
 
 ConvexSolid ConvexSolid::mesh(const Mesh& mesh, const Eigen::Isometry3d& pose) {

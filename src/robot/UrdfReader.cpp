@@ -247,10 +247,7 @@ class UrdfReader {
     for (const PlacedShape& s : link.collision) {
       std::vector<Eigen::Vector3d> corners;
       if (s.shape.type == Shape::Type::Mesh) corners = s.shape.mesh->vertices;
-      if (s.shape.type == Shape::Type::Box)
-        for (int k = 0; k < 8; ++k)
-          corners.push_back(0.5 * s.shape.size.cwiseProduct(Eigen::Vector3d(
-                                      k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1)));
+      if (s.shape.type == Shape::Type::Box) corners = boxCorners(s.shape.size);
       for (const Eigen::Vector3d& corner : corners) {
         const Eigen::Vector3d p = s.pose * corner;
         double outside = std::numeric_limits<double>::infinity();

@@ -42,10 +42,11 @@ namespace cdf_mppi {
 /// exact checker (the judge) and for the field's bodies
 /// (RobotModel::withFieldBodiesAsCollision), and the straight joint-space
 /// line between them collides for the judge (checked every 0.01 rad); a
-/// draw that misses any of this is redrawn. No floor: the field's capsules
-/// of panda_link0 reach 8.3 cm below the base plane, so a floor or table top
-/// at z = 0 would make every configuration collide for them; table tops stay
-/// 3 cm or more below it. The scene holds the fingers' opening,
+/// draw that misses any of this is redrawn. No floor, and table tops 3 cm or
+/// more below the base plane: they were drawn so while the field's capsules
+/// of panda_link0 reached 8.3 cm below it. The base is now its hull to the
+/// field, so a top at z = 0 would be free; no family draws one yet. The
+/// scene holds the fingers' opening,
 /// panda_finger_joint1 = 0.04 (Scene::jointValues).
 enum class ProblemFamily { Table, Shelf, Box };
 

@@ -96,6 +96,9 @@ struct ConvexSolid {
 /// the rounding of a mesh file; at least four with area); empty otherwise.
 std::vector<Eigen::Vector3i> convexOutwardTriangles(const Mesh& mesh);
 
+/// The eight corners of a box of full extents `size` centred on the origin.
+std::vector<Eigen::Vector3d> boxCorners(const Eigen::Vector3d& size);
+
 /// "sphere", "box", "cylinder" or "mesh".
 const char* toString(Shape::Type type);
 
