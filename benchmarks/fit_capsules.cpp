@@ -6,6 +6,7 @@
 // This is how robots/panda/panda_capsules.yaml was made:
 //
 //   fit_capsules --urdf robots/panda/panda.urdf --out robots/panda/panda_capsules.yaml
+//     --fingers panda_leftfinger=2 panda_rightfinger=2
 //
 // Each link's meshes are taken as their convex hull (the Panda's meshes are
 // hulls). That solid is cut by planes into convex parts, each covered by the
@@ -21,8 +22,9 @@
 // A finger (--fingers LINK=N) is fitted for the least reach past its pad,
 // the side it closes toward, before the least volume: the field's bodies
 // must leave room between the pads for what a grasp holds. The Panda's
-// volume fit stands 9.2 / 7.7 mm past the pads, the finger fit 1.6 / 1.8 mm
-// with the same two capsules each (README, "The fingers' pads").
+// fingers fitted for volume alone stand 9.2 / 7.7 mm past the pads, fitted
+// so 1.6 / 1.8 mm with the same two capsules each (README, "The fingers'
+// pads").
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <boost/program_options.hpp>

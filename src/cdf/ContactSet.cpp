@@ -144,6 +144,8 @@ double ContactSet::pairClearance(int k, const Workspace& ws, double* gradient,
     const ConvexSolid& fixed = staticSolids_[solid];
     const Capsule& cb = distal.capsules[ib];
     const Eigen::Vector3d b0 = fd * cb.a, b1 = fd * cb.b;
+    // 1e-9 m below the bound: its rounding cannot skip the nearest pair.
+    if (fixed.clearanceBound(b0, b1) - 1e-9 - cb.radius >= best) continue;
     Eigen::Vector3d onAxis, away;
     const double d = fixed.segmentClearance(b0, b1, onAxis, away) - cb.radius;
     if (d < best) {

@@ -81,6 +81,20 @@ Eigen::Vector3d Capsule::closestPoint(const Eigen::Vector3d& p) const {
   return a + t * ab;
 }
 
+namespace {
+
+/// Sets the solid's `centre` and `reach` from its vertices.
+void bound(ConvexSolid& solid) {
+  solid.centre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& v : solid.vertices)
+    solid.centre += v / static_cast<double>(solid.vertices.size());
+  solid.reach = 0.0;
+  for (const Eigen::Vector3d& v : solid.vertices)
+    solid.reach = std::max(solid.reach, (v - solid.centre).norm());
+}
+
+}  // namespace
+
 ConvexSolid ConvexSolid::box(const Eigen::Vector3d& size, const Eigen::Isometry3d& pose) {
   ConvexSolid solid;
   for (int axis = 0; axis < 3; ++axis) {
@@ -92,7 +106,12 @@ ConvexSolid ConvexSolid::box(const Eigen::Vector3d& size, const Eigen::Isometry3
   }
   for (const Eigen::Vector3d& corner : boxCorners(size))
     solid.vertices.push_back(pose * corner);
+  bound(solid);
   return solid;
+}
+
+double ConvexSolid::clearanceBound(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+  return (Capsule{a, b, 0.0}.closestPoint(centre) - centre).norm() - reach;
 }
 
 std::vector<Eigen::Vector3d> boxCorners(const Eigen::Vector3d& size) {
@@ -124,6 +143,7 @@ ConvexSolid ConvexSolid::mesh(const Mesh& mesh, const Eigen::Isometry3d& pose) {
     }
     if (!known) solid.normals.push_back(n), solid.offsets.push_back(d);
   }
+  bound(solid);
   return solid;
 }
 
@@ -257,8 +277,11 @@ double ConvexSolid::segmentClearance(const Eigen::Vector3d& a, const Eigen::Vect
     Support s;
     s.onSegment = d.dot(b) > d.dot(a) ? b : a;
     s.onSolid = vertices.front();
-    for (const Eigen::Vector3d& v : vertices)
-      if (v.dot(d) < s.onSolid.dot(d)) s.onSolid = v;
+    double least = s.onSolid.dot(d);
+    for (const Eigen::Vector3d& v : vertices) {
+      const double along = v.dot(d);
+      if (along < least) s.onSolid = v, least = along;
+    }
     s.w = s.onSegment - s.onSolid;
     return s;
   };

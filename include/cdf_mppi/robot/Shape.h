@@ -64,7 +64,9 @@ struct ConvexSolid {
   std::vector<Eigen::Vector3d> normals;
   std::vector<double> offsets;
   std::vector<Eigen::Vector3d> vertices;
-  int link = -1;  ///< robot link it is
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< of a ball holding every vertex
+  double reach = 0.0;                                ///< that ball's radius
+  int link = -1;                                     ///< robot link it is
 
   /// A box's six faces, in the frame `pose` places it in.
   static ConvexSolid box(const Eigen::Vector3d& size, const Eigen::Isometry3d& pose);
@@ -89,6 +91,11 @@ struct ConvexSolid {
   /// `normal` the unit direction from the solid to that point.
   double segmentClearance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                           Eigen::Vector3d& onSegment, Eigen::Vector3d& normal) const;
+  /// No more than segmentClearance(a, b): the segment's distance from the
+  /// ball of `centre` and `reach`. A few operations where GJK takes a
+  /// hundred times more: a pair farther than this from the best so far is
+  /// skipped.
+  double clearanceBound(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
 };
 
 /// The mesh's triangles wound outward when it bounds a convex solid (every
