@@ -223,7 +223,7 @@ TEST(CollisionChecker, FieldBodiesCoverTheJudgesMeshesTightly) {
 // where FCL finds the capsule in collision. Its nearest point lies on the
 // segment, and the solid's surface lies that distance from it along the
 // normal. segmentDistance is no more than the plane distance of any point of
-// the segment.
+// the segment, clearanceBound no more than the clearance.
 namespace {
 
 void expectSegmentClearanceIsFcls(const ConvexSolid& solid, const fcl::CollisionObjectd& hull) {
@@ -239,6 +239,7 @@ void expectSegmentClearanceIsFcls(const ConvexSolid& solid, const fcl::Collision
     const Eigen::Vector3d a = centre - l / 2 * axis, b = centre + l / 2 * axis;
     Eigen::Vector3d onSegment, normal;
     const double d = solid.segmentClearance(a, b, onSegment, normal);
+    EXPECT_LE(solid.clearanceBound(a, b), d + 1e-12);
     EXPECT_LT(((onSegment - a).cross(axis)).norm(), 1e-9);
     EXPECT_LE((onSegment - centre).norm(), l / 2 + 1e-9);
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
