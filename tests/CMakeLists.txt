@@ -31,18 +31,22 @@ cdf_mppi_test(test_second_arm)
 # OneStepMppi::step allocates nothing: the library compiled once more for
 # this test alone, with Eigen's run-time allocation check compiled in
 # (EIGEN_RUNTIME_NO_MALLOC; its assertion needs NDEBUG off) and otherwise as
-# cdf_mppi is; the test counts operator new besides.
-get_target_property(cdf_mppi_sources cdf_mppi SOURCES)
-list(TRANSFORM cdf_mppi_sources PREPEND "${PROJECT_SOURCE_DIR}/")
-add_library(cdf_mppi_no_malloc STATIC EXCLUDE_FROM_ALL ${cdf_mppi_sources})
-target_include_directories(cdf_mppi_no_malloc PUBLIC $<TARGET_PROPERTY:cdf_mppi,INCLUDE_DIRECTORIES>)
-target_compile_definitions(cdf_mppi_no_malloc
-  PUBLIC EIGEN_RUNTIME_NO_MALLOC PRIVATE $<TARGET_PROPERTY:cdf_mppi,COMPILE_DEFINITIONS>)
-target_compile_options(cdf_mppi_no_malloc PUBLIC -UNDEBUG)
-target_link_libraries(cdf_mppi_no_malloc PUBLIC $<TARGET_PROPERTY:cdf_mppi,LINK_LIBRARIES>)
-add_executable(test_no_allocation test_no_allocation.cpp)
-target_link_libraries(test_no_allocation PRIVATE cdf_mppi_no_malloc GTest::gtest_main)
-gtest_discover_tests(test_no_allocation DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# cdf_mppi is; the test counts operator new besides. Not in a sanitized
+# build: a second sanitized library would double its build for a count the
+# plain build already checks.
+if(NOT CDF_MPPI_SANITIZER_FLAGS)
+  get_target_property(cdf_mppi_sources cdf_mppi SOURCES)
+  list(TRANSFORM cdf_mppi_sources PREPEND "${PROJECT_SOURCE_DIR}/")
+  add_library(cdf_mppi_no_malloc STATIC EXCLUDE_FROM_ALL ${cdf_mppi_sources})
+  target_include_directories(cdf_mppi_no_malloc PUBLIC $<TARGET_PROPERTY:cdf_mppi,INCLUDE_DIRECTORIES>)
+  target_compile_definitions(cdf_mppi_no_malloc
+    PUBLIC EIGEN_RUNTIME_NO_MALLOC PRIVATE $<TARGET_PROPERTY:cdf_mppi,COMPILE_DEFINITIONS>)
+  target_compile_options(cdf_mppi_no_malloc PUBLIC -UNDEBUG)
+  target_link_libraries(cdf_mppi_no_malloc PUBLIC $<TARGET_PROPERTY:cdf_mppi,LINK_LIBRARIES>)
+  add_executable(test_no_allocation test_no_allocation.cpp)
+  target_link_libraries(test_no_allocation PRIVATE cdf_mppi_no_malloc GTest::gtest_main)
+  gtest_discover_tests(test_no_allocation DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()
 
 # The exported package as a user sees it: install into a temporary prefix,
 # check that nothing installed names IPOPT (the experiments' dependency),
@@ -59,14 +63,14 @@ add_test(NAME OmplExampleAgainstInstalledPackage
   COMMAND sh -c "set -e
 rm -rf \"$0\"
 \"$1\" --install \"$2\" --prefix \"$0/prefix\"
-\"$1\" -S \"$3\" -B \"$0/build\" -DCMAKE_PREFIX_PATH=\"$0/prefix\" -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON \"-DCMAKE_CXX_FLAGS=$4\"
+\"$1\" -S \"$3\" -B \"$0/build\" -DCMAKE_PREFIX_PATH=\"$0/prefix\" -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON \"-DCMAKE_CXX_COMPILER=$5\" \"-DCMAKE_CXX_FLAGS=$4\"
 if grep -rqi ipopt \"$0/prefix/include\" \"$0/prefix/lib\"; then echo 'the installed package names IPOPT'; exit 1; fi
 \"$1\" --build \"$0/build\"
 export CDF_MPPI_DATA_DIR=\"$0/prefix/share/cdf_mppi\"
 \"$0/build/plan_two_link\"
 cd \"$0\" && \"$0/build/benchmark_two_link\" 2 && test -s two_link.log"
     ${CMAKE_CURRENT_BINARY_DIR}/example_against_install ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
-    ${PROJECT_SOURCE_DIR}/ompl_plugin/example "${example_flags}")
+    ${PROJECT_SOURCE_DIR}/ompl_plugin/example "${example_flags}" ${CMAKE_CXX_COMPILER})
 set_tests_properties(OmplExampleAgainstInstalledPackage PROPERTIES TIMEOUT 600)
 
 # Reproducibility: the same command and seed gives the same JSON report but
