@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -867,4 +868,51 @@ TEST(ContactLibraryCdf, TrackWithinGivesEveryBodyNearABallItsOwnContact) {
               severalBodies, onTheirSets, outside);
   EXPECT_GT(severalBodies, 10);
   EXPECT_GT(onTheirSets, 0.95 * outside) << onTheirSets << " of " << outside;
+}
+
+// The barrier's terms are never farther than within()'s (a cold search from a
+// fresh workspace) on random walks of the controller's step length near
+// balls: one it holds too far, it leaves out. track()'s warm-only projections
+// between its full searches can stay in a basin a nearer one has overtaken;
+// trackWithin took their values once (bench_panda scenario 2, seed 1, trial
+// 11: the barrier let a finger into a wall), and was farther on 26 of the
+// 1 075 terms of these walks.
+TEST(ContactLibraryCdf, TrackWithinIsNeverFartherThanWithinOnRandomWalks) {
+  const Arm& arm = panda();
+  const RobotModel& robot = *arm.robot;
+  std::mt19937 rng(11);
+  std::vector<Sphere> balls;
+  for (int k = 0; k < 30; ++k)
+    balls.push_back(pointNearTheArm(robot, rng, 0.15));
+  const ContactLibraryCdf field(arm.robot, arm.library, balls);
+  std::normal_distribution<double> normal;
+  std::vector<FieldValue> tracked, cold;
+  FieldValue nearest;
+  int terms = 0, farther = 0;
+  for (int walk = 0; walk < 5; ++walk) {
+    FieldWorkspace ws = field.makeWorkspace();
+    Eigen::VectorXd q = test::randomConfiguration(robot, rng), drift(7), jitter(7);
+    for (double& x : drift)
+      x = normal(rng);
+    drift.normalize();
+    for (int t = 0; t < 100; ++t) {
+      for (double& x : jitter)
+        x = normal(rng);
+      q += 0.03 * (drift + 0.7 * jitter.normalized()).normalized();
+      q = q.cwiseMax(robot.lowerLimits()).cwiseMin(robot.upperLimits());
+      field.track(q, ws, nearest);
+      field.trackWithin(q, 0.3, ws, tracked);
+      FieldWorkspace fresh = field.makeWorkspace();
+      field.within(q, 0.3, fresh, cold);
+      for (const FieldValue& c : cold) {
+        ++terms;
+        farther += std::none_of(tracked.begin(), tracked.end(), [&](const FieldValue& r) {
+          return r.obstacle == c.obstacle && r.selfPair == c.selfPair &&
+                 r.distance < c.distance + 1e-6;
+        });
+      }
+    }
+  }
+  EXPECT_GT(terms, 500);
+  EXPECT_EQ(farther, 0) << "of " << terms;
 }

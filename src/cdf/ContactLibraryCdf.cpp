@@ -604,10 +604,11 @@ void ContactLibraryCdf::searchWithin(const Eigen::VectorXd& q, double radius, Fi
     Found found;
     bool searched = false;
     const FieldWorkspace::Remembered& m = ws.remembered[term];
-    if (remember && !termInside && m.contact && m.q == q) {
-      found = m.found;  // track() searched it at this q
-    } else if (remember && !termInside && rememberedBound(q, term, ws) >= radius) {
-      continue;
+    // Only a full search's contact stands for this term: a remembered
+    // distance, or a warm-only projection's, can hold a farther basin than a
+    // new one (scenario 2, trial 11: the barrier let a finger into a wall).
+    if (remember && !termInside && m.contact && m.q == q && m.age == 0) {
+      found = m.found;  // track() searched it in full at this q
     } else {
       found = searchTerm(q, term, termInside, radius, nullptr, nullptr, ws);
       searched = !termInside;
