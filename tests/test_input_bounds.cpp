@@ -348,7 +348,8 @@ TEST(XmlNesting, WhatParsersDelimitDifferentlyIsRefused) {
       {std::string("<robot>\n<a/>\n\0</robot>", 22), "line 3: a NUL byte"},
   };
   for (const auto& [xml, reason] : cases) {
-    const std::string what = errorOf([&] { requireXmlNesting(xml, "odd.xml"); });
+    const std::string& text = xml;  // C++17 lambdas cannot capture a structured binding
+    const std::string what = errorOf([&] { requireXmlNesting(text, "odd.xml"); });
     EXPECT_NE(what.find("odd.xml: " + reason), npos) << xml << " -> " << what;
   }
 }
