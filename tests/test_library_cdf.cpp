@@ -780,6 +780,22 @@ TEST(FieldWorkspace, ModelSlotsKeepTheLatestTermsModels) {
   EXPECT_EQ(slots.find(6, slotB), nullptr);
 }
 
+namespace {
+
+// At q: track() then trackWithin() in `ws`, as OneStepMppi::step calls them
+// (into `tracked`), and within() from a fresh workspace (into `cold`).
+void trackedAndCold(const ContactLibraryCdf& field, const Eigen::VectorXd& q, double radius,
+                    FieldWorkspace& ws, std::vector<FieldValue>& tracked,
+                    std::vector<FieldValue>& cold) {
+  FieldValue nearest;
+  field.track(q, ws, nearest);
+  field.trackWithin(q, radius, ws, tracked);
+  FieldWorkspace fresh = field.makeWorkspace();
+  field.within(q, radius, fresh, cold);
+}
+
+}  // namespace
+
 // A barrier's query along a controller's path: trackWithin, after track() at
 // each state as OneStepMppi::step calls them, finds within()'s terms (a cold
 // search from a fresh workspace) with their values to 1e-6, from what the
@@ -795,14 +811,10 @@ TEST(ContactLibraryCdf, TrackWithinFindsWithinsTermsAlongAPath) {
   q << -0.8, 0.3, 0.0, -1.8, 0.0, 2.0, 0.78;
   goal << 0.8, 0.3, 0.0, -1.8, 0.0, 2.0, 0.78;
   const Eigen::VectorXd step = 0.02 * (goal - q).normalized();
-  FieldValue nearest;
   std::vector<FieldValue> remembered, cold;
   int terms = 0, matched = 0;
   for (int t = 0; t < 80; ++t, q += step) {
-    field.track(q, tracked, nearest);
-    field.trackWithin(q, 0.5, tracked, remembered);
-    FieldWorkspace fresh = field.makeWorkspace();
-    field.within(q, 0.5, fresh, cold);
+    trackedAndCold(field, q, 0.5, tracked, remembered, cold);
     for (const FieldValue& c : cold) {
       ++terms;
       for (const FieldValue& r : remembered)
@@ -887,7 +899,6 @@ TEST(ContactLibraryCdf, TrackWithinIsNeverFartherThanWithinOnRandomWalks) {
   const ContactLibraryCdf field(arm.robot, arm.library, balls);
   std::normal_distribution<double> normal;
   std::vector<FieldValue> tracked, cold;
-  FieldValue nearest;
   int terms = 0, farther = 0;
   for (int walk = 0; walk < 5; ++walk) {
     FieldWorkspace ws = field.makeWorkspace();
@@ -900,10 +911,7 @@ TEST(ContactLibraryCdf, TrackWithinIsNeverFartherThanWithinOnRandomWalks) {
         x = normal(rng);
       q += 0.03 * (drift + 0.7 * jitter.normalized()).normalized();
       q = q.cwiseMax(robot.lowerLimits()).cwiseMin(robot.upperLimits());
-      field.track(q, ws, nearest);
-      field.trackWithin(q, 0.3, ws, tracked);
-      FieldWorkspace fresh = field.makeWorkspace();
-      field.within(q, 0.3, fresh, cold);
+      trackedAndCold(field, q, 0.3, ws, tracked, cold);
       for (const FieldValue& c : cold) {
         ++terms;
         farther += std::none_of(tracked.begin(), tracked.end(), [&](const FieldValue& r) {

@@ -84,10 +84,12 @@ class ContactLibraryCdf : public DistanceField {
   /// searched in full there gives the contact it found, the others are
   /// searched as by within() (a remembered distance, or a warm-only
   /// projection's, may stand in a basin a nearer one has overtaken, and a
-  /// barrier without that term's constraint lets the arm in). Every body of a ball or solid within
-  /// `radius` gives its own contact, not only the nearest: a term's field is the least over its
-  /// bodies, so a barrier on the nearest alone lets the arm move another body into the obstacle
-  /// where two nearly tie. Reads what track() remembers, writes nothing of it.
+  /// barrier without that term's constraint lets the arm in). Every body of
+  /// a ball or solid within `radius` gives its own contact, not only the
+  /// nearest: a term's field is the least over its bodies, so a barrier on
+  /// the nearest alone lets the arm move another body into the obstacle
+  /// where two nearly tie. Reads what track() remembers, writes nothing of
+  /// it.
   void trackWithin(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
                    std::vector<FieldValue>& out) const override;
   /// The certified radius comes from the same bounding-sphere tests.
