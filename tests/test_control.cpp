@@ -73,6 +73,26 @@ class DiscField : public DistanceField {
   double radius_;
 };
 
+/// A field's exact values, whatever the cap a caller gives: DistanceField's
+/// default trackBelow() over the field's nearest(), in a workspace of its own.
+class Uncapped : public DistanceField {
+ public:
+  explicit Uncapped(std::shared_ptr<const DistanceField> field)
+      : DistanceField(field->obstacles()), field_(field), inner_(field->makeWorkspace()) {}
+  std::size_t dof() const override { return field_->dof(); }
+  void evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldWorkspace&,
+                FieldValue& out) const override {
+    field_->evaluate(q, obstacle, inner_, out);
+  }
+  void nearest(const Eigen::VectorXd& q, FieldWorkspace&, FieldValue& out) const override {
+    field_->nearest(q, inner_, out);
+  }
+
+ private:
+  std::shared_ptr<const DistanceField> field_;
+  mutable FieldWorkspace inner_;
+};
+
 }  // namespace
 
 // Too slow to make progress, the controller deadlocks by construction: after
@@ -312,6 +332,39 @@ TEST(Control, OneStepMppiReachesThePaperGoalsAndRepeatsItself) {
     const EpisodeResult c =
         runEpisode(mppi, *w.judge, twoLinkPaperStart(), twoLinkPaperGoal(goal), 4, options);
     EXPECT_NE(c.trajectory[5], a.trajectory[5]);  // another seed, another sample stream
+  }
+}
+
+// The controller asks the field only below the obstacle term's switch: the
+// same steps as with every value exact, bit for bit, on the paper's two goals,
+// with the escape off and on; without it, the field skips evaluations on some
+// steps.
+TEST(Control, TheFieldCapChangesNoStep) {
+  const auto& w = world();
+  OneStepMppi::Parameters p = tableParameters();
+  for (const int window : {0, 50}) {
+    p.escapeWindow = window;
+    OneStepMppi capped(w.field, w.robot->lowerLimits(), w.robot->upperLimits(), p);
+    OneStepMppi exact(std::make_shared<Uncapped>(w.field), w.robot->lowerLimits(),
+                      w.robot->upperLimits(), p);
+    int skipped = 0;
+    for (int goal = 0; goal < 2; ++goal) {
+      capped.reset(twoLinkPaperStart(), twoLinkPaperGoal(goal), 3);
+      exact.reset(twoLinkPaperStart(), twoLinkPaperGoal(goal), 3);
+      Eigen::VectorXd a = twoLinkPaperStart(), b = a, next;
+      for (int t = 0; t < 300; ++t) {
+        capped.step(a, next);
+        a = next;
+        exact.step(b, next);
+        b = next;
+        ASSERT_EQ(a, b) << "escape window " << window << ", goal " << goal << ", step " << t;
+        skipped += capped.lastField().obstacle < 0;
+      }
+    }
+    // Arrived and stalled, the escape's windows ask for every value exact.
+    if (window == 0) {
+      EXPECT_GT(skipped, 20);
+    }
   }
 }
 

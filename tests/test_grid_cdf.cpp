@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -198,6 +199,39 @@ TEST(GridCdf, NearestSkipsNoBallTheFullLoopWouldPick) {
     if (a.distance < 0) ++inside;
   }
   EXPECT_GT(inside, 30);  // configurations in collision were compared too
+}
+
+// trackBelow gives nearest()'s value wherever that is below the cap, and
+// otherwise a bound between the cap and nearest()'s value, with no direction.
+TEST(GridCdf, TrackBelowIsNearestBelowTheCapAndABoundAtOrAboveIt) {
+  const auto robot = twoLinkRobot();
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  const GridCdf field(robot, randomBalls(rng, 6), 96);
+  FieldWorkspace ws = field.makeWorkspace();
+  FieldValue capped, exact;
+  int below = 0, bounded = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Eigen::VectorXd q = Eigen::Vector2d(angle(rng), angle(rng));
+    const double cap = std::array<double, 3>{0.1, 0.5, 1.0}[trial % 3];
+    field.trackBelow(q, cap, ws, capped);
+    field.nearest(q, ws, exact);
+    if (exact.distance < cap) {
+      ++below;
+      ASSERT_EQ(capped.distance, exact.distance) << q.transpose();
+      ASSERT_EQ(capped.obstacle, exact.obstacle) << q.transpose();
+      ASSERT_EQ(capped.gradient, exact.gradient) << q.transpose();
+      continue;
+    }
+    ASSERT_GE(capped.distance, cap) << q.transpose();
+    ASSERT_LE(capped.distance, exact.distance) << q.transpose();
+    if (capped.obstacle < 0) {
+      ++bounded;
+      ASSERT_FALSE(capped.hasDirection(2)) << q.transpose();
+    }
+  }
+  EXPECT_GT(below, 500);
+  EXPECT_GT(bounded, 500);  // the cap skipped evaluations
 }
 
 // collisionDepth's certified radius, where the coarse grid's node values

@@ -162,6 +162,11 @@ void GridCdf::prepare(FieldWorkspace& ws) const {
 }
 
 void GridCdf::nearest(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const {
+  trackBelow(q, std::numeric_limits<double>::infinity(), ws, out);
+}
+
+void GridCdf::trackBelow(const Eigen::VectorXd& q, double cap, FieldWorkspace& ws,
+                         FieldValue& out) const {
   checkWorkspace(ws);
   out.distance = std::numeric_limits<double>::infinity();
   out.obstacle = out.selfPair = out.link = -1;
@@ -179,6 +184,11 @@ void GridCdf::nearest(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& 
   FieldValue& candidate = ws.candidate;
   for (const auto& [bound, i] : ws.order) {
     if (bound > out.distance) break;
+    if (bound >= cap) {  // nothing below the cap: the bound answers
+      out.distance = bound;
+      out.obstacle = out.link = -1;
+      break;
+    }
     evaluate(q, static_cast<std::size_t>(i), ws, candidate);
     // Ties go to the first ball, as in DistanceField::nearest().
     if (candidate.distance < out.distance ||

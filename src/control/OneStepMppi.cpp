@@ -117,8 +117,9 @@ void OneStepMppi::widenPolicy(const Eigen::VectorXd& mean) {
 
 void OneStepMppi::step(const Eigen::VectorXd& q, Eigen::VectorXd& next) {
   sampleControls();
-  queryField(q);
-  steer(q);
+  const bool escaping = steer(q);
+  queryField(q, escaping ? std::numeric_limits<double>::infinity() : fieldCap());
+  if (escaping) followEscape();
   scoreSamples();
   updatePolicy();
   projectAndStep(q, next);
@@ -128,9 +129,15 @@ void OneStepMppi::sampleControls() {
   policy_.sample(rng_, parameters_.maxVelocity, samples_);
 }
 
-void OneStepMppi::queryField(const Eigen::VectorXd& q) {
+double OneStepMppi::fieldCap() const {
+  if (waypoint_ && parameters_.safetyRate > 0) return 0.0;  // the goal angle alone (scoreSamples)
+  // At or above either, the obstacle term is off (AngleCost::obstacleTermInactive).
+  return std::min(parameters_.cost.activationDistance, toGoal_.norm());
+}
+
+void OneStepMppi::queryField(const Eigen::VectorXd& q, double cap) {
   for (std::size_t k = 0; k < fields_.size(); ++k)
-    fields_[k]->track(q, workspaces_[k], values_[k]);
+    fields_[k]->trackBelow(q, cap, workspaces_[k], values_[k]);
 }
 
 void OneStepMppi::setWaypoint(const Eigen::VectorXd& waypoint) {
@@ -151,15 +158,19 @@ void OneStepMppi::retarget() {
   progress_.restart();
 }
 
-void OneStepMppi::steer(const Eigen::VectorXd& q) {
+bool OneStepMppi::steer(const Eigen::VectorXd& q) {
   toGoal_ = (waypoint_ ? *waypoint_ : goal_) - q;
-  if (parameters_.escapeWindow == 0) return;
-  const double distance = toGoal_.norm();
+  if (parameters_.escapeWindow == 0) return false;
   if (escapeLeft_ == 0) {
-    if (!progress_.stalled(distance)) return;
+    if (!progress_.stalled(toGoal_.norm())) return false;
     beginEscape();
   }
+  return true;
+}
+
+void OneStepMppi::followEscape() {
   // The cost's rules compare the field with the goal distance: keep it.
+  const double distance = toGoal_.norm();
   followLevelSet();
   toGoal_ = distance * escapeDirection_;
   --escapeLeft_;

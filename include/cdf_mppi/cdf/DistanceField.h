@@ -40,6 +40,17 @@ class DistanceField {
   virtual void track(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const {
     nearest(q, ws, out);
   }
+  /// track() for a caller that needs the field only where it is below `cap`,
+  /// such as the angle cost, whose obstacle term is off from its activation
+  /// distance on: where every term is at least `cap` from q, `out` may hold
+  /// instead a lower bound of at least `cap`, with no direction and no term.
+  /// A value below `cap` is searched for as track() searches. The default is
+  /// track().
+  virtual void trackBelow(const Eigen::VectorXd& q, double cap, FieldWorkspace& ws,
+                          FieldValue& out) const {
+    (void)cap;
+    track(q, ws, out);
+  }
 
   /// min(0, field) over all balls: how deep q is in collision (rad), 0 when
   /// free. What a collision penalty needs; implementations answer it without

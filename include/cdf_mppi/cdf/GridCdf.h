@@ -42,6 +42,12 @@ class GridCdf : public DistanceField {
   /// of their bounds.
   void nearest(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const override;
   using DistanceField::nearest;
+  /// nearest() that evaluates no ball whose bound is `cap` or more: the
+  /// least such bound when every ball's is (a step far from the obstacles
+  /// evaluates none). The grid keeps no memory, so a value below `cap` is
+  /// nearest()'s.
+  void trackBelow(const Eigen::VectorXd& q, double cap, FieldWorkspace& ws,
+                  FieldValue& out) const override;
   /// The certified radius from the nearest node's values where they prove q
   /// free, from the value where they do not: no query far from contact.
   double collisionDepth(const Eigen::VectorXd& q, FieldWorkspace& ws,

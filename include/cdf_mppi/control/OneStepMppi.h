@@ -23,6 +23,9 @@ namespace cdf_mppi {
 /// by the angle cost (AngleCost) against the goal direction and the field's
 /// gradient at q_t (one field query per step), updates the Gaussian by the
 /// weighted samples, and applies its mean projected into the joint limits.
+/// The fields are asked only for values below where the cost's obstacle term
+/// switches off (DistanceField::trackBelow), which changes no score: a step
+/// far from every obstacle searches no term.
 class OneStepMppi : public Controller {
  public:
   struct Parameters {
@@ -96,7 +99,8 @@ class OneStepMppi : public Controller {
   const Eigen::VectorXd& goalDirection() const { return toGoal_; }
   /// The fields it consults, in the order it was given them.
   const DistanceFields& fields() const { return fields_; }
-  /// Value of the first field at the last step's q_t.
+  /// Value of the first field at the last step's q_t, as the step asked it:
+  /// at or above the obstacle term's switch, possibly only a bound there.
   const FieldValue& lastField() const { return values_.front(); }
 
   /// Every knob of Parameters with its name and valid range.
@@ -106,9 +110,16 @@ class OneStepMppi : public Controller {
 
  private:
   void sampleControls();
-  void queryField(const Eigen::VectorXd& q);
-  /// Sets toGoal_: the goal direction, or the escape direction of a deadlock.
-  void steer(const Eigen::VectorXd& q);
+  /// Below what the cost needs the fields at this step (toGoal_ set): the
+  /// obstacle term is off where they are at least that.
+  double fieldCap() const;
+  void queryField(const Eigen::VectorXd& q, double cap);
+  /// Sets toGoal_ to the goal (or waypoint) direction; whether an escape
+  /// from a deadlock steers this step instead (followEscape(), once the
+  /// fields are queried), beginning one where progress has stalled.
+  bool steer(const Eigen::VectorXd& q);
+  /// Turns toGoal_ into the escape direction along the nearest level set.
+  void followEscape();
   void beginEscape();
   void retarget();
   /// The Gaussian of mean `mean` and the initial covariance Sigma_0.
