@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <random>
 
 #include "TestRobots.h"
 #include "cdf_mppi/Error.h"
@@ -296,6 +297,42 @@ TEST(Control, SampleAndScoreKernelsMatchThePlainExpressions) {
               cost.obstacleAngle(u.dot(field.gradient) / (u.norm() * field.gradient.norm()));
       ASSERT_NEAR(costs[i], expected, 1e-12) << n << " joints, sample " << i;
     }
+  }
+}
+
+// GaussianPolicy::update's one-pass kernel against the plain expressions of
+// Eqs. mean_update and cov_update, for the shipped robots' joint counts and
+// others (the kernel's fixed and dynamic sizes).
+TEST(Control, PolicyUpdateKernelMatchesThePlainExpressions) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (const int n : {2, 3, 6, 7, 9}) {
+    const Eigen::MatrixXd a = Eigen::MatrixXd::Random(n, n);
+    const Eigen::MatrixXd covariance = a * a.transpose() + 0.1 * Eigen::MatrixXd::Identity(n, n);
+    const Eigen::VectorXd mean = Eigen::VectorXd::Random(n);
+    const Eigen::MatrixXd samples = 2.0 * Eigen::MatrixXd::Random(n, 200);
+    Eigen::VectorXd weights(samples.cols());
+    for (double& w : weights)
+      w = std::pow(unit(rng), 8);  // a few heavy samples, as after a cost's exponential
+    weights /= weights.sum();
+    PolicyUpdate p;
+    p.meanFilter = 0.3, p.covarianceFilter = 0.6, p.covarianceFloor = 1e-3;
+    GaussianPolicy policy(mean, covariance);
+    policy.reserve();
+    const Eigen::VectorXd weighted = policy.update(samples, weights, p);
+    const Eigen::MatrixXd deviations = samples.colwise() - mean;
+    const Eigen::MatrixXd spread = deviations * weights.asDiagonal() * deviations.transpose();
+    ASSERT_LT((weighted - samples * weights).cwiseAbs().maxCoeff(), 1e-14) << n << " joints";
+    ASSERT_LT((policy.mean() - ((1 - p.meanFilter) * mean + p.meanFilter * samples * weights))
+                  .cwiseAbs()
+                  .maxCoeff(),
+              1e-14)
+        << n << " joints";
+    const Eigen::MatrixXd expected = (1 - p.covarianceFilter) * covariance +
+                                     p.covarianceFilter * spread +
+                                     p.covarianceFloor * Eigen::MatrixXd::Identity(n, n);
+    ASSERT_LT((policy.covariance() - expected).cwiseAbs().maxCoeff(), 1e-13) << n << " joints";
+    ASSERT_EQ(policy.covariance(), policy.covariance().transpose()) << n << " joints";
   }
 }
 

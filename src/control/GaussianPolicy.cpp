@@ -16,14 +16,13 @@ void GaussianPolicy::restart(const Eigen::VectorXd& mean, double variance) {
   covariance_ *= variance;
 }
 
-void GaussianPolicy::reserve(Eigen::Index samples) {
+void GaussianPolicy::reserve() {
   const Eigen::Index n = mean_.size();
   factor_.resize(n, n);
   weightedCovariance_.resize(n, n);
   weightedMean_.resize(n);
   draws_.resize(n, 1);
-  deviations_.resize(n, samples);
-  weightedDeviations_.resize(n, samples);
+  deviation_.resize(n);
 }
 
 void GaussianPolicy::sample(NormalSampler& rng, double bound, Eigen::MatrixXd& samples) {
@@ -74,12 +73,44 @@ void GaussianPolicy::weightsFromCosts(const Eigen::VectorXd& costs, double tempe
 const Eigen::VectorXd& GaussianPolicy::update(const Eigen::MatrixXd& samples,
                                               const Eigen::VectorXd& weights,
                                               const PolicyUpdate& p) {
-  weightedMean_.noalias() = samples * weights;
-  deviations_ = samples.colwise() - mean_;
-  // In two products: the first, nested in the second, would be evaluated
-  // into a temporary allocated at every call.
-  weightedDeviations_ = deviations_ * weights.asDiagonal();
-  weightedCovariance_.noalias() = weightedDeviations_ * deviations_.transpose();
+  const Eigen::Index n = mean_.size();
+  weightedMean_.setZero(n);
+  weightedCovariance_.setZero(n, n);
+  deviation_.resize(n);
+  // One pass over the samples for the weighted mean and the lower triangle
+  // of sum w_i d_i d_i^T (d_i from the old mean): for a handful of joints,
+  // Eigen's general products spend more on packing and dispatch than on
+  // the arithmetic.
+  withFixedSize(n, [&](auto size) {
+    constexpr int N = decltype(size)::value;
+    const Eigen::Index k = fixedOr<N>(n);
+    // Sums and the deviation in locals where the size is known (registers,
+    // not stores the compiler must assume alias the inputs), else in members.
+    constexpr int kLocal = N == Eigen::Dynamic ? 1 : N;
+    double localSum[kLocal] = {}, localCovariance[kLocal * kLocal] = {}, localDeviation[kLocal];
+    const bool local = N != Eigen::Dynamic;
+    double* sum = local ? localSum : weightedMean_.data();
+    double* c = local ? localCovariance : weightedCovariance_.data();
+    double* d = local ? localDeviation : deviation_.data();
+    const double *mean = mean_.data(), *w = weights.data();
+    for (Eigen::Index i = 0; i < samples.cols(); ++i) {
+      const double* x = samples.data() + i * k;
+      for (Eigen::Index r = 0; r < k; ++r) {
+        sum[r] += w[i] * x[r];
+        d[r] = x[r] - mean[r];
+      }
+      for (Eigen::Index col = 0; col < k; ++col) {
+        const double wd = w[i] * d[col];
+        for (Eigen::Index r = col; r < k; ++r)
+          c[col * k + r] += wd * d[r];
+      }
+    }
+    if (local) {
+      std::copy(sum, sum + k, weightedMean_.data());
+      std::copy(c, c + k * k, weightedCovariance_.data());
+    }
+  });
+  weightedCovariance_.triangularView<Eigen::StrictlyUpper>() = weightedCovariance_.transpose();
   mean_ = (1.0 - p.meanFilter) * mean_ + p.meanFilter * weightedMean_;
   covariance_ = (1.0 - p.covarianceFilter) * covariance_ + p.covarianceFilter * weightedCovariance_;
   covariance_.diagonal().array() += p.covarianceFloor;

@@ -86,7 +86,7 @@ OneStepMppi::OneStepMppi(DistanceFields fields, Eigen::VectorXd lower, Eigen::Ve
   workspaces_ = makeWorkspaces(fields_);
   barrier_ = ControlBarrier(n, fields_.size());
   widenPolicy(Eigen::VectorXd::Zero(n));
-  policy_.reserve(parameters_.samples);
+  policy_.reserve();
 }
 
 void OneStepMppi::reset(const Eigen::VectorXd&, const Eigen::VectorXd& goal, std::uint64_t seed) {

@@ -29,9 +29,9 @@ class GaussianPolicy {
   void setMean(const Eigen::VectorXd& mean) { mean_ = mean; }
   /// N(mean, variance I), keeping the buffers: no allocation once reserved.
   void restart(const Eigen::VectorXd& mean, double variance);
-  /// Sizes the buffers of sample() and update() for `samples` draws of the
-  /// mean's dimension, so that neither allocates.
-  void reserve(Eigen::Index samples);
+  /// Sizes the buffers of sample() and update() for the mean's dimension,
+  /// so that neither allocates.
+  void reserve();
 
   /// Draws samples into the columns of `samples` (its column count), each
   /// coordinate clipped to [-bound, bound].
@@ -48,8 +48,8 @@ class GaussianPolicy {
                                 const PolicyUpdate& parameters);
 
  private:
-  Eigen::VectorXd mean_, weightedMean_;
-  Eigen::MatrixXd covariance_, deviations_, weightedDeviations_, weightedCovariance_;
+  Eigen::VectorXd mean_, weightedMean_, deviation_;  // update()'s: one sample's deviation
+  Eigen::MatrixXd covariance_, weightedCovariance_;
   // sample()'s scratch: the Cholesky factor (in place), one sample's N(0, I) draws.
   Eigen::MatrixXd factor_, draws_;
 };
