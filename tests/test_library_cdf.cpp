@@ -924,3 +924,50 @@ TEST(ContactLibraryCdf, TrackWithinIsNeverFartherThanWithinOnRandomWalks) {
   EXPECT_GT(terms, 500);
   EXPECT_EQ(farther, 0) << "of " << terms;
 }
+
+// trackBelow on random walks near balls, against track() from a copy of the
+// same workspace at each state: below the cap, track()'s value and
+// direction; at or above it, a bound between the cap and track()'s value,
+// no direction, and never above a cold search's value (every value is a
+// contact's distance, so no less than the field).
+TEST(ContactLibraryCdf, TrackBelowGivesTracksValueBelowTheCapAndABoundAbove) {
+  const Arm& arm = panda();
+  const RobotModel& robot = *arm.robot;
+  std::mt19937 rng(12);
+  std::vector<Sphere> balls;
+  for (int k = 0; k < 6; ++k)
+    balls.push_back(pointNearTheArm(robot, rng, 0.15));
+  const ContactLibraryCdf field(arm.robot, arm.library, balls);
+  std::normal_distribution<double> normal;
+  int below = 0, bounded = 0;
+  for (int walk = 0; walk < 4; ++walk) {
+    const double cap = 0.1 + 0.1 * walk;
+    FieldWorkspace ws = field.makeWorkspace();
+    Eigen::VectorXd q = test::randomConfiguration(robot, rng), step(7);
+    for (int t = 0; t < 60; ++t) {
+      for (double& x : step)
+        x = normal(rng);
+      q = (q + 0.03 * step.normalized())
+              .cwiseMax(robot.lowerLimits())
+              .cwiseMin(robot.upperLimits());
+      FieldWorkspace copy = ws;
+      FieldValue capped, tracked;
+      field.track(q, copy, tracked);
+      field.trackBelow(q, cap, ws, capped);
+      if (tracked.distance < cap) {
+        ++below;
+        ASSERT_EQ(capped.distance, tracked.distance) << "walk " << walk << ", step " << t;
+        ASSERT_EQ(capped.gradient, tracked.gradient) << "walk " << walk << ", step " << t;
+        continue;
+      }
+      ASSERT_GE(capped.distance, cap) << "walk " << walk << ", step " << t;
+      ASSERT_LE(capped.distance, tracked.distance) << "walk " << walk << ", step " << t;
+      if (capped.obstacle >= 0 || capped.selfPair >= 0) continue;
+      ++bounded;
+      ASSERT_FALSE(capped.hasDirection(7)) << "walk " << walk << ", step " << t;
+      ASSERT_LE(capped.distance, field.nearest(q).distance) << "walk " << walk << ", step " << t;
+    }
+  }
+  EXPECT_GT(below, 20);
+  EXPECT_GT(bounded, 20);
+}

@@ -501,11 +501,16 @@ void ContactLibraryCdf::evaluateSelfPair(const Eigen::VectorXd& q, std::size_t k
 
 void ContactLibraryCdf::nearest(const Eigen::VectorXd& q, FieldWorkspace& ws,
                                 FieldValue& out) const {
-  search(q, ws, false, out);
+  search(q, ws, false, kInf, out);
 }
 
 void ContactLibraryCdf::track(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const {
-  search(q, ws, true, out);
+  search(q, ws, true, kInf, out);
+}
+
+void ContactLibraryCdf::trackBelow(const Eigen::VectorXd& q, double cap, FieldWorkspace& ws,
+                                   FieldValue& out) const {
+  search(q, ws, true, cap, out);
 }
 
 double ContactLibraryCdf::rememberedBound(const Eigen::VectorXd& q, std::size_t term,
@@ -544,7 +549,7 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchRemembered(const Eigen::Vector
 }
 
 void ContactLibraryCdf::search(const Eigen::VectorXd& q, FieldWorkspace& ws, bool remember,
-                               FieldValue& out) const {
+                               double cap, FieldValue& out) const {
   checkWorkspace(ws);
   queueTerms(q, ws);
   const bool inside = leastBound(ws) <= 0;
@@ -567,6 +572,14 @@ void ContactLibraryCdf::search(const Eigen::VectorXd& q, FieldWorkspace& ws, boo
       }
     }
     if (inside ? lowerBound > 0 : lowerBound >= best.distance) break;
+    if (!inside && lowerBound >= cap) {
+      // Every term left is at least the cap away, and every one searched
+      // farther than this bound: the bound answers, with no direction.
+      out.distance = lowerBound;
+      out.gradient.setZero(q.size());
+      out.obstacle = out.solid = out.selfPair = out.link = -1;
+      return;
+    }
     const Found found = remember ? searchRemembered(q, term, inside, best.distance, ws)
                                  : searchTerm(q, term, inside, best.distance, nullptr, nullptr, ws);
     if (found.body < 0) {

@@ -76,6 +76,11 @@ class ContactLibraryCdf : public DistanceField {
   using DistanceField::evaluate;
   void nearest(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const override;
   void track(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const override;
+  /// track() that searches no term whose bound is `cap` or more: the terms
+  /// it skips are not remembered anew, so later queries may warm-start
+  /// where track() would have searched afresh.
+  void trackBelow(const Eigen::VectorXd& q, double cap, FieldWorkspace& ws,
+                  FieldValue& out) const override;
   using DistanceField::nearest;
   /// Searches only the balls and pairs whose lower bound is below `radius`.
   void within(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
@@ -127,8 +132,10 @@ class ContactLibraryCdf : public DistanceField {
     Eigen::Vector3d centre;  // in the body's frame
     double radius;
   };
-  /// nearest() and track(): the latter with `remember`.
-  void search(const Eigen::VectorXd& q, FieldWorkspace& ws, bool remember, FieldValue& out) const;
+  /// nearest(), track() and trackBelow(): the latter two with `remember`,
+  /// the last with a finite `cap`.
+  void search(const Eigen::VectorXd& q, FieldWorkspace& ws, bool remember, double cap,
+              FieldValue& out) const;
   /// Balls of one cube: cellBalls_[first, first + count), in the sphere
   /// (centre, radius) that holds them.
   struct Cell {
