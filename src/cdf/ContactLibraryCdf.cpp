@@ -528,7 +528,10 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchRemembered(const Eigen::Vector
                                                              double bound,
                                                              FieldWorkspace& ws) const {
   FieldWorkspace::Remembered& m = ws.remembered[term];
-  const bool warmOnly = m.contact && !inside && m.age < options_.refreshSteps;
+  // Counted in queries, not in the term's own searches: a term the queries
+  // skipped for a while (its bound above the best value, or the cap) is
+  // searched afresh, not projected from a contact far behind.
+  const bool warmOnly = m.contact && !inside && ws.queries - m.searchedAt <= options_.refreshSteps;
   const Found* warm = m.contact ? &m.found : nullptr;
   const ContactSet::Matrix* model =
       warm ? ws.models.find(static_cast<int>(term), m.model) : nullptr;
@@ -541,7 +544,7 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchRemembered(const Eigen::Vector
   m.valid = !inside && found.body >= 0 && found.complete;
   m.contact = !inside && found.body >= 0;
   if (m.contact) m.model = ws.models.store(static_cast<int>(term), m.model, ws.foundModel);
-  m.age = warmOnly && found.body >= 0 ? m.age + 1 : 0;
+  if (!warmOnly || found.body < 0) m.searchedAt = ws.queries;
   m.q = q;
   m.found = found;
   m.stored = ws.queries;
@@ -620,7 +623,7 @@ void ContactLibraryCdf::searchWithin(const Eigen::VectorXd& q, double radius, Fi
     // Only a full search's contact stands for this term: a remembered
     // distance, or a warm-only projection's, can hold a farther basin than a
     // new one (scenario 2, trial 11: the barrier let a finger into a wall).
-    if (remember && !termInside && m.contact && m.q == q && m.age == 0) {
+    if (remember && !termInside && m.contact && m.q == q && m.searchedAt == ws.queries) {
       found = m.found;  // track() searched it in full at this q
     } else {
       found = searchTerm(q, term, termInside, radius, nullptr, nullptr, ws);

@@ -48,8 +48,9 @@ class ContactLibraryCdf : public DistanceField {
     std::vector<std::pair<int, int>> selfPairs;
     /// In track(), a ball or pair whose contact the workspace remembers is
     /// first projected from that contact alone, and searched afresh from
-    /// every start once every refreshSteps queries (0: always). Remembered
-    /// distances also bound the others by the Lipschitz property.
+    /// every start once its last such search is more than refreshSteps
+    /// queries old (0: always). Remembered distances also bound the others
+    /// by the Lipschitz property.
     int refreshSteps = 10;
     /// Edge (m) of the cubes the balls are grouped in: some 25 balls of a
     /// surface at the default 2 cm spacing. Infinite: one cube, every

@@ -62,9 +62,9 @@ class FieldWorkspace {
     bool contact = false;  ///< found holds a contact to warm-start from
     ContactSet::Vector q;  ///< where it was found
     Contact found;
-    int age = 0;      ///< warm-only searches since the last full one
-    long stored = 0;  ///< the query (count) at which it was stored
-    int model = -1;   ///< its slot in models, if it still holds this term's
+    long searchedAt = 0;  ///< the query (count) of its last full search
+    long stored = 0;      ///< the query (count) at which it was stored
+    int model = -1;       ///< its slot in models, if it still holds this term's
   };
 
   /// The curvature models (ContactSet::Projection::model) of the terms
