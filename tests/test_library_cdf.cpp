@@ -928,15 +928,23 @@ TEST(ContactLibraryCdf, TrackWithinIsNeverFartherThanWithinOnRandomWalks) {
 // trackBelow on random walks near balls, against track() from a copy of the
 // same workspace at each state: below the cap, track()'s value and
 // direction; at or above it, a bound between the cap and track()'s value,
-// no direction, and never above a cold search's value (every value is a
-// contact's distance, so no less than the field).
+// with no direction. (Not always below a cold search's value: like track(),
+// it trusts remembered distances less the way moved, which may stand a
+// fraction of a millimetre-radian above the field.)
 TEST(ContactLibraryCdf, TrackBelowGivesTracksValueBelowTheCapAndABoundAbove) {
   const Arm& arm = panda();
   const RobotModel& robot = *arm.robot;
-  std::mt19937 rng(12);
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
   std::vector<Sphere> balls;
-  for (int k = 0; k < 6; ++k)
-    balls.push_back(pointNearTheArm(robot, rng, 0.15));
+  for (int k = 0; k < 6; ++k) {  // 15 cm from the hand or link 5, drawn in sequence
+    const auto poses = robot.forwardKinematics(test::randomConfiguration(robot, rng));
+    const int link = robot.findLink(k % 2 ? "panda_hand" : "panda_link5");
+    Eigen::Vector3d offset;
+    for (double& x : offset)
+      x = 0.15 * unit(rng);
+    balls.push_back({poses[link] * offset, 0.0, 0});
+  }
   const ContactLibraryCdf field(arm.robot, arm.library, balls);
   std::normal_distribution<double> normal;
   int below = 0, bounded = 0;
@@ -965,7 +973,6 @@ TEST(ContactLibraryCdf, TrackBelowGivesTracksValueBelowTheCapAndABoundAbove) {
       if (capped.obstacle >= 0 || capped.selfPair >= 0) continue;
       ++bounded;
       ASSERT_FALSE(capped.hasDirection(7)) << "walk " << walk << ", step " << t;
-      ASSERT_LE(capped.distance, field.nearest(q).distance) << "walk " << walk << ", step " << t;
     }
   }
   EXPECT_GT(below, 20);

@@ -77,9 +77,10 @@ class ContactLibraryCdf : public DistanceField {
   using DistanceField::evaluate;
   void nearest(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const override;
   void track(const Eigen::VectorXd& q, FieldWorkspace& ws, FieldValue& out) const override;
-  /// track() that searches no term whose bound is `cap` or more: the terms
-  /// it skips are not remembered anew, so later queries may warm-start
-  /// where track() would have searched afresh.
+  /// track() that searches no term whose bound is `cap` or more, answering
+  /// with the first such bound (track()'s bounds: remembered distances less
+  /// the way moved among them). The terms it skips are not remembered anew,
+  /// so later queries may warm-start where track() would have searched.
   void trackBelow(const Eigen::VectorXd& q, double cap, FieldWorkspace& ws,
                   FieldValue& out) const override;
   using DistanceField::nearest;

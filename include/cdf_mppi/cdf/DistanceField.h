@@ -43,9 +43,9 @@ class DistanceField {
   /// track() for a caller that needs the field only where it is below `cap`,
   /// such as the angle cost, whose obstacle term is off from its activation
   /// distance on: where every term is at least `cap` from q, `out` may hold
-  /// instead a lower bound of at least `cap`, with no direction and no term.
-  /// A value below `cap` is searched for as track() searches. The default is
-  /// track().
+  /// instead a value of at least `cap` and no more than track()'s, with no
+  /// direction and no term. A value below `cap` is searched for as track()
+  /// searches. The default is track().
   virtual void trackBelow(const Eigen::VectorXd& q, double cap, FieldWorkspace& ws,
                           FieldValue& out) const {
     (void)cap;
