@@ -130,7 +130,7 @@ void OneStepMppi::sampleControls() {
 }
 
 double OneStepMppi::fieldCap() const {
-  if (waypoint_ && parameters_.safetyRate > 0) return 0.0;  // the goal angle alone (scoreSamples)
+  if (goalAngleAlone()) return 0.0;
   // At or above either, the obstacle term is off (AngleCost::obstacleTermInactive).
   return std::min(parameters_.cost.activationDistance, toGoal_.norm());
 }
@@ -197,7 +197,7 @@ void OneStepMppi::followLevelSet() {
 }
 
 void OneStepMppi::scoreSamples() {
-  if (waypoint_ && parameters_.safetyRate > 0) {  // a straight way to it, the barrier on guard
+  if (goalAngleAlone()) {
     AngleCost track = parameters_.cost;
     track.obstacleAngleWeight = 0.0;
     track.score(samples_, toGoal_, values_, costs_);

@@ -110,6 +110,9 @@ class OneStepMppi : public Controller {
 
  private:
   void sampleControls();
+  /// Steering at a waypoint with the barrier on guard: the way to it is
+  /// straight, and the cost keeps its goal angle alone (setWaypoint).
+  bool goalAngleAlone() const { return waypoint_ && parameters_.safetyRate > 0; }
   /// Below what the cost needs the fields at this step (toGoal_ set): the
   /// obstacle term is off where they are at least that.
   double fieldCap() const;
