@@ -19,6 +19,14 @@
 // (staticLinkSolids), which reach nowhere the meshes do not. Its row in the
 // table still says what capsules would cost there.
 //
+// --rounded fits rounded cylinders (Capsule::disc: a capsule whose segment is
+// thickened to a solid cylinder), each on the axis line whose body, its ends
+// pulled in as far as the points allow, is smallest; one wins where it is
+// smaller than the part's capsule. --per-mesh fits each collision mesh of a
+// link on its own, for links made of several convex parts (the UR5-like
+// arm's tubes and housings: robots/ur5/ur5_capsules.yaml was made with
+// both), whose hull would fill the corners between them.
+//
 // A finger (--fingers LINK=N) is fitted for the least reach past its pad,
 // the side it closes toward, before the least volume: the field's bodies
 // must leave room between the pads for what a grasp holds. The Panda's
@@ -50,12 +58,30 @@ namespace po = boost::program_options;
 
 namespace {
 
+/// The body on core (a, b, disc) that just holds the points.
 Capsule enclose(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& a,
-                const Eigen::Vector3d& b) {
-  Capsule c{a, b, 0.0};
+                const Eigen::Vector3d& b, double disc = 0.0) {
+  Capsule c{a, b, 0.0, -1, disc};
   for (const auto& p : points)
-    c.radius = std::max(c.radius, (c.closestPoint(p) - p).norm());
+    c.radius = std::max(c.radius, c.signedDistance(p) + c.radius);  // p's distance to the core
   return c;
+}
+
+/// Parameters of a body's core for the searches: its ends, and its disc's
+/// radius when `rounded` (its absolute value: the search may cross zero).
+constexpr int parameters(bool rounded) {
+  return rounded ? 7 : 6;
+}
+
+Eigen::VectorXd coreOf(const Capsule& c, bool rounded) {
+  Eigen::VectorXd x(parameters(rounded));
+  x.head<6>() << c.a, c.b;
+  if (rounded) x[6] = c.disc;
+  return x;
+}
+
+double discOf(const Eigen::VectorXd& x, bool rounded) {
+  return rounded ? std::abs(x[6]) : 0.0;
 }
 
 /// Nelder-Mead's simplex search for a minimum of `cost`, from a simplex of
@@ -131,6 +157,76 @@ Capsule fitCapsule(const std::vector<Eigen::Vector3d>& points, std::mt19937& rng
   return best;
 }
 
+/// Smallest rounded cylinder around the points whose axis is the line
+/// through `origin` along the unit vector `u`. For a disc of radius R and a
+/// rounding r (at least the points' largest distance s from the line, less
+/// R), each end goes as far in as the points beyond it allow: a point at x
+/// along the line holds the low end at or below x + sqrt(r^2 - (s - R)_+^2).
+/// Nelder-Mead over R and r.
+Capsule onAxisLine(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& origin,
+                   const Eigen::Vector3d& u, int iterations) {
+  std::vector<Eigen::Vector2d> local;  // (along, from the line)
+  double widest = 0.0;
+  for (const Eigen::Vector3d& p : points) {
+    const double x = (p - origin).dot(u);
+    local.emplace_back(x, (p - origin - x * u).norm());
+    widest = std::max(widest, local.back().y());
+  }
+  const auto body = [&](const Eigen::VectorXd& y) {
+    const double disc = std::clamp(y[0], 0.0, widest), r = widest - disc + std::abs(y[1]);
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Eigen::Vector2d& xs : local) {
+      const double out = std::max(0.0, xs.y() - disc);
+      const double reach = std::sqrt(std::max(0.0, r * r - out * out));
+      lo = std::min(lo, xs.x() + reach), hi = std::max(hi, xs.x() - reach);
+    }
+    if (hi < lo) lo = hi = (lo + hi) / 2;  // any length between holds them
+    return Capsule{origin + lo * u, origin + hi * u, r, -1, disc};
+  };
+  Capsule best;
+  double least = std::numeric_limits<double>::infinity();
+  for (const double share : {0.3, 0.7, 0.95}) {
+    const Eigen::VectorXd y = minimize([&](const Eigen::VectorXd& z) { return body(z).volume(); },
+                                       Eigen::Vector2d(share * widest, 0.0),
+                                       Eigen::Vector2d::Constant(0.1 * widest), iterations);
+    const Capsule c = body(y);
+    if (c.volume() < least) least = c.volume(), best = c;
+  }
+  return best;
+}
+
+/// Smallest rounded cylinder around the points found, or `capsule` (which
+/// holds them) where none is smaller: Nelder-Mead over the axis line, tilted
+/// and moved from the capsule's, each line's body from onAxisLine.
+Capsule roundedAround(const std::vector<Eigen::Vector3d>& points, const Capsule& capsule,
+                      int iterations) {
+  // Axis lines through the points' mean, along the capsule's axis and along
+  // their principal axes (a flat disc's capsule lies across the disc's axis).
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points)
+    mean += p / static_cast<double>(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : points)
+    cov += (p - mean) * (p - mean).transpose();
+  const Eigen::Matrix3d axes = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors();
+  std::vector<Eigen::Vector3d> starts{axes.col(0), axes.col(1), axes.col(2)};
+  if ((capsule.b - capsule.a).norm() > 1e-9) starts.push_back((capsule.b - capsule.a).normalized());
+  Capsule best = capsule;
+  for (const Eigen::Vector3d& u0 : starts) {
+    const Eigen::Vector3d e1 = u0.unitOrthogonal(), e2 = u0.cross(e1);
+    const auto body = [&](const Eigen::VectorXd& x) {
+      const Eigen::Vector3d u = (u0 + x[0] * e1 + x[1] * e2).normalized();
+      return onAxisLine(points, mean + x[2] * e1 + x[3] * e2, u, iterations / 10);
+    };
+    const Eigen::VectorXd x =
+        minimize([&](const Eigen::VectorXd& y) { return body(y).volume(); },
+                 Eigen::Vector4d::Zero(), Eigen::Vector4d(0.1, 0.1, 0.01, 0.01), iterations);
+    const Capsule c = body(x);
+    if (c.volume() < best.volume()) best = c;
+  }
+  return best;
+}
+
 /// A convex part of a link's solid and the capsule that covers it.
 struct Part {
   Mesh hull;
@@ -152,17 +248,19 @@ std::vector<Eigen::Vector3d> clip(const Mesh& hull, const Eigen::Vector3d& n, do
   return out;
 }
 
-/// The part of solid `hull` and its capsule (`quick`: one restart, fewer iterations).
-Part partOf(Mesh hull, std::mt19937& rng, bool quick) {
+/// The part of solid `hull` and its body (`quick`: one restart, fewer iterations).
+Part partOf(Mesh hull, bool rounded, std::mt19937& rng, bool quick) {
   Part part;
   part.hull = std::move(hull);
-  part.capsule =
-      quick ? fitCapsule(part.hull.vertices, rng, 1, 600) : fitCapsule(part.hull.vertices, rng);
+  const int iterations = quick ? 600 : 3000;
+  part.capsule = fitCapsule(part.hull.vertices, rng, quick ? 1 : 6, iterations);
+  if (rounded) part.capsule = roundedAround(part.hull.vertices, part.capsule, iterations / 3);
   return part;
 }
 
-Part makePart(const std::vector<Eigen::Vector3d>& corners, std::mt19937& rng, bool quick) {
-  return partOf(bench::convexHull(corners, "part"), rng, quick);
+Part makePart(const std::vector<Eigen::Vector3d>& corners, bool rounded, std::mt19937& rng,
+              bool quick) {
+  return partOf(bench::convexHull(corners, "part"), rounded, rng, quick);
 }
 
 /// Points spread uniformly over a box around the link: the share of them
@@ -213,7 +311,7 @@ std::vector<Capsule> capsulesOf(const std::vector<Part>& parts) {
 /// The cut of parts[i] into two that leaves the least `size`, among planes
 /// across its principal axes and random directions, and that size.
 std::pair<std::vector<Part>, double> bestSplit(const std::vector<Part>& parts, std::size_t i,
-                                               const Size& size, std::mt19937& rng) {
+                                               const Size& size, bool rounded, std::mt19937& rng) {
   const Part& part = parts[i];
   const std::vector<Eigen::Vector3d>& v = part.hull.vertices;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -238,14 +336,14 @@ std::pair<std::vector<Part>, double> bestSplit(const std::vector<Part>& parts, s
       lo = std::min(lo, n.dot(p)), hi = std::max(hi, n.dot(p));
     for (const double f : {0.2, 0.35, 0.5, 0.65, 0.8}) {
       const double c = lo + f * (hi - lo);
-      set[i] = makePart(clip(part.hull, n, c), rng, true).capsule;
-      set.back() = makePart(clip(part.hull, -n, -c), rng, true).capsule;
+      set[i] = makePart(clip(part.hull, n, c), rounded, rng, true).capsule;
+      set.back() = makePart(clip(part.hull, -n, -c), rounded, rng, true).capsule;
       const double after = size(set);
       if (after < bestSize) bestSize = after, bestN = n, bestC = c;
     }
   }
-  std::vector<Part> split{makePart(clip(part.hull, bestN, bestC), rng, false),
-                          makePart(clip(part.hull, -bestN, -bestC), rng, false)};
+  std::vector<Part> split{makePart(clip(part.hull, bestN, bestC), rounded, rng, false),
+                          makePart(clip(part.hull, -bestN, -bestC), rounded, rng, false)};
   set[i] = split[0].capsule;
   set.back() = split[1].capsule;
   return {std::move(split), size(set)};
@@ -283,18 +381,21 @@ std::vector<Eigen::Vector3d> samples(const Mesh& hull, double spacing) {
   return out;
 }
 
-/// The capsules on these segments (a, b per capsule in x) that cover the
-/// samples: each sample goes to its nearest segment, whose radius reaches it.
-std::vector<Capsule> onSegments(const Eigen::VectorXd& x,
+/// The bodies on these cores (parameters(rounded) per body in x) that cover
+/// the samples: each sample goes to its nearest core, whose radius reaches it.
+std::vector<Capsule> onSegments(const Eigen::VectorXd& x, bool rounded,
                                 const std::vector<Eigen::Vector3d>& cloud) {
-  std::vector<Capsule> capsules(x.size() / 6);
-  for (std::size_t k = 0; k < capsules.size(); ++k)
-    capsules[k] = Capsule{x.segment<3>(6 * k), x.segment<3>(6 * k + 3), 0.0};
+  const int n = parameters(rounded);
+  std::vector<Capsule> capsules(x.size() / n);
+  for (std::size_t k = 0; k < capsules.size(); ++k) {
+    const Eigen::VectorXd core = x.segment(n * k, n);
+    capsules[k] = Capsule{core.head<3>(), core.segment<3>(3), 0.0, -1, discOf(core, rounded)};
+  }
   for (const Eigen::Vector3d& p : cloud) {
     std::size_t nearest = 0;
     double best = std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < capsules.size(); ++k) {
-      const double d = (capsules[k].closestPoint(p) - p).norm();
+      const double d = capsules[k].signedDistance(p) + capsules[k].radius;  // to the core
       if (d < best) best = d, nearest = k;
     }
     capsules[nearest].radius = std::max(capsules[nearest].radius, best);
@@ -302,17 +403,18 @@ std::vector<Capsule> onSegments(const Eigen::VectorXd& x,
   return capsules;
 }
 
-/// The segments moved together, by Nelder-Mead, to shrink the size of the
-/// capsules that cover the samples on them (onSegments).
-std::vector<Capsule> refine(const std::vector<Capsule>& capsules,
+/// The cores moved together, by Nelder-Mead, to shrink the size of the
+/// bodies that cover the samples on them (onSegments).
+std::vector<Capsule> refine(const std::vector<Capsule>& capsules, bool rounded,
                             const std::vector<Eigen::Vector3d>& cloud, const Size& size) {
-  Eigen::VectorXd x(6 * capsules.size());
+  const int n = parameters(rounded);
+  Eigen::VectorXd x(n * capsules.size());
   for (std::size_t k = 0; k < capsules.size(); ++k)
-    x.segment<6>(6 * k) << capsules[k].a, capsules[k].b;
-  const auto cost = [&](const Eigen::VectorXd& y) { return size(onSegments(y, cloud)); };
+    x.segment(n * k, n) = coreOf(capsules[k], rounded);
+  const auto cost = [&](const Eigen::VectorXd& y) { return size(onSegments(y, rounded, cloud)); };
   const Eigen::VectorXd steps = Eigen::VectorXd::Constant(x.size(), 0.01);
   const Eigen::VectorXd best = minimize(cost, x, steps, 300 * static_cast<int>(x.size()));
-  return cost(best) < size(capsules) ? onSegments(best, cloud) : capsules;
+  return cost(best) < size(capsules) ? onSegments(best, rounded, cloud) : capsules;
 }
 
 /// How far the capsules reach past the solid `hull` toward `side` (a unit
@@ -323,7 +425,7 @@ double padExcess(const std::vector<Capsule>& capsules, const Mesh& hull,
   for (const Eigen::Vector3d& v : hull.vertices)
     pad = std::max(pad, side.dot(v));
   for (const Capsule& c : capsules)
-    reach = std::max(reach, std::max(side.dot(c.a), side.dot(c.b)) + c.radius);
+    reach = std::max(reach, c.support(side));
   return reach - pad;
 }
 
@@ -345,21 +447,21 @@ double volumeOf(const Mesh& mesh) {
 /// are moved together (refine). Every sample ends inside a capsule.
 std::vector<Capsule> fitLink(const std::vector<Eigen::Vector3d>& points, const Mesh& hull,
                              int maxCapsules, double gain, double spacing,
-                             const Eigen::Vector3d& pad, std::mt19937& rng) {
+                             const Eigen::Vector3d& pad, bool rounded, std::mt19937& rng) {
   const VolumeProbe probe(points, rng);
   const double solid = volumeOf(hull);
   const Size size = [&](const std::vector<Capsule>& set) {
     if (pad.isZero()) return probe.volume(set);
     return probe.volume(set) / solid + std::max(0.0, padExcess(set, hull, pad)) / 1e-3;
   };
-  std::vector<Part> parts{partOf(hull, rng, false)};
+  std::vector<Part> parts{partOf(hull, rounded, rng, false)};
   while (static_cast<int>(parts.size()) < maxCapsules) {
     const double before = size(capsulesOf(parts));
     double best = before;
     std::size_t chosen = parts.size();
     std::vector<Part> chosenSplit;
     for (std::size_t i = 0; i < parts.size(); ++i) {
-      auto [split, after] = bestSplit(parts, i, size, rng);
+      auto [split, after] = bestSplit(parts, i, size, rounded, rng);
       if (after < best) best = after, chosen = i, chosenSplit = std::move(split);
     }
     if (chosen == parts.size() || best > (1.0 - gain) * before) break;
@@ -379,14 +481,14 @@ std::vector<Capsule> fitLink(const std::vector<Eigen::Vector3d>& points, const M
     }
     std::vector<Capsule> next;
     for (const auto& own : mine)
-      if (own.size() >= 4) next.push_back(makePart(own, rng, false).capsule);
+      if (own.size() >= 4) next.push_back(makePart(own, rounded, rng, false).capsule);
     if (next.size() != capsules.size()) break;
     const double after = size(next);
     if (after >= current) break;
     capsules = next;
     current = after;
   }
-  return refine(capsules, cloud, size);
+  return refine(capsules, rounded, cloud, size);
 }
 
 /// The direction a link on a prismatic joint (a finger) closes in, against
@@ -431,13 +533,17 @@ std::pair<double, double> excess(const std::vector<Capsule>& capsules, const Mes
       const double phi = k * M_PI * (3.0 - std::sqrt(5.0));
       Eigen::Vector3d dir(ring * std::cos(phi), ring * std::sin(phi), z);
       // Half the points on the hemisphere cap at a, half at b, the cylinder between.
+      // A rounded cylinder's points are those of its segment's capsule
+      // brought in to its surface.
       const Eigen::Vector3d base = dir.dot(axis) >= 0 ? c.b : c.a;
-      Eigen::Vector3d p = base + c.radius * dir;
+      Eigen::Vector3d p = base + c.outerRadius() * dir;
       if (axis.norm() > 1e-9 && k % 2 == 0) {
         const Eigen::Vector3d u = axis.normalized();
         const Eigen::Vector3d radial = (dir - dir.dot(u) * u).normalized();
-        p = c.a + (k % 7) / 6.0 * axis + c.radius * radial;
+        p = c.a + (k % 7) / 6.0 * axis + c.outerRadius() * radial;
       }
+      const Eigen::Vector3d core = c.closestPoint(p);
+      p = core + c.radius * (p - core).normalized();
       bool covered = false;
       for (std::size_t j = 0; j < capsules.size() && !covered; ++j)
         covered = j != i && capsules[j].signedDistance(p) < -1e-9;
@@ -461,12 +567,19 @@ int main(int argc, char** argv) {
   std::string urdf, out;
   double margin = 1e-4, gain = 0.02, spacing = 0.003, fingerSpacing = 0.001;
   int maxCapsules = 2;
+  bool rounded = false, perMesh = false;
   std::vector<std::string> fingerItems;
   desc.add_options()("help", "show this help")("urdf", po::value(&urdf)->required(), "URDF file")(
       "out", po::value(&out)->required(), "YAML file of the field bodies to write")(
       "margin", po::value(&margin)->default_value(1e-4),
       "added to every radius (m): room for the file's rounding")(
       "max-capsules", po::value(&maxCapsules)->default_value(2), "capsules per link at most")(
+      "per-mesh", po::bool_switch(&perMesh),
+      "fit each collision mesh of a link on its own, not their hull: for links made of "
+      "several convex parts, whose hull would fill the space between them")(
+      "rounded", po::bool_switch(&rounded),
+      "fit rounded cylinders (a capsule whose segment is thickened to a disc) to the links "
+      "but the fingers: their flat ends fit a housing's ends")(
       "spacing", po::value(&spacing)->default_value(0.003),
       "distance between the samples of a link's solid (m)")(
       "gain", po::value(&gain)->default_value(0.02),
@@ -500,10 +613,12 @@ int main(int argc, char** argv) {
     std::ofstream yaml(out);
     if (!yaml) throw Error("cannot write '" + out + "'");
     yaml << "# Field bodies of " << std::filesystem::path(urdf).filename().string()
-         << ": per link, capsules [ax, ay, az, bx, by, bz, radius] in the link\n"
+         << ": per link, capsules [ax, ay, az, bx, by, bz, radius] and rounded\n"
+         << "# cylinders [ax, ay, az, bx, by, bz, radius, disc] in the link\n"
          << "# frame (m), covering its collision meshes. Generated by build/bin/fit_capsules\n"
          << "# --max-capsules " << maxCapsules << " --gain " << gain << " --spacing " << spacing
-         << " --margin " << margin;
+         << " --margin " << margin << (rounded ? " --rounded" : "")
+         << (perMesh ? " --per-mesh" : "");
     if (!fingerItems.empty()) yaml << " --finger-spacing " << fingerSpacing;
     for (const std::string& item : fingerItems)
       yaml << " --fingers " << item;
@@ -516,33 +631,41 @@ int main(int argc, char** argv) {
       const int index = static_cast<int>(&link - robot.links().data());
       const bool seenAsItIs =
           !staticLinkSolids(robot, index, Eigen::Isometry3d::Identity()).empty();
-      std::vector<Eigen::Vector3d> points;
+      // The solids fitted: the hull of the link's meshes, or each mesh's (--per-mesh).
+      std::vector<std::vector<Eigen::Vector3d>> pieces;
       for (const PlacedShape& s : link.collision) {
         if (s.shape.type != Shape::Type::Mesh) continue;
+        if (pieces.empty() || perMesh) pieces.emplace_back();
         for (const Eigen::Vector3d& v : s.shape.mesh->vertices)
-          points.push_back(s.pose * v);
+          pieces.back().push_back(s.pose * v);
       }
-      if (points.empty()) continue;
-      const Mesh hull = bench::convexHull(points, link.name);
+      if (pieces.empty()) continue;
       const Eigen::Vector3d closing = closingSide(robot, link);
       const auto finger = fingers.find(link.name);
       const bool isFinger = finger != fingers.end();
       const double step = isFinger ? fingerSpacing : spacing;
-      std::vector<Capsule> capsules =
-          fitLink(points, hull, isFinger ? finger->second : maxCapsules, gain, step,
-                  isFinger ? closing : Eigen::Vector3d::Zero(), rng);
-      // Samples lie within spacing / sqrt(3) of every surface point (samples())
-      // and each is inside its capsule: that much more radius covers the surface.
-      for (Capsule& c : capsules)
-        c.radius += step / std::sqrt(3.0) + margin;
-      const double hullVolume = volumeOf(hull);
-      double capsuleVolume = 0.0;
-      for (const Capsule& c : capsules)
-        capsuleVolume += c.volume();
-      const auto [worst, mean] = excess(capsules, hull);
+      std::vector<Capsule> capsules;
+      double hullVolume = 0.0, capsuleVolume = 0.0, worst = 0.0, mean = 0.0, pad = -1e9;
+      for (const std::vector<Eigen::Vector3d>& points : pieces) {
+        const Mesh hull = bench::convexHull(points, link.name);
+        std::vector<Capsule> fitted =
+            fitLink(points, hull, isFinger ? finger->second : maxCapsules, gain, step,
+                    isFinger ? closing : Eigen::Vector3d::Zero(), rounded && !isFinger, rng);
+        // Samples lie within spacing / sqrt(3) of every surface point (samples())
+        // and each is inside its capsule: that much more radius covers the surface.
+        for (Capsule& c : fitted) {
+          c.radius += step / std::sqrt(3.0) + margin;
+          capsuleVolume += c.volume();
+        }
+        hullVolume += volumeOf(hull);
+        const auto [pieceWorst, pieceMean] = excess(fitted, hull);
+        worst = std::max(worst, pieceWorst);
+        mean += pieceMean / static_cast<double>(pieces.size());
+        if (!closing.isZero()) pad = std::max(pad, padExcess(fitted, hull, closing));
+        capsules.insert(capsules.end(), fitted.begin(), fitted.end());
+      }
       char reach[16] = "-";
-      if (!closing.isZero())
-        std::snprintf(reach, sizeof reach, "%.1f", padExcess(capsules, hull, closing) * 1e3);
+      if (!closing.isZero()) std::snprintf(reach, sizeof reach, "%.1f", pad * 1e3);
       std::printf("| %s | %s | %.3f | %.3f | %.1f | %.1f | %s |\n", link.name.c_str(),
                   seenAsItIs ? "none (its solids)" : std::to_string(capsules.size()).c_str(),
                   hullVolume * 1e3, capsuleVolume * 1e3, worst * 1e3, mean * 1e3, reach);
@@ -550,9 +673,15 @@ int main(int argc, char** argv) {
       yaml << link.name << ":\n";
       char line[256];
       for (const Capsule& c : capsules) {
-        std::snprintf(line, sizeof line, "  - [%.6f, %.6f, %.6f, %.6f, %.6f, %.6f, %.6f]\n",
-                      c.a.x(), c.a.y(), c.a.z(), c.b.x(), c.b.y(), c.b.z(), c.radius);
+        std::snprintf(line, sizeof line, "  - [%.6f, %.6f, %.6f, %.6f, %.6f, %.6f, %.6f", c.a.x(),
+                      c.a.y(), c.a.z(), c.b.x(), c.b.y(), c.b.z(), c.radius);
         yaml << line;
+        // The disc is written rounded down, and the radius has --margin for that.
+        if (c.disc > 0) {
+          std::snprintf(line, sizeof line, ", %.6f", std::floor(c.disc * 1e6) / 1e6);
+          yaml << line;
+        }
+        yaml << "]\n";
       }
     }
     if (!yaml) throw Error("cannot write '" + out + "'");

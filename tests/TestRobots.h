@@ -82,7 +82,7 @@ inline bool touchesFieldBodies(const RobotModel& robot, const std::vector<Eigen:
   for (std::size_t l = 0; l < robot.links().size(); ++l) {
     if (robot.lastMovingJoint(static_cast<int>(l)) < 0) continue;
     for (const Capsule& c : linkCapsules(robot, static_cast<int>(l)))
-      if (Capsule{poses[l] * c.a, poses[l] * c.b, c.radius}.signedDistance(centre) < r) return true;
+      if (c.placed(poses[l]).signedDistance(centre) < r) return true;
   }
   return false;
 }

@@ -123,7 +123,7 @@ TEST(ContactLibraryCdf, SignFlipsWhereItsBodiesTouchAndCoversTheExactChecker) {
     for (std::size_t l = 0; l < arm.robot->links().size(); ++l) {
       if (arm.robot->lastMovingJoint(static_cast<int>(l)) < 0) continue;
       for (const Capsule& c : linkCapsules(*arm.robot, static_cast<int>(l)))
-        if (Capsule{poses[l] * c.a, poses[l] * c.b, c.radius}.signedDistance(p) < 0) return true;
+        if (c.placed(poses[l]).signedDistance(p) < 0) return true;
     }
     return false;
   };

@@ -341,3 +341,84 @@ TEST(RobotModel, FieldBodiesBecomeCollisionGeometryOnRequest) {
     }
   }
 }
+
+// A rounded cylinder's distance at random points: its core point lies in
+// the core, the distance is the core point's less the radius, the normal is
+// the finite-difference gradient and leads to the surface. Its volume is
+// what random points find; its enclosing polytope holds it and stands no
+// more than 0.6 % of its width out; support and farthestFrom bound what
+// its surface reaches.
+TEST(Capsule, RoundedCylinderDistanceVolumeAndPolytope) {
+  const Eigen::Vector3d a(0.1, -0.2, 0.05);
+  const Capsule c{a, a + Eigen::Vector3d(0.3, 0.1, -0.2), 0.02, -1, 0.05};
+  const double width = c.outerRadius();
+  const ConvexSolid polytope =
+      ConvexSolid::mesh(c.enclosingPolytope(), Eigen::Isometry3d::Identity());
+  ASSERT_FALSE(polytope.normals.empty());
+  for (const Eigen::Vector3d& v : polytope.vertices) {
+    EXPECT_GE(c.signedDistance(v), -1e-12);
+    EXPECT_LE(c.signedDistance(v), 0.006 * width);
+  }
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> x(-0.1, 0.5), y(-0.4, 0.1), z(-0.25, 0.2);
+  const Eigen::Vector3d e[3] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                Eigen::Vector3d::UnitZ()};
+  int inside = 0, insideCore = 0;
+  const int count = 200000;
+  const Eigen::Vector3d axis = (c.b - c.a).normalized();
+  for (int k = 0; k < count; ++k) {
+    const Eigen::Vector3d p(x(rng), y(rng), z(rng));
+    Eigen::Vector3d core, n;
+    const double d = c.signedDistance(p, &core, &n);
+    inside += d < 0;
+    if (k % 20 != 0) continue;
+    insideCore += d < -c.radius;
+    EXPECT_NEAR(n.norm(), 1.0, 1e-12);
+    const double t = (core - c.a).dot(axis);
+    EXPECT_GE(t, -1e-12);
+    EXPECT_LE(t, (c.b - c.a).norm() + 1e-12);
+    EXPECT_LE((core - c.a - t * axis).norm(), c.disc + 1e-12);
+    if (d > -c.radius) {
+      EXPECT_NEAR((p - core).norm() - c.radius, d, 1e-12);
+    }
+    const Eigen::Vector3d surface = p - d * n;
+    EXPECT_NEAR(c.signedDistance(surface), 0.0, 1e-9);
+    EXPECT_LE(polytope.planeDistance(surface), 1e-9);
+    EXPECT_LE(surface.dot(e[k % 3]), c.support(e[k % 3]) + 1e-12);
+    EXPECT_LE(surface.norm(), c.farthestFrom(Eigen::Vector3d::Zero()) + 1e-12);
+    const double h = 1e-7;
+    Eigen::Vector3d fd;
+    for (int i = 0; i < 3; ++i)
+      fd[i] = (c.signedDistance(p + h * e[i]) - c.signedDistance(p - h * e[i])) / (2 * h);
+    // Away from the medial set, where the nearest face changes.
+    if ((fd - n).norm() > 1e-4) {
+      EXPECT_LT(d, -c.radius) << "at " << p.transpose();
+    }
+  }
+  EXPECT_GT(insideCore, 0);
+  const double box = 0.6 * 0.5 * 0.45;
+  EXPECT_NEAR(box * inside / count, c.volume(), 0.02 * c.volume());
+  double farthest = 0.0;
+  for (const Eigen::Vector3d& v : polytope.vertices)
+    farthest = std::max(farthest, v.norm());
+  EXPECT_LE(c.farthestFrom(Eigen::Vector3d::Zero()), farthest + 1e-12);
+  EXPECT_GE(c.farthestFrom(Eigen::Vector3d::Zero()), farthest - 0.006 * width);
+}
+
+// A bodies file whose rounded cylinder has a negative disc, or a disc
+// without an axis, is refused naming the link and the body.
+TEST(RobotModel, BadRoundedCylindersAreRefusedNamingTheLink) {
+  const std::string file = ::testing::TempDir() + "bad_bodies.yaml";
+  for (const std::string& body : {std::string("[0, 0, 0, 0, 0, 0.1, 0.1, -0.01]"),
+                                  std::string("[0, 0, 0, 0, 0, 0, 0.1, 0.02]")}) {
+    std::ofstream(file) << "shoulder_link:\n  - " << body << "\n";
+    RobotModel::LoadOptions options;
+    options.fieldBodies = file;
+    const std::string message =
+        test::messageOf([&] { RobotModel::loadUrdf(dataPath("robots/ur5/ur5.urdf"), options); });
+    EXPECT_NE(message.find("shoulder_link' capsule 0"), std::string::npos) << message;
+    EXPECT_TRUE(message.find("disc >= 0") != std::string::npos ||
+                message.find("needs an axis") != std::string::npos)
+        << message;
+  }
+}

@@ -128,7 +128,7 @@ CapsuleModel::CapsuleModel(const RobotModel& robot, const KinematicChain& chain)
     // joint i's axis: so joint i moves it at most reach_i per radian.
     double extent = 0.0;
     for (const Capsule& c : body.capsules)
-      extent = std::max(extent, std::max(c.a.norm(), c.b.norm()) + c.radius);
+      extent = std::max(extent, c.farthestFrom(Eigen::Vector3d::Zero()));
     double sum = 0.0, reach = extent;
     for (int i = j; i >= 0; --i) {
       sum += reach * reach;

@@ -51,7 +51,7 @@ double bodyReach(const ContactSet& contacts, int b) {
   const CapsuleBody& body = contacts.body(b);
   double reach = 0.0;
   for (const Capsule& c : body.capsules)
-    reach = std::max(reach, std::max(c.a.norm(), c.b.norm()) + c.radius);
+    reach = std::max(reach, c.farthestFrom(Eigen::Vector3d::Zero()));
   for (int i = 1; i <= body.joint; ++i)
     reach += contacts.chain().linkLength(i);
   return reach;

@@ -58,8 +58,7 @@ ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
       box.extend(c.a), box.extend(c.b);
     BoundingSphere sphere{box.center(), 0.0};
     for (const Capsule& c : contacts_.body(b).capsules)
-      sphere.radius = std::max({sphere.radius, (c.a - sphere.centre).norm() + c.radius,
-                                (c.b - sphere.centre).norm() + c.radius});
+      sphere.radius = std::max(sphere.radius, c.farthestFrom(sphere.centre));
     bounds_.push_back(sphere);
   }
   staticBound_ = {Eigen::Vector3d::Zero(), 0.0};
@@ -72,8 +71,7 @@ ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
   if (!box.isEmpty()) {
     staticBound_.centre = box.center();
     for (const Capsule& c : contacts_.staticCapsules())
-      staticBound_.radius = std::max({staticBound_.radius, (c.a - box.center()).norm() + c.radius,
-                                      (c.b - box.center()).norm() + c.radius});
+      staticBound_.radius = std::max(staticBound_.radius, c.farthestFrom(box.center()));
     for (const ConvexSolid& solid : contacts_.staticSolids())
       for (const Eigen::Vector3d& v : solid.vertices)
         staticBound_.radius = std::max(staticBound_.radius, (v - box.center()).norm());

@@ -133,7 +133,7 @@ double ContactSet::pairClearance(int k, const Workspace& ws, double* gradient,
     closestSegmentParameters(a0, a1, b0, b1, s, t);
     const Eigen::Vector3d pa = a0 + s * (a1 - a0), pb = b0 + t * (b1 - b0);
     const Eigen::Vector3d offset = pb - pa;
-    const double norm = offset.norm(), d = norm - ca.radius - cb.radius;
+    const double norm = offset.norm(), d = norm - ca.outerRadius() - cb.outerRadius();
     if (d < best) {
       best = d, point = pb;
       normal = norm > 1e-12 ? Eigen::Vector3d(offset / norm) : Eigen::Vector3d::Zero();
@@ -145,9 +145,9 @@ double ContactSet::pairClearance(int k, const Workspace& ws, double* gradient,
     const Capsule& cb = distal.capsules[ib];
     const Eigen::Vector3d b0 = fd * cb.a, b1 = fd * cb.b;
     // 1e-9 m below the bound: its rounding cannot skip the nearest pair.
-    if (fixed.clearanceBound(b0, b1) - 1e-9 - cb.radius >= best) continue;
+    if (fixed.clearanceBound(b0, b1) - 1e-9 - cb.outerRadius() >= best) continue;
     Eigen::Vector3d onAxis, away;
-    const double d = fixed.segmentClearance(b0, b1, onAxis, away) - cb.radius;
+    const double d = fixed.segmentClearance(b0, b1, onAxis, away) - cb.outerRadius();
     if (d < best) {
       best = d, point = onAxis, normal = away;
       if (links) *links = {fixed.link, cb.link};
@@ -187,21 +187,23 @@ double ContactSet::bodyClearance(const Sphere& ball, int b, const Workspace& ws,
   const Eigen::Vector3d local = frame.rotation.transpose() * (ball.centre - frame.origin);
   double best = std::numeric_limits<double>::infinity();
   const Capsule* nearest = nullptr;
-  Eigen::Vector3d axisPoint = Eigen::Vector3d::Zero();
+  Eigen::Vector3d corePoint = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
   for (const Capsule& c : body.capsules) {
-    const Eigen::Vector3d s = c.closestPoint(local);
-    const double d = (local - s).norm() - c.radius;
-    if (d < best) best = d, nearest = &c, axisPoint = s;
+    Eigen::Vector3d s, n;
+    const double d = c.signedDistance(local, &s, &n);
+    if (d < best) best = d, nearest = &c, corePoint = s, normal = n;
   }
   if (link) *link = nearest->link;
-  if (nearestPoint) *nearestPoint = frame * axisPoint;
+  if (nearestPoint) *nearestPoint = frame * corePoint;
   if (gradient) {
-    // Envelope theorem: only the motion of the nearest axis point matters.
-    const Eigen::Vector3d s = frame * axisPoint;
-    const Eigen::Vector3d offset = ball.centre - s;
+    // Envelope theorem: only the motion of the nearest core point matters.
+    // Its direction to the ball is the normal but inside a rounded
+    // cylinder's core, where the normal leaves by the nearest face.
+    const Eigen::Vector3d s = frame * corePoint, offset = ball.centre - s;
     const double norm = offset.norm();
-    const Eigen::Vector3d n =
-        norm > 1e-12 ? Eigen::Vector3d(offset / norm) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d n = best < -nearest->radius ? Eigen::Vector3d(frame.rotation * normal)
+                              : norm > 1e-12          ? Eigen::Vector3d(offset / norm)
+                                                      : Eigen::Vector3d::Zero();
     for (int j = 0; j <= body.joint; ++j)
       gradient[j] = -chain_.axis(ws.frames, j).cross(s - ws.frames[j].origin).dot(n);
   }
@@ -315,12 +317,13 @@ double ContactSet::bodyClearance(const FieldSolid& solid, int b, const Workspace
     const Capsule& c = body.capsules[k];
     const Eigen::Vector3d start = toSolid * (frame * c.a);
     const Eigen::Vector3d along = toSolid.linear() * (frame.rotation * (c.b - c.a));
-    if (solid.localSignedDistance(start + 0.5 * along) - 0.5 * along.norm() - c.radius >= best)
+    if (solid.localSignedDistance(start + 0.5 * along) - 0.5 * along.norm() - c.outerRadius() >=
+        best)
       continue;
     double at;
     const double d =
         convexMinimum([&](double t) { return solid.localSignedDistance(start + t * along); }, at) -
-        c.radius;
+        c.outerRadius();
     if (d < best) best = d, bestAt = at, nearest = k;
   }
   const Capsule& c = body.capsules[nearest];

@@ -74,6 +74,12 @@ RobotModel RobotModel::withFieldBodiesAsCollision() const {
     link.collision.clear();
     for (const Capsule& c : link.fieldBodies) {
       const std::string name = link.name + "/body" + std::to_string(link.collision.size());
+      if (c.disc > 0.0) {
+        link.collision.push_back(
+            {Shape::fromMesh(std::make_shared<const Mesh>(c.enclosingPolytope())),
+             Eigen::Isometry3d::Identity(), name});
+        continue;
+      }
       for (const Eigen::Vector3d& end : {c.a, c.b})
         link.collision.push_back(
             {Shape::sphere(c.radius), Eigen::Isometry3d(Eigen::Translation3d(end)), name});
@@ -216,6 +222,7 @@ std::uint64_t RobotModel::hash() const {
       d.add(c.a.data(), sizeof(double) * 3);
       d.add(c.b.data(), sizeof(double) * 3);
       d.add(c.radius);
+      if (c.disc != 0.0) d.add(c.disc);  // capsules keep the digests of their cached tables
     }
   }
   for (const Joint& j : joints_) {

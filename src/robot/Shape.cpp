@@ -71,14 +71,111 @@ void Shape::validate(const std::string& what) const {
 }
 
 double Capsule::volume() const {
-  return M_PI * radius * radius * (b - a).norm() + 4.0 / 3.0 * M_PI * std::pow(radius, 3);
+  // Steiner's formula for the cylinder of radius `disc` and length l grown by `radius`.
+  const double l = (b - a).norm(), r = radius, R = disc;
+  return M_PI * R * R * l + 2 * M_PI * R * (R + l) * r + M_PI * (l + M_PI * R) * r * r +
+         4.0 / 3.0 * M_PI * r * r * r;
 }
 
 Eigen::Vector3d Capsule::closestPoint(const Eigen::Vector3d& p) const {
+  Eigen::Vector3d core;
+  signedDistance(p, &core);
+  return core;
+}
+
+double Capsule::signedDistance(const Eigen::Vector3d& p, Eigen::Vector3d* core,
+                               Eigen::Vector3d* normal) const {
   const Eigen::Vector3d ab = b - a;
   const double len2 = ab.squaredNorm();
-  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return a + t * ab;
+  const double t = len2 > 0.0 ? (p - a).dot(ab) / len2 : 0.0;
+  const Eigen::Vector3d onAxis = a + std::clamp(t, 0.0, 1.0) * ab;
+  Eigen::Vector3d nearest = onAxis, n;
+  double d;
+  Eigen::Vector3d radial = p - (a + t * ab);
+  const double s = disc > 0.0 ? radial.norm() : 0.0;
+  if (s > 0.0) nearest += std::min(s, disc) / s * radial;
+  if (disc == 0.0 || len2 == 0.0 || t < 0.0 || t > 1.0 || s > disc) {
+    const Eigen::Vector3d away = p - nearest;
+    d = away.norm();
+    n = d > 0.0 ? Eigen::Vector3d(away / d) : Eigen::Vector3d::Zero();
+  } else {
+    // Inside the core: the nearest of its three faces, its side and its two ends.
+    const double l = std::sqrt(len2), u = t * l;
+    const Eigen::Vector3d axis = ab / l;
+    n = s > 0.0 ? Eigen::Vector3d(radial / s) : axis.unitOrthogonal();
+    d = disc - s, nearest = p + d * n;
+    if (u < d) d = u, n = -axis, nearest = p - u * axis;
+    if (l - u < d) d = l - u, n = axis, nearest = p + (l - u) * axis;
+    d = -d;
+  }
+  if (core) *core = nearest;
+  if (normal) *normal = n;
+  return d - radius;
+}
+
+double Capsule::support(const Eigen::Vector3d& direction) const {
+  const Eigen::Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const Eigen::Vector3d across =
+      len2 > 0.0 ? Eigen::Vector3d(direction - direction.dot(ab) / len2 * ab) : direction;
+  return std::max(direction.dot(a), direction.dot(b)) + disc * across.norm() + radius;
+}
+
+double Capsule::farthestFrom(const Eigen::Vector3d& origin) const {
+  if (disc == 0.0) return std::max((a - origin).norm(), (b - origin).norm()) + radius;
+  const Eigen::Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  double farthest = 0.0;
+  for (const Eigen::Vector3d& end : {a, b}) {
+    const Eigen::Vector3d v = end - origin;
+    const double along = len2 > 0.0 ? v.dot(ab) / std::sqrt(len2) : 0.0;
+    const double across = std::sqrt(std::max(0.0, v.squaredNorm() - along * along)) + disc;
+    farthest = std::max(farthest, std::hypot(along, across));
+  }
+  return farthest + radius;
+}
+
+Mesh Capsule::enclosingPolytope(int sides, int arcSteps) const {
+  // The profile in (along the axis, from it): the tangents to each end's
+  // quarter arc at arcSteps + 1 angles from the end's face to the side meet
+  // at the middle angles, ring / cos(half a step) from the arc's centre.
+  const Eigen::Vector3d ab = b - a;
+  const double l = ab.norm(), step = M_PI / 2 / arcSteps, out = radius / std::cos(step / 2);
+  std::vector<Eigen::Vector2d> profile{{-radius, 0.0}};
+  for (int i = 0; i < arcSteps; ++i) {
+    const double phi = (i + 0.5) * step;
+    profile.emplace_back(-out * std::cos(phi), disc + out * std::sin(phi));
+  }
+  for (int i = arcSteps - 1; i >= 0; --i) {
+    const double phi = (i + 0.5) * step;
+    profile.emplace_back(l + out * std::cos(phi), disc + out * std::sin(phi));
+  }
+  profile.emplace_back(l + radius, 0.0);
+  const Eigen::Vector3d u = l > 0.0 ? Eigen::Vector3d(ab / l) : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d e1 = u.unitOrthogonal(), e2 = u.cross(e1);
+  const double grow = 1.0 / std::cos(M_PI / sides);  // a circle inside its polygon
+  Mesh mesh;
+  mesh.source = "enclosing polytope";
+  mesh.vertices.push_back(a + profile.front().x() * u);
+  for (std::size_t k = 1; k + 1 < profile.size(); ++k)
+    for (int j = 0; j < sides; ++j) {
+      const double theta = 2 * M_PI * j / sides;
+      mesh.vertices.push_back(a + profile[k].x() * u +
+                              grow * profile[k].y() *
+                                  (std::cos(theta) * e1 + std::sin(theta) * e2));
+    }
+  mesh.vertices.push_back(a + profile.back().x() * u);
+  const int rings = static_cast<int>(profile.size()) - 2, last = rings * sides + 1;
+  const auto at = [&](int ring, int j) { return 1 + ring * sides + (j % sides); };
+  for (int j = 0; j < sides; ++j) {
+    mesh.triangles.emplace_back(0, at(0, j + 1), at(0, j));
+    mesh.triangles.emplace_back(last, at(rings - 1, j), at(rings - 1, j + 1));
+    for (int ring = 0; ring + 1 < rings; ++ring) {
+      mesh.triangles.emplace_back(at(ring, j), at(ring, j + 1), at(ring + 1, j + 1));
+      mesh.triangles.emplace_back(at(ring, j), at(ring + 1, j + 1), at(ring + 1, j));
+    }
+  }
+  return mesh;
 }
 
 namespace {

@@ -233,11 +233,17 @@ class UrdfReader {
     if (item.IsSequence())
       for (const YAML::Node& x : item)
         v.push_back(x.as<double>(std::numeric_limits<double>::quiet_NaN()));
-    const bool finite =
-        v.size() == 7 && std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
-    if (!finite || !(v[6] > 0.0) || !(std::abs(v[6]) < 1e6))
-      throw Error(what + ": expected [ax, ay, az, bx, by, bz, radius] with radius > 0");
-    Capsule c{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}, v[6], link};
+    const bool finite = (v.size() == 7 || v.size() == 8) &&
+                        std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+    const double disc = v.size() == 8 ? v[7] : 0.0;
+    if (!finite || !(v[6] > 0.0) || !(std::abs(v[6]) < 1e6) || !(disc >= 0.0 && disc < 1e6))
+      throw Error(what +
+                  ": expected [ax, ay, az, bx, by, bz, radius] or [ax, ay, az, bx, by, bz, radius, "
+                  "disc] with radius > 0 and disc >= 0");
+    Capsule c{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}, v[6], link, disc};
+    if (disc > 0.0 && !((c.b - c.a).norm() > 1e-9))
+      throw Error(what + ": a disc of radius " + std::to_string(disc) +
+                  " needs an axis: a and b are the same point");
     return c;
   }
 

@@ -96,7 +96,7 @@ class ContactSet {
   /// Places every body at q (forward kinematics into ws), for bodyClearance.
   void place(const double* q, Workspace& ws) const;
   /// g of body b at the configuration last placed in ws; `nearest`
-  /// receives the body's axis point nearest to the ball (world frame).
+  /// receives the point of the body's core nearest to the ball (world frame).
   double bodyClearance(const Sphere& ball, int b, const Workspace& ws, double* gradient = nullptr,
                        int* link = nullptr, Eigen::Vector3d* nearest = nullptr) const;
 

@@ -67,7 +67,8 @@ struct Joint {
 ///
 /// `field_bodies` names a file of fitted capsules (path relative to the
 /// URDF): per link, a list of [ax, ay, az, bx, by, bz, radius] in the link
-/// frame (m), which must hold every vertex of the link's collision geometry;
+/// frame (m), or [ax, ay, az, bx, by, bz, radius, disc] for a rounded
+/// cylinder (Capsule), which must hold every vertex of the link's collision geometry;
 /// `held_joint` holds a joint at a value unless LoadOptions says otherwise.
 class RobotModel {
  public:
@@ -140,7 +141,8 @@ class RobotModel {
   Eigen::VectorXd clampToLimits(const Eigen::VectorXd& q) const;
 
   /// This robot with each link's field bodies as its collision geometry (a
-  /// cylinder capped by two balls per capsule; links without bodies keep
+  /// cylinder capped by two balls per capsule, the enclosing polytope of a
+  /// rounded cylinder, within 0.6 % of its width; links without bodies keep
   /// theirs): the robot as the field sees it, for the exact checker to judge.
   RobotModel withFieldBodiesAsCollision() const;
 

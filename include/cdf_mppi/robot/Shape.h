@@ -41,19 +41,41 @@ struct PlacedShape {
   std::string name;
 };
 
-/// The solid swept by a ball of `radius` along the segment [a, b]: the bodies
-/// the distance fields see the robot as.
+/// The bodies the distance fields see the robot as: the points within
+/// `radius` of a core. The core is the segment [a, b] (a capsule) or, with
+/// `disc` > 0, the solid cylinder of that radius around the segment (a
+/// rounded cylinder): a link's housings are flat-ended cylinders, past whose
+/// ends a capsule's caps stand out by its whole radius, a rounded cylinder's
+/// by its rounding alone.
 struct Capsule {
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
   double radius = 0.0;
-  int link = -1;  ///< robot link it covers
+  int link = -1;      ///< robot link it covers
+  double disc = 0.0;  ///< the core cylinder's radius (m); 0 for a capsule
 
   double volume() const;
-  /// Point of the segment nearest to p.
+  /// Point of the core nearest to p; for p inside the core (a rounded
+  /// cylinder's), the nearest point of the core's surface.
   Eigen::Vector3d closestPoint(const Eigen::Vector3d& p) const;
-  /// Signed distance from p to the capsule's surface (negative inside).
-  double signedDistance(const Eigen::Vector3d& p) const {
-    return (closestPoint(p) - p).norm() - radius;
+  /// Signed distance from p to the surface (negative inside). `core`
+  /// receives closestPoint(p); `normal` the distance's gradient, the unit
+  /// outward direction (zero on a capsule's segment, where it has none).
+  double signedDistance(const Eigen::Vector3d& p, Eigen::Vector3d* core = nullptr,
+                        Eigen::Vector3d* normal = nullptr) const;
+  /// Radius of the capsule on the same segment that holds this body: for
+  /// pairs of bodies and for solids, which the fields see by their segments.
+  double outerRadius() const { return radius + disc; }
+  /// The body's farthest extent along the unit vector `direction`.
+  double support(const Eigen::Vector3d& direction) const;
+  /// Largest distance from `origin` of a point of the body.
+  double farthestFrom(const Eigen::Vector3d& origin) const;
+  /// A convex polytope that holds the body: its profile's arcs circumscribed
+  /// by `arcSteps` tangents a quarter, turned about the axis as a polygon of
+  /// `sides` circumscribed sides (for FCL, which has no rounded cylinder).
+  Mesh enclosingPolytope(int sides = 64, int arcSteps = 8) const;
+  /// The body moved by `pose`.
+  Capsule placed(const Eigen::Isometry3d& pose) const {
+    return {pose * a, pose * b, radius, link, disc};
   }
 };
 
