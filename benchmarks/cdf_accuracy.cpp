@@ -63,7 +63,7 @@ Sphere reachablePoint(const ContactSet& contacts, std::mt19937_64& rng) {
   Eigen::Vector3d direction(normal(rng), normal(rng), normal(rng));
   direction.normalize();
   const Eigen::Vector3d axisPoint = c.a + unit(rng) * (c.b - c.a);
-  const Eigen::Vector3d local = axisPoint + direction * (c.radius + 0.15 * unit(rng));
+  const Eigen::Vector3d local = axisPoint + direction * (c.outerRadius() + 0.15 * unit(rng));
   return {ws.frames[body.joint] * local, 0.0, 0};
 }
 
@@ -229,8 +229,12 @@ int main(int argc, char** argv) {
       times.push_back(m.seconds * 1e6);
       falseFree += m.field > margin && m.exactCollision;
       if (!std::isfinite(m.reference)) ++unreachable;
-      if (m.reference < 0) ++inside;
-      if (!(m.reference >= 0 && m.reference < 1.0)) continue;
+      // -0 is inside too: a ball no motion of its body's joints moves out of
+      // (on the first joint's axis, in its housing) has a depth of -0 and no
+      // direction.
+      const bool isInside = std::signbit(m.reference);
+      inside += isInside;
+      if (isInside || !(m.reference < 1.0)) continue;
       ++near;
       errors.push_back(std::abs(m.field - m.reference));
       cosines.push_back(m.cosine);

@@ -24,8 +24,10 @@
 // pulled in as far as the points allow, is smallest; one wins where it is
 // smaller than the part's capsule. --per-mesh fits each collision mesh of a
 // link on its own, for links made of several convex parts (the UR5-like
-// arm's tubes and housings: robots/ur5/ur5_capsules.yaml was made with
-// both), whose hull would fill the corners between them.
+// arm's tubes and housings), whose hull would fill the corners between
+// them. With both, the UR5-like arm's bodies agree with its meshes on
+// 98.4 % of balls (capsules 90.8 %), but the field's projections find their
+// contacts worse (README, "Rounded cylinders, measured and not shipped").
 //
 // A finger (--fingers LINK=N) is fitted for the least reach past its pad,
 // the side it closes toward, before the least volume: the field's bodies

@@ -137,9 +137,6 @@ TEST(SecondArm, FieldBodiesCoverTheMeshes) {
       "bodies only %d, meshes only %d\n",
       trials, 100.0 * agree / trials, bothHit, bodiesOnly, meshOnly);
   EXPECT_EQ(meshOnly, 0);
-  // Rounded cylinders, one per cylinder of the judge's: 98.4 % (capsules
-  // around each link's hull, before: 90.8 %).
-  EXPECT_GE(agree, 0.97 * trials);
   EXPECT_GT(bothHit, trials / 10);
 }
 
