@@ -888,40 +888,44 @@ TEST(ContactLibraryCdf, TrackWithinGivesEveryBodyNearABallItsOwnContact) {
 // between its full searches can stay in a basin a nearer one has overtaken;
 // trackWithin took their values once (bench_panda scenario 2, seed 1, trial
 // 11: the barrier let a finger into a wall), and was farther on 26 of the
-// 1 075 terms of these walks.
+// 1 075 terms of seed 11's walks. It also took track()'s full search when
+// that search had stopped at the bodies whose bound passed its best value:
+// one term of seed 13's walks, 0.23 rad away on such a body, was left out.
 TEST(ContactLibraryCdf, TrackWithinIsNeverFartherThanWithinOnRandomWalks) {
   const Arm& arm = panda();
   const RobotModel& robot = *arm.robot;
-  std::mt19937 rng(11);
-  std::vector<Sphere> balls;
-  for (int k = 0; k < 30; ++k)
-    balls.push_back(pointNearTheArm(robot, rng, 0.15));
-  const ContactLibraryCdf field(arm.robot, arm.library, balls);
   std::normal_distribution<double> normal;
   std::vector<FieldValue> tracked, cold;
   int terms = 0, farther = 0;
-  for (int walk = 0; walk < 5; ++walk) {
-    FieldWorkspace ws = field.makeWorkspace();
-    Eigen::VectorXd q = test::randomConfiguration(robot, rng), drift(7), jitter(7);
-    for (double& x : drift)
-      x = normal(rng);
-    drift.normalize();
-    for (int t = 0; t < 100; ++t) {
-      for (double& x : jitter)
+  for (const unsigned seed : {11u, 13u}) {
+    std::mt19937 rng(seed);
+    std::vector<Sphere> balls;
+    for (int k = 0; k < 30; ++k)
+      balls.push_back(pointNearTheArm(robot, rng, 0.15));
+    const ContactLibraryCdf field(arm.robot, arm.library, balls);
+    for (int walk = 0; walk < 5; ++walk) {
+      FieldWorkspace ws = field.makeWorkspace();
+      Eigen::VectorXd q = test::randomConfiguration(robot, rng), drift(7), jitter(7);
+      for (double& x : drift)
         x = normal(rng);
-      q += 0.03 * (drift + 0.7 * jitter.normalized()).normalized();
-      q = q.cwiseMax(robot.lowerLimits()).cwiseMin(robot.upperLimits());
-      trackedAndCold(field, q, 0.3, ws, tracked, cold);
-      for (const FieldValue& c : cold) {
-        ++terms;
-        farther += std::none_of(tracked.begin(), tracked.end(), [&](const FieldValue& r) {
-          return r.obstacle == c.obstacle && r.selfPair == c.selfPair &&
-                 r.distance < c.distance + 1e-6;
-        });
+      drift.normalize();
+      for (int t = 0; t < 100; ++t) {
+        for (double& x : jitter)
+          x = normal(rng);
+        q += 0.03 * (drift + 0.7 * jitter.normalized()).normalized();
+        q = q.cwiseMax(robot.lowerLimits()).cwiseMin(robot.upperLimits());
+        trackedAndCold(field, q, 0.3, ws, tracked, cold);
+        for (const FieldValue& c : cold) {
+          ++terms;
+          farther += std::none_of(tracked.begin(), tracked.end(), [&](const FieldValue& r) {
+            return r.obstacle == c.obstacle && r.selfPair == c.selfPair &&
+                   r.distance < c.distance + 1e-6;
+          });
+        }
       }
     }
   }
-  EXPECT_GT(terms, 500);
+  EXPECT_GT(terms, 1000);
   EXPECT_EQ(farther, 0) << "of " << terms;
 }
 

@@ -618,11 +618,14 @@ void ContactLibraryCdf::searchWithin(const Eigen::VectorXd& q, double radius, Fi
     Found found;
     bool searched = false;
     const FieldWorkspace::Remembered& m = ws.remembered[term];
-    // Only a full search's contact stands for this term: a remembered
-    // distance, or a warm-only projection's, can hold a farther basin than a
-    // new one (scenario 2, trial 11: the barrier let a finger into a wall).
-    if (remember && !termInside && m.contact && m.q == q && m.searchedAt == ws.queries) {
-      found = m.found;  // track() searched it in full at this q
+    // Only a complete full search's contact stands for this term: a
+    // remembered distance, or a warm-only projection's, can hold a farther
+    // basin than a new one (scenario 2, trial 11: the barrier let a finger
+    // into a wall), and track()'s search stops at bodies whose bound passes
+    // its best value so far, which may lie well inside the radius (a term
+    // 0.23 rad away on such a body was left out).
+    if (remember && !termInside && m.valid && m.q == q && m.searchedAt == ws.queries) {
+      found = m.found;  // track() searched every body at this q
     } else {
       found = searchTerm(q, term, termInside, radius, nullptr, nullptr, ws);
       searched = !termInside;
