@@ -187,11 +187,11 @@ double ContactSet::bodyClearance(const Sphere& ball, int b, const Workspace& ws,
   const Eigen::Vector3d local = frame.rotation.transpose() * (ball.centre - frame.origin);
   double best = std::numeric_limits<double>::infinity();
   const Capsule* nearest = nullptr;
-  Eigen::Vector3d corePoint = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
+  Eigen::Vector3d corePoint = Eigen::Vector3d::Zero();
   for (const Capsule& c : body.capsules) {
-    Eigen::Vector3d s, n;
-    const double d = c.signedDistance(local, &s, &n);
-    if (d < best) best = d, nearest = &c, corePoint = s, normal = n;
+    Eigen::Vector3d s;
+    const double d = c.signedDistance(local, &s);
+    if (d < best) best = d, nearest = &c, corePoint = s;
   }
   if (link) *link = nearest->link;
   if (nearestPoint) *nearestPoint = frame * corePoint;
@@ -201,9 +201,11 @@ double ContactSet::bodyClearance(const Sphere& ball, int b, const Workspace& ws,
     // cylinder's core, where the normal leaves by the nearest face.
     const Eigen::Vector3d s = frame * corePoint, offset = ball.centre - s;
     const double norm = offset.norm();
-    const Eigen::Vector3d n = best < -nearest->radius ? Eigen::Vector3d(frame.rotation * normal)
-                              : norm > 1e-12          ? Eigen::Vector3d(offset / norm)
-                                                      : Eigen::Vector3d::Zero();
+    Eigen::Vector3d n = norm > 1e-12 ? Eigen::Vector3d(offset / norm) : Eigen::Vector3d::Zero();
+    if (best < -nearest->radius) {
+      nearest->signedDistance(local, nullptr, &n);
+      n = frame.rotation * n;
+    }
     for (int j = 0; j <= body.joint; ++j)
       gradient[j] = -chain_.axis(ws.frames, j).cross(s - ws.frames[j].origin).dot(n);
   }

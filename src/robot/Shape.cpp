@@ -83,33 +83,32 @@ Eigen::Vector3d Capsule::closestPoint(const Eigen::Vector3d& p) const {
   return core;
 }
 
-double Capsule::signedDistance(const Eigen::Vector3d& p, Eigen::Vector3d* core,
-                               Eigen::Vector3d* normal) const {
+double Capsule::roundedSignedDistance(const Eigen::Vector3d& p, Eigen::Vector3d* core,
+                                      Eigen::Vector3d* normal) const {
   const Eigen::Vector3d ab = b - a;
   const double len2 = ab.squaredNorm();
   const double t = len2 > 0.0 ? (p - a).dot(ab) / len2 : 0.0;
-  const Eigen::Vector3d onAxis = a + std::clamp(t, 0.0, 1.0) * ab;
-  Eigen::Vector3d nearest = onAxis, n;
-  double d;
-  Eigen::Vector3d radial = p - (a + t * ab);
-  const double s = disc > 0.0 ? radial.norm() : 0.0;
-  if (s > 0.0) nearest += std::min(s, disc) / s * radial;
-  if (disc == 0.0 || len2 == 0.0 || t < 0.0 || t > 1.0 || s > disc) {
-    const Eigen::Vector3d away = p - nearest;
-    d = away.norm();
-    n = d > 0.0 ? Eigen::Vector3d(away / d) : Eigen::Vector3d::Zero();
-  } else {
+  Eigen::Vector3d nearest = a + std::clamp(t, 0.0, 1.0) * ab;
+  const Eigen::Vector3d radial = p - (a + t * ab);
+  const double s = radial.norm();
+  if (len2 > 0.0 && t >= 0.0 && t <= 1.0 && s <= disc) {
     // Inside the core: the nearest of its three faces, its side and its two ends.
     const double l = std::sqrt(len2), u = t * l;
     const Eigen::Vector3d axis = ab / l;
-    n = s > 0.0 ? Eigen::Vector3d(radial / s) : axis.unitOrthogonal();
-    d = disc - s, nearest = p + d * n;
-    if (u < d) d = u, n = -axis, nearest = p - u * axis;
-    if (l - u < d) d = l - u, n = axis, nearest = p + (l - u) * axis;
-    d = -d;
+    Eigen::Vector3d n = s > 0.0 ? Eigen::Vector3d(radial / s) : axis.unitOrthogonal();
+    double depth = disc - s;
+    nearest = p + depth * n;
+    if (u < depth) depth = u, n = -axis, nearest = p - u * axis;
+    if (l - u < depth) depth = l - u, n = axis, nearest = p + (l - u) * axis;
+    if (core) *core = nearest;
+    if (normal) *normal = n;
+    return -depth - radius;
   }
+  if (s > 0.0) nearest += std::min(s, disc) / s * radial;
+  const Eigen::Vector3d away = p - nearest;
+  const double d = away.norm();
   if (core) *core = nearest;
-  if (normal) *normal = n;
+  if (normal) *normal = d > 0.0 ? Eigen::Vector3d(away / d) : Eigen::Vector3d::Zero();
   return d - radius;
 }
 

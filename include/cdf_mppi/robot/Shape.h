@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -61,7 +62,18 @@ struct Capsule {
   /// receives closestPoint(p); `normal` the distance's gradient, the unit
   /// outward direction (zero on a capsule's segment, where it has none).
   double signedDistance(const Eigen::Vector3d& p, Eigen::Vector3d* core = nullptr,
-                        Eigen::Vector3d* normal = nullptr) const;
+                        Eigen::Vector3d* normal = nullptr) const {
+    if (disc > 0.0) return roundedSignedDistance(p, core, normal);
+    // Inline for a capsule: the fields' projections call it for every body.
+    const Eigen::Vector3d ab = b - a;
+    const double len2 = ab.squaredNorm();
+    const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    const Eigen::Vector3d nearest = a + t * ab, away = p - nearest;
+    const double d = away.norm();
+    if (core) *core = nearest;
+    if (normal) *normal = d > 0.0 ? Eigen::Vector3d(away / d) : Eigen::Vector3d::Zero();
+    return d - radius;
+  }
   /// Radius of the capsule on the same segment that holds this body: for
   /// pairs of bodies and for solids, which the fields see by their segments.
   double outerRadius() const { return radius + disc; }
@@ -77,6 +89,10 @@ struct Capsule {
   Capsule placed(const Eigen::Isometry3d& pose) const {
     return {pose * a, pose * b, radius, link, disc};
   }
+
+ private:
+  double roundedSignedDistance(const Eigen::Vector3d& p, Eigen::Vector3d* core,
+                               Eigen::Vector3d* normal) const;
 };
 
 /// A convex solid as the planes of its faces, x inside when n . x <= d for
