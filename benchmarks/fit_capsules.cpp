@@ -60,12 +60,11 @@ namespace po = boost::program_options;
 
 namespace {
 
-/// The body on core (a, b, disc) that just holds the points.
 Capsule enclose(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& a,
-                const Eigen::Vector3d& b, double disc = 0.0) {
-  Capsule c{a, b, 0.0, -1, disc};
+                const Eigen::Vector3d& b) {
+  Capsule c{a, b, 0.0};
   for (const auto& p : points)
-    c.radius = std::max(c.radius, c.signedDistance(p) + c.radius);  // p's distance to the core
+    c.radius = std::max(c.radius, (c.closestPoint(p) - p).norm());
   return c;
 }
 
