@@ -623,7 +623,7 @@ double FieldSolid::signedDistance(const Eigen::Vector3d& p, Eigen::Vector3d* nor
   Eigen::Vector3d excess, directions[3];
   int axes = 3;
   if (type == Type::Cylinder) {
-    const double radial = local.head<2>().norm();  // not hypot: see localSignedDistance
+    const double radial = std::hypot(local.x(), local.y());
     axes = 2;
     excess << radial - half.x(), std::abs(local.z()) - half.z(), 0.0;
     directions[0] = radial > 0 ? Eigen::Vector3d(local.x() / radial, local.y() / radial, 0)

@@ -58,9 +58,7 @@ struct FieldSolid {
   /// function of the point, as the solid is convex.
   double localSignedDistance(const Eigen::Vector3d& local) const {
     if (type == Type::Cylinder) {
-      // Not std::hypot: its guard against overflow, which coordinates within
-      // Scene::kMaxLength never reach, made it 9 % of a tabletop solve.
-      const Eigen::Vector2d excess(local.head<2>().norm() - half.x(),
+      const Eigen::Vector2d excess(std::hypot(local.x(), local.y()) - half.x(),
                                    std::abs(local.z()) - half.z());
       return excess.cwiseMax(0.0).norm() + std::min(excess.maxCoeff(), 0.0);
     }
