@@ -48,8 +48,13 @@ class GuidedMppi : public Controller {
     double progress = 0.05;       ///< rad the target distance must fall per window
     double resolution = 0.05;     ///< rad between the exact checks of a guide's segment
     double waypointRadius = 0.1;  ///< rad
-    double planSeconds = 1.0;     ///< time limit of one plan
-    int shortcuts = 100;          ///< shortcut attempts between random points of a guide
+    /// Time limit (s) of one plan. Where the bodies close the way, the plan
+    /// runs to it before the judge's fallback: 0.3 s, chosen on seed 2's
+    /// problem families (tables within 1 s: 87-89 % at 1 s, 90-91 % at 0.5,
+    /// 94-95 % at 0.3; solved in 5 s 99, 100, 98-99 %; shelves and boxes the
+    /// same), and measured on seed 1's (README, "Problem families").
+    double planSeconds = 0.3;
+    int shortcuts = 100;  ///< shortcut attempts between random points of a guide
     /// A guide's states must also be outside the fields' own bodies
     /// (DistanceField::collisionDepth 0, or no lower than at the guide's
     /// start): the controller's barrier keeps it there, so a guide that
