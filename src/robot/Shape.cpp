@@ -105,11 +105,7 @@ double Capsule::roundedSignedDistance(const Eigen::Vector3d& p, Eigen::Vector3d*
     return -depth - radius;
   }
   if (s > 0.0) nearest += std::min(s, disc) / s * radial;
-  const Eigen::Vector3d away = p - nearest;
-  const double d = away.norm();
-  if (core) *core = nearest;
-  if (normal) *normal = d > 0.0 ? Eigen::Vector3d(away / d) : Eigen::Vector3d::Zero();
-  return d - radius;
+  return distanceFrom(p, nearest, core, normal);
 }
 
 double Capsule::support(const Eigen::Vector3d& direction) const {

@@ -68,11 +68,7 @@ struct Capsule {
     const Eigen::Vector3d ab = b - a;
     const double len2 = ab.squaredNorm();
     const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    const Eigen::Vector3d nearest = a + t * ab, away = p - nearest;
-    const double d = away.norm();
-    if (core) *core = nearest;
-    if (normal) *normal = d > 0.0 ? Eigen::Vector3d(away / d) : Eigen::Vector3d::Zero();
-    return d - radius;
+    return distanceFrom(p, a + t * ab, core, normal);
   }
   /// Radius of the capsule on the same segment that holds this body: for
   /// pairs of bodies and for solids, which the fields see by their segments.
@@ -93,6 +89,16 @@ struct Capsule {
  private:
   double roundedSignedDistance(const Eigen::Vector3d& p, Eigen::Vector3d* core,
                                Eigen::Vector3d* normal) const;
+  /// signedDistance() of a p outside the core, given the core's point
+  /// `nearest` to it.
+  double distanceFrom(const Eigen::Vector3d& p, const Eigen::Vector3d& nearest,
+                      Eigen::Vector3d* core, Eigen::Vector3d* normal) const {
+    const Eigen::Vector3d away = p - nearest;
+    const double d = away.norm();
+    if (core) *core = nearest;
+    if (normal) *normal = d > 0.0 ? Eigen::Vector3d(away / d) : Eigen::Vector3d::Zero();
+    return d - radius;
+  }
 };
 
 /// A convex solid as the planes of its faces, x inside when n . x <= d for
