@@ -107,7 +107,10 @@ std::unique_ptr<Controller> makeController(const std::string& method, const Setu
   if (const OneStepVariant v = oneStepVariant(method); v.known) {
     OneStepMppi::Parameters p =
         v.paper ? pandaOneStep(1.0, 0.0) : pandaOneStep(s.temperature, s.covarianceFloor);
-    if (v.safe) p.safetyRate = s.extensions.safetyRate;
+    if (v.safe) {
+      p.safetyRate = s.extensions.safetyRate;
+      p.safetyMargin = s.extensions.safetyMargin;
+    }
     if (v.escape) p.escapeWindow = s.extensions.escapeWindow;
     if (v.arrive) p.goalGain = s.extensions.goalGain;
     if (v.guided) {  // the guide's planner has a checker of its own, like OMPL's in ompl_bench
@@ -202,6 +205,9 @@ int main(int argc, char** argv) {
       "safety-rate",
       po::value(&setup.extensions.safetyRate)->default_value(setup.extensions.safetyRate),
       "kappa (1/s) of the barrier of the _safe methods")(
+      "safety-margin",
+      po::value(&setup.extensions.safetyMargin)->default_value(setup.extensions.safetyMargin),
+      "field value (rad) below which a ball or pair is in the barrier of the _safe methods")(
       "escape-window",
       po::value(&setup.extensions.escapeWindow)->default_value(setup.extensions.escapeWindow),
       "steps of the progress window and of an escape, _escape methods")(

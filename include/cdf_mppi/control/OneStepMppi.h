@@ -48,7 +48,16 @@ class OneStepMppi : public Controller {
     /// be reached: that field's distance is lowered to half the goal's
     /// clearance. It costs these extra field queries. 0: off, the paper.
     double safetyRate = 0.0;
-    double safetyMargin = 0.2;     ///< rad
+    /// Field value (rad) below which a ball or pair is in the barrier. A
+    /// term above it is not constrained this step, and the mean's step moves
+    /// the arm at most maxVelocity dt sqrt(n) (the field is 1-Lipschitz), so
+    /// the margin must exceed safetyDistance by that much for the next step
+    /// to find the term still outside the distance: 0.091 rad for the Panda
+    /// at 2.7 rad/s. Every term in the barrier costs a full field search
+    /// each step (DistanceField::trackWithin). 0.15, chosen on seed 2's
+    /// problem families against 0.2, 0.12 and 0.1 (README, Speed, "The
+    /// barrier's margin").
+    double safetyMargin = 0.15;
     double safetyDistance = 0.02;  ///< rad
     /// Beyond the paper: a reactive controller deadlocks where the goal lies
     /// straight behind an obstacle and the goal and obstacle angles balance
