@@ -53,10 +53,10 @@ class OneStepMppi : public Controller {
     /// the arm at most maxVelocity dt sqrt(n) (the field is 1-Lipschitz), so
     /// the margin must exceed safetyDistance by that much for the next step
     /// to find the term still outside the distance: 0.091 rad for the Panda
-    /// at 2.7 rad/s. Every term in the barrier costs a full field search
-    /// each step (DistanceField::trackWithin). 0.15, chosen on seed 2's
-    /// problem families against 0.2, 0.12 and 0.1 (README, Speed, "The
-    /// barrier's margin").
+    /// at 2.7 rad/s. A term in the barrier costs a full search each step
+    /// where the step's track() did not make one (DistanceField::trackWithin).
+    /// 0.15, chosen on seed 2's problem families against 0.2, 0.12 and 0.1
+    /// (README, Speed, "The barrier's margin").
     double safetyMargin = 0.15;
     double safetyDistance = 0.02;  ///< rad
     /// Beyond the paper: a reactive controller deadlocks where the goal lies
