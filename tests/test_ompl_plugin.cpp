@@ -346,6 +346,51 @@ TEST(OmplCdfMppiPlanner, ReportsAMisconfigurationInsteadOfThrowing) {
   EXPECT_NE(given->solve(1.0), ob::PlannerStatus::ABORT);
 }
 
+/// OMPL's messages of one level, captured while it lives.
+class CapturedMessages : public ::ompl::msg::OutputHandler {
+ public:
+  explicit CapturedMessages(::ompl::msg::LogLevel level)
+      : level_(level), before_(::ompl::msg::getLogLevel()) {
+    ::ompl::msg::useOutputHandler(this);
+    ::ompl::msg::setLogLevel(level);
+  }
+  ~CapturedMessages() override {
+    ::ompl::msg::restorePreviousOutputHandler();
+    ::ompl::msg::setLogLevel(before_);
+  }
+  void log(const std::string& text, ::ompl::msg::LogLevel level, const char*, int) override {
+    if (level == level_) text_ += text + "\n";
+  }
+  const std::string& text() const { return text_; }
+
+ private:
+  ::ompl::msg::LogLevel level_, before_;
+  std::string text_;
+};
+
+TEST(OmplCdfMppiPlanner, WarnsOfABarrierMarginThatOneStepCanCross) {
+  const co::Problem problem = twoLinkPaperProblem();
+  const auto setUp = [&](const std::string& margin) {
+    auto planner = co::makePlanner("CDF-MPPI+safe", problem);
+    planner->setProblemDefinition(problem.setup->getProblemDefinition());
+    if (!margin.empty()) {
+      EXPECT_TRUE(planner->params().setParam("safety_margin", margin));
+    }
+    const CapturedMessages warnings(::ompl::msg::LOG_WARN);
+    planner->setup();
+    return warnings.text();
+  };
+  EXPECT_EQ(setUp("").find("safety_margin"), std::string::npos) << setUp("");
+  // The two-link arm's longest step: 3 rad/s x 0.01 s x sqrt(2) = 0.042 rad,
+  // which 0.05 does not leave above the barrier's 0.02 rad.
+  const std::string warned = setUp("0.05");
+  EXPECT_NE(warned.find("safety_margin 0.05 rad is less than safety_distance 0.02 rad plus the "
+                        "longest step 0.0424264 rad"),
+            std::string::npos)
+      << warned;
+  EXPECT_EQ(setUp("0.07").find("safety_margin"), std::string::npos) << setUp("0.07");
+}
+
 // ---------------------------------------------------------- validity checker
 
 TEST(OmplCdfStateValidityChecker, AgreesWithTheExactCheckerAndRejectsNanAndOutOfBounds) {

@@ -118,7 +118,22 @@ void CdfMppiPlanner::setSettings(const Settings& settings) {
 void CdfMppiPlanner::setup() {
   ob::Planner::setup();
   buildController();
-  if (!controller_) OMPL_ERROR("%s: %s", getName().c_str(), configurationError_.c_str());
+  if (!controller_) {
+    OMPL_ERROR("%s: %s", getName().c_str(), configurationError_.c_str());
+    return;
+  }
+  warnOfAShortBarrierMargin();
+}
+
+void CdfMppiPlanner::warnOfAShortBarrierMargin() const {
+  const OneStepMppi::Parameters& p = parameters_;
+  const double step = OneStepMppi::longestStep(p, joints_->lower().size());
+  if (p.safetyRate <= 0 || p.safetyMargin >= p.safetyDistance + step) return;
+  OMPL_WARN(
+      "%s: safety_margin %g rad is less than safety_distance %g rad plus the longest step %g rad "
+      "(max_velocity x time_step x sqrt(joints)): a ball can come inside the barrier's distance "
+      "before the barrier holds it",
+      getName().c_str(), p.safetyMargin, p.safetyDistance, step);
 }
 
 DistanceFields CdfMppiPlanner::fields() const {

@@ -49,6 +49,10 @@ const ParameterTable<OneStepMppi::Parameters>& OneStepMppi::parameterTable() {
   return table;
 }
 
+double OneStepMppi::longestStep(const Parameters& p, Eigen::Index dof) {
+  return p.maxVelocity * p.timeStep * std::sqrt(static_cast<double>(dof));
+}
+
 void OneStepMppi::validate(const Parameters& p) {
   validateParameters(parameterTable(), p, "MPPI");
 }

@@ -50,7 +50,7 @@ class OneStepMppi : public Controller {
     double safetyRate = 0.0;
     /// Field value (rad) below which a ball or pair is in the barrier. A
     /// term above it is not constrained this step, and the mean's step moves
-    /// the arm at most maxVelocity dt sqrt(n) (the field is 1-Lipschitz), so
+    /// the arm at most longestStep() (the field is 1-Lipschitz), so
     /// the margin must exceed safetyDistance by that much for the next step
     /// to find the term still outside the distance: 0.091 rad for the Panda
     /// at 2.7 rad/s. A term in the barrier costs a full search each step
@@ -112,6 +112,10 @@ class OneStepMppi : public Controller {
   /// at or above the obstacle term's switch, possibly only a bound there.
   const FieldValue& lastField() const { return values_.front(); }
 
+  /// The longest joint-space step of the policy's mean, whose joints stay
+  /// within +-maxVelocity: maxVelocity dt sqrt(dof) (rad). The barrier's
+  /// margin should exceed safetyDistance by at least this.
+  static double longestStep(const Parameters& parameters, Eigen::Index dof);
   /// Every knob of Parameters with its name and valid range.
   static const ParameterTable<Parameters>& parameterTable();
   /// Throws Error naming the first invalid parameter.

@@ -127,6 +127,10 @@ class CdfMppiPlanner : public ::ompl::base::Planner {
   /// Builds the controller; on failure leaves it null and the reason in
   /// configurationError_.
   void buildController();
+  /// Warns where the barrier's margin does not cover one step of the arm
+  /// (OneStepMppi::Parameters::safetyMargin): a ball could then come inside
+  /// the barrier's distance before the barrier holds it.
+  void warnOfAShortBarrierMargin() const;
   /// The episode driver for this query's goal tolerance.
   void makeDriver();
   QueryKey queryKey() const;
