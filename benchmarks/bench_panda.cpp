@@ -39,6 +39,7 @@ struct Setup {
   double covarianceFloor = 1e-3;
   OneStepMppi::Parameters extensions = cdf_mppi::planning::withExtensions({});  // their values
   int refreshSteps = 10;
+  double giveUpMargin = ContactLibraryCdf::Options().giveUpMargin;
 };
 
 /// Table `tab:hyper7d`, "Ours", with the given temperature and covariance
@@ -89,6 +90,7 @@ DistanceFields fieldsFor(const std::string& method, const Setup& s, const Scene&
       b.radius = 0.0;
   ContactLibraryCdf::Options options;
   options.refreshSteps = s.refreshSteps;
+  options.giveUpMargin = s.giveUpMargin;
   ContactLibraryCdf::Options self = options;
   self.selfPairs = s.selfPairs;
   return {std::make_shared<ContactLibraryCdf>(s.robot, s.library, balls, options),
@@ -215,6 +217,8 @@ int main(int argc, char** argv) {
       "k (1/s) of the speed cap k |q_f - q| of the _arrive methods")(
       "refresh-steps", po::value(&setup.refreshSteps)->default_value(10),
       "queries between full searches of a remembered contact (0: always full)")(
+      "give-up-margin", po::value(&setup.giveUpMargin)->default_value(setup.giveUpMargin),
+      "rad past what a field query needs at which a projection from q stops (inf: never)")(
       "max-steps", po::value(&options.maxSteps)->default_value(1000), "step limit per trial")(
       "library", po::value(&libraryPath)->default_value("cache/panda_full.cdflib"),
       "contact library (built there if missing or stale)")(

@@ -982,3 +982,67 @@ TEST(ContactLibraryCdf, TrackBelowGivesTracksValueBelowTheCapAndABoundAbove) {
   EXPECT_GT(below, 20);
   EXPECT_GT(bounded, 20);
 }
+
+// A projection from the query moves outwards to the contact set: told that
+// no contact beyond some distance is wanted, it stops there, and what it
+// returns is never nearer than what it finds in full.
+TEST(ContactSet, AProjectionFromTheQueryGivesUpBeyondWhatItIsAskedFor) {
+  const Arm& arm = panda();
+  const ContactSet contacts(*arm.robot);
+  ContactSet::Workspace ws;
+  std::mt19937 rng(43);
+  const int hand = contacts.bodyCount() - 1;
+  const int n = contacts.dimension(hand);
+  const double inf = std::numeric_limits<double>::infinity();
+  int far = 0, fullIterations = 0, shortIterations = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const Sphere point = pointNearTheArm(*arm.robot, rng, 0.3);
+    const ContactSet::Vector q = test::randomConfiguration(*arm.robot, rng).head(n);
+    const ContactSet::Condition c{&point, hand};
+    const ContactSet::Projection full = contacts.project(q, q, c, ws, 25, 1e-9);
+    const ContactSet::Projection unbounded =
+        contacts.project(q, q, c, ws, 25, 1e-9, ContactSet::kMaxStep, nullptr, inf);
+    ASSERT_EQ(unbounded.converged, full.converged);
+    ASSERT_EQ(unbounded.distance, full.distance);
+    ASSERT_EQ(unbounded.iterations, full.iterations);
+    if (!full.converged || full.distance < 0.2) continue;
+    const ContactSet::Projection cut =
+        contacts.project(q, q, c, ws, 25, 1e-9, ContactSet::kMaxStep, nullptr, full.distance / 2);
+    ++far;
+    fullIterations += full.iterations;
+    shortIterations += cut.iterations;
+    ASSERT_LE(cut.iterations, full.iterations) << "trial " << trial;
+    if (cut.converged) {
+      ASSERT_GE(cut.distance, full.distance) << "trial " << trial;
+    }
+  }
+  std::printf("%d projections 0.2 rad or more: %d iterations in full, %d giving up halfway\n", far,
+              fullIterations, shortIterations);
+  EXPECT_GT(far, 20);
+  EXPECT_LT(shortIterations, 0.6 * fullIterations);
+}
+
+// The field gives up projections from q past what a query needs
+// (Options::giveUpMargin): nearest() finds the value and the term it finds
+// without giving up.
+TEST(ContactLibraryCdf, GivingUpFarProjectionsKeepsTheNearestValue) {
+  const Arm& arm = panda();
+  std::mt19937 rng(47);
+  std::vector<Sphere> balls;
+  for (int k = 0; k < 40; ++k)
+    balls.push_back(pointNearTheArm(*arm.robot, rng, 0.3));
+  ContactLibraryCdf::Options never;
+  never.giveUpMargin = std::numeric_limits<double>::infinity();
+  const ContactLibraryCdf field(arm.robot, arm.library, balls);
+  const ContactLibraryCdf plain(arm.robot, arm.library, balls, never);
+  FieldWorkspace wf = field.makeWorkspace(), wp = plain.makeWorkspace();
+  FieldValue a, b;
+  for (int trial = 0; trial < 300; ++trial) {
+    const Eigen::VectorXd q = test::randomConfiguration(*arm.robot, rng);
+    field.nearest(q, wf, a);
+    plain.nearest(q, wp, b);
+    ASSERT_EQ(a.distance, b.distance) << "trial " << trial;
+    ASSERT_EQ(a.obstacle, b.obstacle) << "trial " << trial;
+    ASSERT_EQ(a.gradient, b.gradient) << "trial " << trial;
+  }
+}

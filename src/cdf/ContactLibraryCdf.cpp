@@ -41,10 +41,10 @@ ContactLibraryCdf::ContactLibraryCdf(std::shared_ptr<const RobotModel> robot,
     throw Error("ContactLibraryCdf: the contact library was built for another robot than '" +
                 robot_->name() + "'");
   if (options_.libraryStarts < 0 || options_.iterations < 1 || !(options_.tolerance > 0) ||
-      options_.refreshSteps < 0 || !(options_.cellSize > 0))
+      options_.refreshSteps < 0 || !(options_.cellSize > 0) || !(options_.giveUpMargin >= 0))
     throw Error(
         "ContactLibraryCdf: libraryStarts >= 0, iterations >= 1, tolerance > 0, "
-        "refreshSteps >= 0 and cellSize > 0 needed");
+        "refreshSteps >= 0, cellSize > 0 and giveUpMargin >= 0 needed");
   for (const Sphere& s : this->obstacles())
     if (!s.centre.allFinite() || !(s.radius >= 0))
       throw Error("ContactLibraryCdf: an obstacle ball has a non-finite centre or negative radius");
@@ -205,11 +205,11 @@ void ContactLibraryCdf::conditionStarts(const Eigen::VectorXd& q, const ContactS
 
 void ContactLibraryCdf::considerStart(const Eigen::VectorXd& q, std::size_t i, int b,
                                       const ContactSet::Vector& start, int iterations,
-                                      const ContactSet::Matrix* model, FieldWorkspace& ws,
-                                      Found& best, Found* own) const {
+                                      const ContactSet::Matrix* model, double giveUpBeyond,
+                                      FieldWorkspace& ws, Found& best, Found* own) const {
   const ContactSet::Projection p =
       contacts_.project(q.head(contacts_.dimension(b)), start, condition(i, b), ws.robot,
-                        iterations, options_.tolerance, ContactSet::kMaxStep, model);
+                        iterations, options_.tolerance, ContactSet::kMaxStep, model, giveUpBeyond);
   if (!p.converged) return;
   if (own && p.distance < own->distance) *own = {p.distance, b, p.q};
   if (p.distance < best.distance) {
@@ -219,22 +219,30 @@ void ContactLibraryCdf::considerStart(const Eigen::VectorXd& q, std::size_t i, i
 }
 
 void ContactLibraryCdf::searchBody(const Eigen::VectorXd& q, std::size_t i, int b, int stored,
-                                   int iterations, FieldWorkspace& ws, Found& best,
+                                   int iterations, double relevant, FieldWorkspace& ws, Found& best,
                                    Found* own) const {
   conditionStarts(q, condition(i, b), stored, ws, ws.starts);
-  for (const ContactSet::Vector& start : ws.starts)
-    considerStart(q, i, b, start, iterations, nullptr, ws, best, own);
+  // The first start is q itself, whose iterates move outwards to the set:
+  // one still off it past what the caller needs is not worth following
+  // (Options::giveUpMargin; traced on Panda scenario 2, 10 trials of
+  // cdf_mppi and of _safe_spheres: 0.1 rad gives up 267 000 of 335 000
+  // such projections, none of which would have ended within the distance
+  // needed; 0 rad, 1 041 that would). The stored starts lie on or near the
+  // set and come towards q: they run in full.
+  for (std::size_t k = 0; k < ws.starts.size(); ++k)
+    considerStart(q, i, b, ws.starts[k], iterations, nullptr,
+                  k == 0 ? relevant + options_.giveUpMargin : kInf, ws, best, own);
 }
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchObstacle(const Eigen::VectorXd& q, std::size_t i,
                                                            const double* clearances, double bound,
-                                                           const Found* warm,
+                                                           double relevant, const Found* warm,
                                                            const ContactSet::Matrix* model,
                                                            FieldWorkspace& ws) const {
   const int bodies = contacts_.bodyCount();
   Found best;
   if (warm && warm->body >= 0)
-    considerStart(q, i, warm->body, warm->contact, options_.iterations, model, ws, best);
+    considerStart(q, i, warm->body, warm->contact, options_.iterations, model, kInf, ws, best);
   // Bodies in order of their lower bound; stop once it exceeds the best found.
   std::pair<double, int> order[ContactSet::kMax];
   for (int b = 0; b < bodies; ++b)
@@ -259,7 +267,7 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchObstacle(const Eigen::VectorXd
         ws.bodySearched[b] = true;
         own = &(ws.bodyFound[b] = Found());
       }
-      searchBody(q, i, b, stored, iterations, ws, best, own);
+      searchBody(q, i, b, stored, iterations, relevant, ws, best, own);
     }
     if (pruned) break;
   }
@@ -306,23 +314,26 @@ ContactLibraryCdf::Found ContactLibraryCdf::insideBody(const Eigen::VectorXd& q,
 }
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchPair(const Eigen::VectorXd& q, std::size_t k,
-                                                       double clearance, const Found* warm,
+                                                       double clearance, double relevant,
+                                                       const Found* warm,
                                                        const ContactSet::Matrix* model,
                                                        FieldWorkspace& ws) const {
   const ContactSet::Condition condition{nullptr, static_cast<int>(k)};
   const ContactSet::Vector query = q.head(contacts_.dimension(condition));
   Found best;
-  const auto consider = [&](const ContactSet::Vector& start, const ContactSet::Matrix* startModel) {
+  const auto consider = [&](const ContactSet::Vector& start, const ContactSet::Matrix* startModel,
+                            double giveUpBeyond) {
     const ContactSet::Projection p =
         contacts_.project(query, start, condition, ws.robot, options_.iterations,
-                          options_.tolerance, ContactSet::kMaxStep, startModel);
+                          options_.tolerance, ContactSet::kMaxStep, startModel, giveUpBeyond);
     if (p.converged && p.distance < std::abs(best.distance)) {
       best = {clearance > 0 ? p.distance : -p.distance, 0, p.q};
       ws.foundModel = p.model;
     }
   };
-  if (warm && warm->body >= 0) consider(warm->contact, model);
-  consider(query, nullptr);
+  if (warm && warm->body >= 0) consider(warm->contact, model, kInf);
+  // From q, as searchBody's first start; a q in collision leaves inwards.
+  consider(query, nullptr, clearance > 0 ? relevant + options_.giveUpMargin : kInf);
   if (best.body < 0)  // no contact found from q: what is certain is the speed bound
     best.distance = clearance / contacts_.body(contacts_.selfPairs()[k].distal).speedBound;
   return best;
@@ -453,17 +464,18 @@ bool ContactLibraryCdf::takeTerm(FieldWorkspace& ws, std::pair<double, int>& ter
 }
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchTerm(const Eigen::VectorXd& q, std::size_t term,
-                                                       bool inside, double bound, const Found* warm,
+                                                       bool inside, double bound, double relevant,
+                                                       const Found* warm,
                                                        const ContactSet::Matrix* model,
                                                        FieldWorkspace& ws) const {
   const int bodies = contacts_.bodyCount();
   const std::size_t terms = obstacleTerms();
   if (term >= terms)
-    return searchPair(q, term - terms, ws.clearances[terms * bodies + (term - terms)], warm, model,
-                      ws);
+    return searchPair(q, term - terms, ws.clearances[terms * bodies + (term - terms)], relevant,
+                      warm, model, ws);
   const double* clearances = ws.clearances.data() + term * bodies;
   return inside ? searchInside(q, term, clearances, ws)
-                : searchObstacle(q, term, clearances, bound, warm, model, ws);
+                : searchObstacle(q, term, clearances, bound, relevant, warm, model, ws);
 }
 
 void ContactLibraryCdf::evaluateTerm(const Eigen::VectorXd& q, std::size_t term, FieldWorkspace& ws,
@@ -479,7 +491,7 @@ void ContactLibraryCdf::evaluateTerm(const Eigen::VectorXd& q, std::size_t term,
   } else {
     pairBound(term - obstacleTerms(), ws);
   }
-  report(q, term, searchTerm(q, term, inside, kInf, nullptr, nullptr, ws), ws, out);
+  report(q, term, searchTerm(q, term, inside, kInf, kInf, nullptr, nullptr, ws), ws, out);
 }
 
 void ContactLibraryCdf::evaluate(const Eigen::VectorXd& q, std::size_t obstacle, FieldWorkspace& ws,
@@ -523,7 +535,7 @@ double ContactLibraryCdf::rememberedBound(const Eigen::VectorXd& q, std::size_t 
 
 ContactLibraryCdf::Found ContactLibraryCdf::searchRemembered(const Eigen::VectorXd& q,
                                                              std::size_t term, bool inside,
-                                                             double bound,
+                                                             double bound, double relevant,
                                                              FieldWorkspace& ws) const {
   FieldWorkspace::Remembered& m = ws.remembered[term];
   // Counted in queries, not in the term's own searches: a term the queries
@@ -538,7 +550,7 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchRemembered(const Eigen::Vector
   // A warm-only projection that failed would fail again as the full
   // search's warm start (the same start, model and iterations): leave it out.
   if (!warmOnly || found.body < 0)
-    found = searchTerm(q, term, inside, bound, warmOnly ? nullptr : warm, model, ws);
+    found = searchTerm(q, term, inside, bound, relevant, warmOnly ? nullptr : warm, model, ws);
   m.valid = !inside && found.body >= 0 && found.complete;
   m.contact = !inside && found.body >= 0;
   if (m.contact) m.model = ws.models.store(static_cast<int>(term), m.model, ws.foundModel);
@@ -581,8 +593,10 @@ void ContactLibraryCdf::search(const Eigen::VectorXd& q, FieldWorkspace& ws, boo
       out.obstacle = out.solid = out.selfPair = out.link = -1;
       return;
     }
-    const Found found = remember ? searchRemembered(q, term, inside, best.distance, ws)
-                                 : searchTerm(q, term, inside, best.distance, nullptr, nullptr, ws);
+    const double relevant = std::min(best.distance, cap);
+    const Found found =
+        remember ? searchRemembered(q, term, inside, best.distance, relevant, ws)
+                 : searchTerm(q, term, inside, best.distance, relevant, nullptr, nullptr, ws);
     if (found.body < 0) {
       if (found.distance < boundOnly.distance) boundOnly = found, boundTerm = term;
     } else if (found.distance < best.distance) {
@@ -627,7 +641,7 @@ void ContactLibraryCdf::searchWithin(const Eigen::VectorXd& q, double radius, Fi
     if (remember && !termInside && m.valid && m.q == q && m.searchedAt == ws.queries) {
       found = m.found;  // track() searched every body at this q
     } else {
-      found = searchTerm(q, term, termInside, radius, nullptr, nullptr, ws);
+      found = searchTerm(q, term, termInside, radius, radius, nullptr, nullptr, ws);
       searched = !termInside;
     }
     if (found.body < 0 || !(found.distance < radius)) continue;
@@ -650,7 +664,7 @@ void ContactLibraryCdf::otherBodiesWithin(const Eigen::VectorXd& q, std::size_t 
     else if (searched && ws.bodySearched[b])
       found = ws.bodyFound[b];
     else
-      searchBody(q, term, b, options_.libraryStarts, options_.iterations, ws, found);
+      searchBody(q, term, b, options_.libraryStarts, options_.iterations, radius, ws, found);
     if (found.body < 0 || !(found.distance < radius)) continue;
     report(q, term, found, ws, appendRecycled(out, ws.spareValues));
   }
@@ -737,7 +751,7 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspac
     const double g = contacts_.pairClearance(static_cast<int>(k), ws.placed);
     radius = std::min(radius, g / speed);
     if (g > 0) continue;
-    depth = std::min(depth, searchPair(q, k, g, nullptr, nullptr, ws).distance);
+    depth = std::min(depth, searchPair(q, k, g, kInf, nullptr, nullptr, ws).distance);
   }
   if (certified) *certified = depth < 0 ? 0.0 : std::max(0.0, radius);
   return depth;

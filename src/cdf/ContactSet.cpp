@@ -418,7 +418,7 @@ void ContactSet::sqpStep(const Vector& query, double g, int n, const Vector& low
 ContactSet::Projection ContactSet::project(const Vector& query, const Vector& start,
                                            const Condition& condition, Workspace& ws,
                                            int iterations, double tolerance, double maxStep,
-                                           const Matrix* model) const {
+                                           const Matrix* model, double giveUpBeyond) const {
   const int n = dimension(condition);
   const Vector lower = lower_.head(n), upper = upper_.head(n);
   Projection result;
@@ -472,6 +472,7 @@ ContactSet::Projection ContactSet::project(const Vector& query, const Vector& st
       if (std::abs(g) < tolerance && length < 1e-10) break;  // a local nearest point
       ws.direction = ws.step;
       meritHere = merit(ws.x, g, scale);
+      if (std::abs(g) >= tolerance && (query - ws.x).norm() >= giveUpBeyond) break;
     }
     rejected = false;
     if (length > radius) ws.step *= radius / length;

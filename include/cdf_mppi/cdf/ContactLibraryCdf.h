@@ -42,6 +42,12 @@ class ContactLibraryCdf : public DistanceField {
     int libraryStarts = 1;    ///< stored configurations refined per body
     int iterations = 25;      ///< SQP iterations per projection
     double tolerance = 1e-7;  ///< |clearance| (m) that counts as contact
+    /// A projection from q itself gives up once an iterate still off the
+    /// contact set is this much (rad) farther from q than any distance the
+    /// query needs (the best value so far, trackBelow's cap, within's
+    /// radius): such a projection moves outwards from q and comes back
+    /// seldom if ever (ContactLibraryCdf.cpp, considerStart).
+    double giveUpMargin = 0.1;
     /// Link pairs whose contact is a self-collision
     /// (CollisionChecker::selfCollisionPairs): the robot as its own
     /// obstacle, as the paper asks. Each is projected from q itself.
@@ -181,11 +187,15 @@ class ContactLibraryCdf : public DistanceField {
   /// Any term; reads the clearances obstacleBound or pairBound left in ws.
   /// `warm`: a remembered contact to start from too, with its projection's
   /// model where still kept; the contact's model goes to ws.foundModel.
+  /// `bound`: bodies whose lower bound reaches it are not searched (the
+  /// result then incomplete); `relevant`: the distance beyond which the
+  /// caller needs no contact (Options::giveUpMargin).
   Found searchTerm(const Eigen::VectorXd& q, std::size_t term, bool inside, double bound,
-                   const Found* warm, const ContactSet::Matrix* model, FieldWorkspace& ws) const;
+                   double relevant, const Found* warm, const ContactSet::Matrix* model,
+                   FieldWorkspace& ws) const;
   Found searchObstacle(const Eigen::VectorXd& q, std::size_t i, const double* clearances,
-                       double bound, const Found* warm, const ContactSet::Matrix* model,
-                       FieldWorkspace& ws) const;
+                       double bound, double relevant, const Found* warm,
+                       const ContactSet::Matrix* model, FieldWorkspace& ws) const;
   Found searchInside(const Eigen::VectorXd& q, std::size_t i, const double* clearances,
                      FieldWorkspace& ws) const;
   /// Obstacle term i's contact set of body b (inside it) nearest q: the
@@ -193,22 +203,24 @@ class ContactLibraryCdf : public DistanceField {
   Found insideBody(const Eigen::VectorXd& q, std::size_t i, int b, FieldWorkspace& ws) const;
   /// Projects q onto body b's contact set with obstacle term i from `start`,
   /// keeping the result in `best` (and its model in ws.foundModel) if nearer,
-  /// and in `own` (the body's own best) if nearer that.
+  /// and in `own` (the body's own best) if nearer that. `giveUpBeyond`: as
+  /// ContactSet::project's.
   void considerStart(const Eigen::VectorXd& q, std::size_t i, int b,
                      const ContactSet::Vector& start, int iterations,
-                     const ContactSet::Matrix* model, FieldWorkspace& ws, Found& best,
-                     Found* own = nullptr) const;
-  /// considerStart() from q and `stored` of the library's starts for body b.
+                     const ContactSet::Matrix* model, double giveUpBeyond, FieldWorkspace& ws,
+                     Found& best, Found* own = nullptr) const;
+  /// considerStart() from q (giving up past `relevant` and the margin) and
+  /// from `stored` of the library's starts for body b.
   void searchBody(const Eigen::VectorXd& q, std::size_t i, int b, int stored, int iterations,
-                  FieldWorkspace& ws, Found& best, Found* own = nullptr) const;
+                  double relevant, FieldWorkspace& ws, Found& best, Found* own = nullptr) const;
   /// trackWithin()'s contacts of obstacle term `term` with its bodies other
   /// than the nearest (`nearest`), those within `radius`. `searched`: the
   /// term's contact came from searchObstacle() at q, whose per-body results
   /// (ws.bodySearched, ws.bodyFound) are taken rather than searched again.
   void otherBodiesWithin(const Eigen::VectorXd& q, std::size_t term, double radius, int nearest,
                          bool searched, FieldWorkspace& ws, std::vector<FieldValue>& out) const;
-  Found searchPair(const Eigen::VectorXd& q, std::size_t k, double clearance, const Found* warm,
-                   const ContactSet::Matrix* model, FieldWorkspace& ws) const;
+  Found searchPair(const Eigen::VectorXd& q, std::size_t k, double clearance, double relevant,
+                   const Found* warm, const ContactSet::Matrix* model, FieldWorkspace& ws) const;
   /// within() and trackWithin().
   void searchWithin(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws, bool remember,
                     std::vector<FieldValue>& out) const;
@@ -219,7 +231,7 @@ class ContactLibraryCdf : public DistanceField {
   /// searchTerm() from the term's remembered contact (alone while it is
   /// fresh and q free), remembering what it finds.
   Found searchRemembered(const Eigen::VectorXd& q, std::size_t term, bool inside, double bound,
-                         FieldWorkspace& ws) const;
+                         double relevant, FieldWorkspace& ws) const;
   /// The remembered contact alone, projected for q (free terms only).
   Found searchWarm(const Eigen::VectorXd& q, std::size_t term, const Found& warm,
                    const ContactSet::Matrix* model, FieldWorkspace& ws) const;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 
 #include "cdf_mppi/cdf/CapsuleModel.h"
@@ -136,10 +137,14 @@ class ContactSet {
   /// set, starting from `start` with the identity as the model of the
   /// curvature, or with `model` (an earlier Projection's, of as many
   /// coordinates) where given. Any converged result lies on the set, so its
-  /// distance bounds the field from above.
+  /// distance bounds the field from above. It gives up, unconverged, at an
+  /// iterate off the set `giveUpBeyond` or more from the query: a caller
+  /// that needs no contact so far away, projecting from the query itself,
+  /// whose iterates move outwards to the set.
   Projection project(const Vector& query, const Vector& start, const Condition& c, Workspace& ws,
                      int iterations = 30, double tolerance = 1e-9, double maxStep = kMaxStep,
-                     const Matrix* model = nullptr) const;
+                     const Matrix* model = nullptr,
+                     double giveUpBeyond = std::numeric_limits<double>::infinity()) const;
   Projection project(const Vector& query, const Vector& start, const Sphere& ball, int b,
                      Workspace& ws, int iterations = 30, double tolerance = 1e-9,
                      double maxStep = kMaxStep) const {
