@@ -56,6 +56,15 @@ Sphere pointNearTheArm(const RobotModel& robot, std::mt19937& rng, double offset
           0.0, 0};
 }
 
+/// `count` of pointNearTheArm(), drawn in turn.
+std::vector<Sphere> pointsNearTheArm(const RobotModel& robot, std::mt19937& rng, int count,
+                                     double offset) {
+  std::vector<Sphere> points;
+  for (int k = 0; k < count; ++k)
+    points.push_back(pointNearTheArm(robot, rng, offset));
+  return points;
+}
+
 /// What a walk along a segment saw: steps that entered the field's bodies,
 /// and steps the exact checker judged in collision.
 struct Walk {
@@ -328,9 +337,7 @@ TEST(ContactLibraryCdf, RejectsALibraryOfAnotherRobot) {
 TEST(ContactLibraryCdf, AWorkspaceHoldsTheCallersStateAlone) {
   const Arm& arm = panda();
   std::mt19937 rng(11);
-  std::vector<Sphere> points;
-  for (int k = 0; k < 20; ++k)
-    points.push_back(pointNearTheArm(*arm.robot, rng, 0.15));
+  const std::vector<Sphere> points = pointsNearTheArm(*arm.robot, rng, 20, 0.15);
   const ContactLibraryCdf field(arm.robot, arm.library, points);
   FieldWorkspace used = field.makeWorkspace();
   FieldValue reused, tracked;
@@ -401,8 +408,8 @@ TEST(ContactLibraryCdf, CellsGiveTheAnswersOfVisitingEveryBall) {
   ]})",
                              "inline");
   std::vector<Sphere> balls = scene.spheres(0.04, Scene::kMaxSpheres, fieldReach(*arm.robot));
-  for (int k = 0; k < 20; ++k)
-    balls.push_back(pointNearTheArm(*arm.robot, rng, 0.15));
+  const std::vector<Sphere> near = pointsNearTheArm(*arm.robot, rng, 20, 0.15);
+  balls.insert(balls.end(), near.begin(), near.end());
   ContactLibraryCdf::Options every;
   every.cellSize = std::numeric_limits<double>::infinity();
   // And a box's and a cylinder's terms, queued beside the cells.
@@ -899,9 +906,7 @@ TEST(ContactLibraryCdf, TrackWithinIsNeverFartherThanWithinOnRandomWalks) {
   int terms = 0, farther = 0;
   for (const unsigned seed : {11u, 13u}) {
     std::mt19937 rng(seed);
-    std::vector<Sphere> balls;
-    for (int k = 0; k < 30; ++k)
-      balls.push_back(pointNearTheArm(robot, rng, 0.15));
+    const std::vector<Sphere> balls = pointsNearTheArm(robot, rng, 30, 0.15);
     const ContactLibraryCdf field(arm.robot, arm.library, balls);
     for (int walk = 0; walk < 5; ++walk) {
       FieldWorkspace ws = field.makeWorkspace();
@@ -1028,9 +1033,7 @@ TEST(ContactSet, AProjectionFromTheQueryGivesUpBeyondWhatItIsAskedFor) {
 TEST(ContactLibraryCdf, GivingUpFarProjectionsKeepsTheNearestValue) {
   const Arm& arm = panda();
   std::mt19937 rng(47);
-  std::vector<Sphere> balls;
-  for (int k = 0; k < 40; ++k)
-    balls.push_back(pointNearTheArm(*arm.robot, rng, 0.3));
+  const std::vector<Sphere> balls = pointsNearTheArm(*arm.robot, rng, 40, 0.3);
   ContactLibraryCdf::Options never;
   never.giveUpMargin = std::numeric_limits<double>::infinity();
   const ContactLibraryCdf field(arm.robot, arm.library, balls);

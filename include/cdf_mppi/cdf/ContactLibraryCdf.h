@@ -22,9 +22,9 @@ namespace cdf_mppi {
 /// projection converges). The projection from q gives up once it is well
 /// past any distance the query needs (Options::giveUpMargin): so far off,
 /// it would not have come back (none of 267 000 traced on the Panda did),
-/// and it leaves no contact to start from next time. Every value is the distance to a configuration that really is in
-/// contact, so the field can only err
-/// upwards, by missing the nearest basin. A ball or pair whose contact set no
+/// and it leaves no contact to start from next time. Every value is the
+/// distance to a configuration that really is in contact, so the field can
+/// only err upwards, by missing the nearest basin. A ball or pair whose contact set no
 /// projection reaches has only its lower bound, with no direction: nearest()
 /// answers with it only when nothing with a contact is nearer. A q in
 /// collision gets minus the distance to leave the deepest body it is in. Balls of radius r are
