@@ -878,7 +878,8 @@ TEST(ContactLibraryCdf, TrackWithinGivesEveryBodyNearABallItsOwnContact) {
       // Its contact: q moved back along the gradient by the distance.
       const Eigen::VectorXd contact = q - v.distance * v.gradient;
       ContactSet::Workspace cws;
-      onTheirSets += std::abs(contacts.clearance(contact.data(), ball, bodyOf(v.link), cws)) < 1e-6;
+      const ContactSet::Condition own{&ball, bodyOf(v.link), nullptr, v.link};
+      onTheirSets += std::abs(contacts.clearance(own, contact.data(), cws)) < 1e-6;
     }
     severalBodies += near.size() > 1;
     EXPECT_NEAR(least, nearest.distance, 1e-9);
@@ -887,6 +888,63 @@ TEST(ContactLibraryCdf, TrackWithinGivesEveryBodyNearABallItsOwnContact) {
               severalBodies, onTheirSets, outside);
   EXPECT_GT(severalBodies, 10);
   EXPECT_GT(onTheirSets, 0.95 * outside) << onTheirSets << " of " << outside;
+}
+
+// A ball between the open fingers: the hand's body touches it with either
+// finger, and its field is the lesser of the two, whose gradient jumps
+// where they tie. A barrier on the nearest finger alone pushes it out and
+// lets the other in; trackWithin gives each finger its own contact
+// (bench_panda scenario 2, seed 1, trial 11: the fingers took turns as the
+// nearest at a wall's ball until one was in).
+TEST(ContactLibraryCdf, TrackWithinGivesEachLinkOfABodyNearABallItsOwnContact) {
+  const Arm& arm = panda();
+  const RobotModel& robot = *arm.robot;
+  const ContactSet contacts(robot);
+  const int left = robot.findLink("panda_leftfinger"), right = robot.findLink("panda_rightfinger"),
+            hand = robot.findLink("panda_hand");
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int cases = 0, both = 0, onTheirSets = 0, contactsSeen = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::VectorXd q = test::randomConfiguration(robot, rng);
+    const auto poses = robot.forwardKinematics(q);
+    // Between the pads, 3 cm out from the fingers' bases, a few millimetres off the middle.
+    const Eigen::Vector3d middle = 0.5 * (poses[left].translation() + poses[right].translation());
+    const Eigen::Vector3d centre =
+        middle + poses[hand].linear() * Eigen::Vector3d(0.005 * unit(rng), 0.005 * unit(rng), 0.03);
+    const Sphere ball{centre, 0.0, 0};
+    const ContactLibraryCdf field(arm.robot, arm.library, {ball});
+    FieldWorkspace ws = field.makeWorkspace();
+    FieldValue nearest;
+    field.track(q, ws, nearest);
+    if (!(nearest.distance > 0)) continue;
+    ++cases;
+    std::vector<FieldValue> near;
+    field.trackWithin(q, 0.5, ws, near);
+    const FieldValue* byLink[2] = {nullptr, nullptr};
+    for (const FieldValue& v : near) {
+      if (v.link == left) byLink[0] = &v;
+      if (v.link == right) byLink[1] = &v;
+    }
+    if (!byLink[0] || !byLink[1]) continue;
+    ++both;
+    // Each on its own finger's contact set, pointing its own way.
+    for (const FieldValue* v : byLink) {
+      ++contactsSeen;
+      const Eigen::VectorXd contact = q - v->distance * v->gradient;
+      ContactSet::Workspace cws;
+      int body = -1;
+      for (int b = 0; b < contacts.bodyCount(); ++b)
+        for (const Capsule& c : contacts.body(b).capsules)
+          if (c.link == v->link) body = b;
+      const ContactSet::Condition own{&ball, body, nullptr, v->link};
+      onTheirSets += std::abs(contacts.clearance(own, contact.data(), cws)) < 1e-6;
+    }
+    EXPECT_LT(byLink[0]->gradient.dot(byLink[1]->gradient), 0.9);
+  }
+  EXPECT_GE(cases, 15);
+  EXPECT_EQ(both, cases);
+  EXPECT_GT(onTheirSets, 0.95 * contactsSeen) << onTheirSets << " of " << contactsSeen;
 }
 
 // The barrier's terms are never farther than within()'s (a cold search from a

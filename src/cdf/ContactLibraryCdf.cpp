@@ -137,10 +137,10 @@ void ContactLibraryCdf::starts(const Eigen::VectorXd& q, const Sphere& ball, int
   conditionStarts(q, ContactSet::Condition{&ball, body}, wanted, ws, out);
 }
 
-ContactSet::Condition ContactLibraryCdf::condition(std::size_t term, int body) const {
+ContactSet::Condition ContactLibraryCdf::condition(std::size_t term, int body, int link) const {
   const std::size_t balls = obstacles().size();
-  return term < balls ? ContactSet::Condition{&obstacles()[term], body}
-                      : ContactSet::Condition{nullptr, body, &solids_[term - balls]};
+  return term < balls ? ContactSet::Condition{&obstacles()[term], body, nullptr, link}
+                      : ContactSet::Condition{nullptr, body, &solids_[term - balls], link};
 }
 
 void ContactLibraryCdf::conditionStarts(const Eigen::VectorXd& q, const ContactSet::Condition& c,
@@ -355,8 +355,8 @@ void ContactLibraryCdf::report(const Eigen::VectorXd& q, std::size_t term, const
     out.gradient.head(n) = (found.distance > 0 ? 1.0 : -1.0) * (q.head(n) - found.contact) / length;
   // The link in contact, at the contact configuration.
   if (term < terms) {
-    contacts_.clearance(condition(term, found.body), found.contact.data(), ws.robot, nullptr,
-                        &out.link);
+    contacts_.clearance(condition(term, found.body, found.link), found.contact.data(), ws.robot,
+                        nullptr, &out.link);
   } else {
     std::pair<int, int> links;
     contacts_.chain().forward(found.contact.data(), n - 1, ws.robot.frames);
@@ -645,9 +645,12 @@ void ContactLibraryCdf::searchWithin(const Eigen::VectorXd& q, double radius, Fi
       searched = !termInside;
     }
     if (found.body < 0 || !(found.distance < radius)) continue;
-    report(q, term, found, ws, appendRecycled(out, ws.spareValues));
-    if (remember && static_cast<std::size_t>(term) < obstacleTerms())
-      otherBodiesWithin(q, term, radius, found.body, searched, ws, out);
+    if (!remember || static_cast<std::size_t>(term) >= obstacleTerms()) {
+      report(q, term, found, ws, appendRecycled(out, ws.spareValues));
+      continue;
+    }
+    reportLinksWithin(q, term, radius, found, ws, out);
+    otherBodiesWithin(q, term, radius, found.body, searched, ws, out);
   }
 }
 
@@ -666,7 +669,41 @@ void ContactLibraryCdf::otherBodiesWithin(const Eigen::VectorXd& q, std::size_t 
     else
       searchBody(q, term, b, options_.libraryStarts, options_.iterations, radius, ws, found);
     if (found.body < 0 || !(found.distance < radius)) continue;
-    report(q, term, found, ws, appendRecycled(out, ws.spareValues));
+    reportLinksWithin(q, term, radius, found, ws, out);
+  }
+}
+
+void ContactLibraryCdf::reportLinksWithin(const Eigen::VectorXd& q, std::size_t term, double radius,
+                                          const Found& found, FieldWorkspace& ws,
+                                          std::vector<FieldValue>& out) const {
+  report(q, term, found, ws, appendRecycled(out, ws.spareValues));
+  const int touching = out.back().link;
+  const CapsuleBody& body = contacts_.body(found.body);
+  const ContactSet::Vector query = q.head(contacts_.dimension(found.body));
+  for (std::size_t k = 0; k < body.capsules.size(); ++k) {
+    const int link = body.capsules[k].link;
+    const auto sameLink = [link](const Capsule& c) { return c.link == link; };
+    if (link == touching || std::any_of(body.capsules.begin(), body.capsules.begin() + k, sameLink))
+      continue;
+    // A link inside the term makes the body inside it: q's own depth stands.
+    const ContactSet::Condition c = condition(term, found.body, link);
+    const double g =
+        c.ball
+            ? contacts_.bodyClearance(*c.ball, c.body, ws.placed, nullptr, nullptr, nullptr, link)
+            : contacts_.bodyClearance(*c.solid, c.body, ws.placed, nullptr, nullptr, nullptr, link);
+    if (g <= 0 || g / body.speedBound >= radius) continue;
+    // From the body's contact, near where this link's is when the two tie,
+    // and from q.
+    Found own;
+    for (const ContactSet::Vector* start : {&found.contact, &query}) {
+      const ContactSet::Projection p = contacts_.project(
+          query, *start, c, ws.robot, options_.iterations, options_.tolerance, ContactSet::kMaxStep,
+          nullptr, start == &query ? radius + options_.giveUpMargin : kInf);
+      if (p.converged && p.distance < own.distance) own = {p.distance, found.body, p.q};
+    }
+    if (!(own.distance < radius)) continue;
+    own.link = link;
+    report(q, term, own, ws, appendRecycled(out, ws.spareValues));
   }
 }
 

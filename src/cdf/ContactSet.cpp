@@ -167,10 +167,10 @@ double ContactSet::pairClearance(int k, const Workspace& ws, double* gradient,
 
 double ContactSet::clearance(const Condition& c, const double* x, Workspace& ws, double* gradient,
                              int* link) const {
-  if (c.ball) return clearance(x, *c.ball, c.body, ws, gradient, link);
-  if (c.solid) {
+  if (c.obstacle()) {
     chain_.forward(x, body(c.body).joint, ws.frames);
-    return bodyClearance(*c.solid, c.body, ws, gradient, link);
+    return c.ball ? bodyClearance(*c.ball, c.body, ws, gradient, link, nullptr, c.link)
+                  : bodyClearance(*c.solid, c.body, ws, gradient, link, nullptr, c.link);
   }
   chain_.forward(x, body(selfPairs_[c.body].distal).joint, ws.frames);
   return pairClearance(c.body, ws, gradient);
@@ -181,7 +181,7 @@ void ContactSet::place(const double* q, Workspace& ws) const {
 }
 
 double ContactSet::bodyClearance(const Sphere& ball, int b, const Workspace& ws, double* gradient,
-                                 int* link, Eigen::Vector3d* nearestPoint) const {
+                                 int* link, Eigen::Vector3d* nearestPoint, int onlyLink) const {
   const CapsuleBody& body = capsules_.bodies()[b];
   const KinematicChain::Frame& frame = ws.frames[body.joint];
   const Eigen::Vector3d local = frame.rotation.transpose() * (ball.centre - frame.origin);
@@ -189,6 +189,7 @@ double ContactSet::bodyClearance(const Sphere& ball, int b, const Workspace& ws,
   const Capsule* nearest = nullptr;
   Eigen::Vector3d corePoint = Eigen::Vector3d::Zero();
   for (const Capsule& c : body.capsules) {
+    if (onlyLink >= 0 && c.link != onlyLink) continue;
     Eigen::Vector3d s;
     const double d = c.signedDistance(local, &s);
     if (d < best) best = d, nearest = &c, corePoint = s;
@@ -306,7 +307,8 @@ double convexMinimum(const F& f, double& at) {
 }  // namespace
 
 double ContactSet::bodyClearance(const FieldSolid& solid, int b, const Workspace& ws,
-                                 double* gradient, int* link, Eigen::Vector3d* nearestPoint) const {
+                                 double* gradient, int* link, Eigen::Vector3d* nearestPoint,
+                                 int onlyLink) const {
   const CapsuleBody& body = capsules_.bodies()[b];
   const KinematicChain::Frame& frame = ws.frames[body.joint];
   // A capsule's lower bound: the distance at its axis's middle less half
@@ -317,6 +319,7 @@ double ContactSet::bodyClearance(const FieldSolid& solid, int b, const Workspace
   std::size_t nearest = 0;
   for (std::size_t k = 0; k < body.capsules.size(); ++k) {
     const Capsule& c = body.capsules[k];
+    if (onlyLink >= 0 && c.link != onlyLink) continue;
     const Eigen::Vector3d start = toSolid * (frame * c.a);
     const Eigen::Vector3d along = toSolid.linear() * (frame.rotation * (c.b - c.a));
     if (solid.localSignedDistance(start + 0.5 * along) - 0.5 * along.norm() - c.outerRadius() >=

@@ -169,8 +169,8 @@ class ContactLibraryCdf : public DistanceField {
   bool takeTerm(FieldWorkspace& ws, std::pair<double, int>& term) const;
   /// Terms: the balls, then the solids (obstacle terms), then the self pairs.
   std::size_t obstacleTerms() const { return obstacles().size() + solids_.size(); }
-  /// The contact set of obstacle term `term` and body b.
-  ContactSet::Condition condition(std::size_t term, int body) const;
+  /// The contact set of obstacle term `term` and body b (link: only its capsules).
+  ContactSet::Condition condition(std::size_t term, int body, int link = -1) const;
   /// starts() for any obstacle term's condition.
   void conditionStarts(const Eigen::VectorXd& q, const ContactSet::Condition& c, int stored,
                        FieldWorkspace& ws, std::vector<ContactSet::Vector>& out) const;
@@ -222,6 +222,15 @@ class ContactLibraryCdf : public DistanceField {
   /// (ws.bodySearched, ws.bodyFound) are taken rather than searched again.
   void otherBodiesWithin(const Eigen::VectorXd& q, std::size_t term, double radius, int nearest,
                          bool searched, FieldWorkspace& ws, std::vector<FieldValue>& out) const;
+  /// Reports trackWithin()'s contact `found` of obstacle term `term`, then
+  /// the contacts within `radius` of the body's other links, each of its
+  /// own: a body's field is the least over its links, whose gradient jumps
+  /// where two tie, so a barrier on the nearest link alone pushes it out
+  /// and lets the other in (Panda scenario 2, trial 11: the fingers either
+  /// side of a wall's ball, taking turns as the nearest, until one was in).
+  void reportLinksWithin(const Eigen::VectorXd& q, std::size_t term, double radius,
+                         const Found& found, FieldWorkspace& ws,
+                         std::vector<FieldValue>& out) const;
   Found searchPair(const Eigen::VectorXd& q, std::size_t k, double clearance, double relevant,
                    const Found* warm, const ContactSet::Matrix* model, FieldWorkspace& ws) const;
   /// within() and trackWithin().

@@ -70,6 +70,10 @@ class ContactSet {
     const Sphere* ball = nullptr;       ///< the ball, or null
     int body = -1;                      ///< body for a ball or solid, self pair index otherwise
     const FieldSolid* solid = nullptr;  ///< the solid, or null (then a self pair when ball is)
+    /// For a ball or solid: only this link's capsules of the body (-1: all).
+    /// A body's clearance is the least over its links, which has a kink where
+    /// two tie; a barrier needs each link's own contact there.
+    int link = -1;
     bool obstacle() const { return ball || solid; }
   };
 
@@ -98,8 +102,10 @@ class ContactSet {
   void place(const double* q, Workspace& ws) const;
   /// g of body b at the configuration last placed in ws; `nearest`
   /// receives the point of the body's core nearest to the ball (world frame).
+  /// `onlyLink` (if not -1, one of the body's links) restricts g to its capsules.
   double bodyClearance(const Sphere& ball, int b, const Workspace& ws, double* gradient = nullptr,
-                       int* link = nullptr, Eigen::Vector3d* nearest = nullptr) const;
+                       int* link = nullptr, Eigen::Vector3d* nearest = nullptr,
+                       int onlyLink = -1) const;
 
   /// g of body b against a solid, as bodyClearance of a ball: the least
   /// over the body's capsules of the solid's signed distance along the
@@ -109,7 +115,7 @@ class ContactSet {
   /// point nearest the body (world frame).
   double bodyClearance(const FieldSolid& solid, int b, const Workspace& ws,
                        double* gradient = nullptr, int* link = nullptr,
-                       Eigen::Vector3d* nearest = nullptr) const;
+                       Eigen::Vector3d* nearest = nullptr, int onlyLink = -1) const;
 
   const std::vector<SelfPair>& selfPairs() const { return selfPairs_; }
   /// Capsules of the links no joint moves that staticLinkSolids() cannot

@@ -53,6 +53,8 @@ class FieldWorkspace {
     /// Every body was searched (no caller's bound cut the search short), so
     /// the distance may be remembered as the term's value.
     bool complete = true;
+    /// The only link of the body the contact is with (-1: any of them).
+    int link = -1;
   };
   /// What track() remembers of one term: where its contact was at the last
   /// query that searched it, to warm-start from and to bound the field there
