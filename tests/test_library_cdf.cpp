@@ -1107,3 +1107,55 @@ TEST(ContactLibraryCdf, GivingUpFarProjectionsKeepsTheNearestValue) {
     ASSERT_EQ(a.gradient, b.gradient) << "trial " << trial;
   }
 }
+
+// Between full searches track() answers a remembered term with the
+// projection from its last contact, and that value, less the way moved,
+// bounds the term: a term it keeps above the best is not projected again.
+// Projecting every such term again (their memory marked as before warm
+// values bounded anything) gives the same answers along random walks.
+TEST(ContactLibraryCdf, AWarmValueBoundsItsTermAsProjectingItAgainWould) {
+  const Arm& arm = panda();
+  const RobotModel& robot = *arm.robot;
+  std::mt19937 rng(53);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::normal_distribution<double> normal;
+  int bounded = 0, steps = 0;
+  for (int walk = 0; walk < 4; ++walk) {
+    // 40 points 5 to 40 cm around links 4 to 7 where the walk starts.
+    Eigen::VectorXd q = test::randomConfiguration(robot, rng), step(7);
+    const auto poses = robot.forwardKinematics(q);
+    std::vector<Sphere> balls;
+    while (balls.size() < 40) {
+      const int link = robot.findLink("panda_link" + std::to_string(4 + balls.size() % 4));
+      const Eigen::Vector3d offset(unit(rng), unit(rng), unit(rng));
+      if (offset.norm() > 1.0) continue;
+      balls.push_back(
+          {poses[link] * ((0.05 + 0.35 * offset.norm()) * offset.normalized()), 0.0, 0});
+    }
+    const ContactLibraryCdf field(arm.robot, arm.library, balls);
+    FieldWorkspace ws = field.makeWorkspace();
+    for (int t = 0; t < 60; ++t) {
+      for (double& x : step)
+        x = normal(rng);
+      q = (q + 0.03 * step.normalized())
+              .cwiseMax(robot.lowerLimits())
+              .cwiseMin(robot.upperLimits());
+      FieldWorkspace every = ws;
+      for (FieldWorkspace::Remembered& m : every.remembered) {
+        if (m.valid && !m.found.complete) {  // a warm-only value
+          m.valid = false;
+          ++bounded;
+        }
+      }
+      FieldValue skipping, projecting;
+      field.track(q, ws, skipping);
+      field.track(q, every, projecting);
+      ++steps;
+      ASSERT_NEAR(skipping.distance, projecting.distance, 1e-6)
+          << "walk " << walk << ", step " << t;
+      ASSERT_EQ(skipping.obstacle, projecting.obstacle) << "walk " << walk << ", step " << t;
+    }
+  }
+  std::printf("%d warm-only values bounding their terms over %d steps\n", bounded, steps);
+  EXPECT_GT(bounded, steps / 2);
+}

@@ -378,7 +378,7 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchWarm(const Eigen::VectorXd& q,
                         options_.tolerance, ContactSet::kMaxStep, model);
   Found found;
   if (p.converged) {
-    found = {p.distance, warm.body, p.q, false};
+    found = {p.distance, warm.body, p.q, false, p.iterations < options_.iterations};
     ws.foundModel = p.model;
   }
   return found;
@@ -525,11 +525,12 @@ void ContactLibraryCdf::trackBelow(const Eigen::VectorXd& q, double cap, FieldWo
 
 double ContactLibraryCdf::rememberedBound(const Eigen::VectorXd& q, std::size_t term,
                                           const FieldWorkspace& ws) const {
-  // A remembered distance d at q' bounds the field at q by d - |q - q'|, for
-  // refreshSteps queries (a distance that missed a nearer basin would
-  // otherwise keep its ball from ever being searched again).
+  // A remembered distance d at q' bounds the field at q by d - |q - q'|
+  // until the term's next full search is due (a distance that missed a
+  // nearer basin would otherwise keep its ball from ever being searched
+  // again; a warm-only value holds no longer than the search it follows).
   const FieldWorkspace::Remembered& m = ws.remembered[term];
-  if (!m.valid || ws.queries - m.stored > options_.refreshSteps) return -kInf;
+  if (!m.valid || ws.queries - m.searchedAt > options_.refreshSteps) return -kInf;
   return m.found.distance - (q - m.q).norm();
 }
 
@@ -547,17 +548,23 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchRemembered(const Eigen::Vector
       warm ? ws.models.find(static_cast<int>(term), m.model) : nullptr;
   Found found;
   if (warmOnly) found = searchWarm(q, term, m.found, model, ws);
+  const bool fromWarm = warmOnly && found.body >= 0;
   // A warm-only projection that failed would fail again as the full
   // search's warm start (the same start, model and iterations): leave it out.
-  if (!warmOnly || found.body < 0)
+  if (!fromWarm)
     found = searchTerm(q, term, inside, bound, relevant, warmOnly ? nullptr : warm, model, ws);
-  m.valid = !inside && found.body >= 0 && found.complete;
+  // A settled warm-only value bounds the term until the next full search as
+  // a full search's does: it is what track() answers for the term
+  // meanwhile, and moving by d lowers it by d at most, so a term whose value
+  // less the way moved is not below the best would not be the answer if
+  // projected again. One stopped at the iteration cap was still sliding
+  // down: projected again, it goes on.
+  m.valid = !inside && found.body >= 0 && (found.complete || found.settled);
   m.contact = !inside && found.body >= 0;
   if (m.contact) m.model = ws.models.store(static_cast<int>(term), m.model, ws.foundModel);
-  if (!warmOnly || found.body < 0) m.searchedAt = ws.queries;
+  if (!fromWarm) m.searchedAt = ws.queries;
   m.q = q;
   m.found = found;
-  m.stored = ws.queries;
   return found;
 }
 

@@ -53,6 +53,9 @@ class FieldWorkspace {
     /// Every body was searched (no caller's bound cut the search short), so
     /// the distance may be remembered as the term's value.
     bool complete = true;
+    /// A warm-only projection's contact: it stopped at a local nearest point,
+    /// not at the iteration cap while still sliding along the set.
+    bool settled = false;
     /// The only link of the body the contact is with (-1: any of them).
     int link = -1;
   };
@@ -60,12 +63,13 @@ class FieldWorkspace {
   /// query that searched it, to warm-start from and to bound the field there
   /// by the Lipschitz property.
   struct Remembered {
-    bool valid = false;    ///< found is a complete search's value: it bounds others
+    /// found bounds the term until its next full search is due: a complete
+    /// search's value, or a settled warm-only projection's after it
+    bool valid = false;
     bool contact = false;  ///< found holds a contact to warm-start from
     ContactSet::Vector q;  ///< where it was found
     Contact found;
     long searchedAt = 0;  ///< the query (count) of its last full search
-    long stored = 0;      ///< the query (count) at which it was stored
     int model = -1;       ///< its slot in models, if it still holds this term's
   };
 
