@@ -700,13 +700,15 @@ void ContactLibraryCdf::reportLinksWithin(const Eigen::VectorXd& q, std::size_t 
             : contacts_.bodyClearance(*c.solid, c.body, ws.placed, nullptr, nullptr, nullptr, link);
     if (g <= 0 || g / body.speedBound >= radius) continue;
     // From the body's contact, near where this link's is when the two tie,
-    // and from q.
+    // then, if that finds none within the radius, from q. Either gives up
+    // past the radius (Options::giveUpMargin): most links are far from tying.
     Found own;
     for (const ContactSet::Vector* start : {&found.contact, &query}) {
-      const ContactSet::Projection p = contacts_.project(
-          query, *start, c, ws.robot, options_.iterations, options_.tolerance, ContactSet::kMaxStep,
-          nullptr, start == &query ? radius + options_.giveUpMargin : kInf);
+      const ContactSet::Projection p =
+          contacts_.project(query, *start, c, ws.robot, options_.iterations, options_.tolerance,
+                            ContactSet::kMaxStep, nullptr, radius + options_.giveUpMargin);
       if (p.converged && p.distance < own.distance) own = {p.distance, found.body, p.q};
+      if (own.distance < radius) break;
     }
     if (!(own.distance < radius)) continue;
     own.link = link;

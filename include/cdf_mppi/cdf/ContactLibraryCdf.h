@@ -102,10 +102,10 @@ class ContactLibraryCdf : public DistanceField {
   /// projection's, may stand in a basin a nearer one has overtaken, and a
   /// barrier without that term's constraint lets the arm in). Every body of
   /// a ball or solid within `radius` gives its own contact, not only the
-  /// nearest: a term's field is the least over its bodies, so a barrier on
-  /// the nearest alone lets the arm move another body into the obstacle
-  /// where two nearly tie. Reads what track() remembers, writes nothing of
-  /// it.
+  /// nearest, and so does every link of a body: a term's field is the least
+  /// over its bodies and theirs over their links, so a barrier on the
+  /// nearest alone lets the arm move another into the obstacle where two
+  /// nearly tie. Reads what track() remembers, writes nothing of it.
   void trackWithin(const Eigen::VectorXd& q, double radius, FieldWorkspace& ws,
                    std::vector<FieldValue>& out) const override;
   /// The certified radius comes from the same bounding-sphere tests.
