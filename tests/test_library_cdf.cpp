@@ -65,6 +65,24 @@ std::vector<Sphere> pointsNearTheArm(const RobotModel& robot, std::mt19937& rng,
   return points;
 }
 
+/// Moves q by 0.03 rad (a controller's step) in a direction drawn from
+/// `normal`, within the joint limits.
+void stepAtRandom(const RobotModel& robot, std::mt19937& rng,
+                  std::normal_distribution<double>& normal, Eigen::VectorXd& q) {
+  Eigen::VectorXd step(q.size());
+  for (double& x : step)
+    x = normal(rng);
+  q = (q + 0.03 * step.normalized()).cwiseMax(robot.lowerLimits()).cwiseMin(robot.upperLimits());
+}
+
+/// The body (ContactSet) that holds the link's capsules.
+int bodyOfLink(const ContactSet& contacts, int link) {
+  for (int b = 0; b < contacts.bodyCount(); ++b)
+    for (const Capsule& c : contacts.body(b).capsules)
+      if (c.link == link) return b;
+  return -1;
+}
+
 /// What a walk along a segment saw: steps that entered the field's bodies,
 /// and steps the exact checker judged in collision.
 struct Walk {
@@ -844,12 +862,6 @@ TEST(ContactLibraryCdf, TrackWithinFindsWithinsTermsAlongAPath) {
 TEST(ContactLibraryCdf, TrackWithinGivesEveryBodyNearABallItsOwnContact) {
   const Arm& arm = panda();
   const ContactSet contacts(*arm.robot);
-  const auto bodyOf = [&](int link) {
-    for (int b = 0; b < contacts.bodyCount(); ++b)
-      for (const Capsule& c : contacts.body(b).capsules)
-        if (c.link == link) return b;
-    return -1;
-  };
   std::mt19937 rng(31);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   const char* const links[] = {"panda_link4", "panda_link5", "panda_link6", "panda_hand"};
@@ -878,7 +890,7 @@ TEST(ContactLibraryCdf, TrackWithinGivesEveryBodyNearABallItsOwnContact) {
       // Its contact: q moved back along the gradient by the distance.
       const Eigen::VectorXd contact = q - v.distance * v.gradient;
       ContactSet::Workspace cws;
-      const ContactSet::Condition own{&ball, bodyOf(v.link), nullptr, v.link};
+      const ContactSet::Condition own{&ball, bodyOfLink(contacts, v.link), nullptr, v.link};
       onTheirSets += std::abs(contacts.clearance(own, contact.data(), cws)) < 1e-6;
     }
     severalBodies += near.size() > 1;
@@ -933,11 +945,7 @@ TEST(ContactLibraryCdf, TrackWithinGivesEachLinkOfABodyNearABallItsOwnContact) {
       ++contactsSeen;
       const Eigen::VectorXd contact = q - v->distance * v->gradient;
       ContactSet::Workspace cws;
-      int body = -1;
-      for (int b = 0; b < contacts.bodyCount(); ++b)
-        for (const Capsule& c : contacts.body(b).capsules)
-          if (c.link == v->link) body = b;
-      const ContactSet::Condition own{&ball, body, nullptr, v->link};
+      const ContactSet::Condition own{&ball, bodyOfLink(contacts, v->link), nullptr, v->link};
       onTheirSets += std::abs(contacts.clearance(own, contact.data(), cws)) < 1e-6;
     }
     EXPECT_LT(byLink[0]->gradient.dot(byLink[1]->gradient), 0.9);
@@ -1018,13 +1026,9 @@ TEST(ContactLibraryCdf, TrackBelowGivesTracksValueBelowTheCapAndABoundAbove) {
   for (int walk = 0; walk < 4; ++walk) {
     const double cap = 0.1 + 0.1 * walk;
     FieldWorkspace ws = field.makeWorkspace();
-    Eigen::VectorXd q = test::randomConfiguration(robot, rng), step(7);
+    Eigen::VectorXd q = test::randomConfiguration(robot, rng);
     for (int t = 0; t < 60; ++t) {
-      for (double& x : step)
-        x = normal(rng);
-      q = (q + 0.03 * step.normalized())
-              .cwiseMax(robot.lowerLimits())
-              .cwiseMin(robot.upperLimits());
+      stepAtRandom(robot, rng, normal, q);
       FieldWorkspace copy = ws;
       FieldValue capped, tracked;
       field.track(q, copy, tracked);
@@ -1122,7 +1126,7 @@ TEST(ContactLibraryCdf, AWarmValueBoundsItsTermAsProjectingItAgainWould) {
   int bounded = 0, steps = 0;
   for (int walk = 0; walk < 4; ++walk) {
     // 40 points 5 to 40 cm around links 4 to 7 where the walk starts.
-    Eigen::VectorXd q = test::randomConfiguration(robot, rng), step(7);
+    Eigen::VectorXd q = test::randomConfiguration(robot, rng);
     const auto poses = robot.forwardKinematics(q);
     std::vector<Sphere> balls;
     while (balls.size() < 40) {
@@ -1135,11 +1139,7 @@ TEST(ContactLibraryCdf, AWarmValueBoundsItsTermAsProjectingItAgainWould) {
     const ContactLibraryCdf field(arm.robot, arm.library, balls);
     FieldWorkspace ws = field.makeWorkspace();
     for (int t = 0; t < 60; ++t) {
-      for (double& x : step)
-        x = normal(rng);
-      q = (q + 0.03 * step.normalized())
-              .cwiseMax(robot.lowerLimits())
-              .cwiseMin(robot.upperLimits());
+      stepAtRandom(robot, rng, normal, q);
       FieldWorkspace every = ws;
       for (FieldWorkspace::Remembered& m : every.remembered) {
         if (m.valid && !m.found.complete) {  // a warm-only value
