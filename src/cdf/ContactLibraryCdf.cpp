@@ -386,11 +386,9 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchWarm(const Eigen::VectorXd& q,
 
 double ContactLibraryCdf::obstacleBound(std::size_t term, FieldWorkspace& ws) const {
   const int bodies = contacts_.bodyCount();
-  const std::size_t balls = obstacles().size();
   double lowerBound = kInf;
   for (int b = 0; b < bodies; ++b) {
-    const double g = term < balls ? contacts_.bodyClearance(obstacles()[term], b, ws.placed)
-                                  : contacts_.bodyClearance(solids_[term - balls], b, ws.placed);
+    const double g = contacts_.bodyClearance(condition(term, b), ws.placed);
     ws.clearances[term * bodies + b] = g;
     lowerBound = std::min(lowerBound, g / contacts_.body(b).speedBound);
   }
@@ -694,10 +692,7 @@ void ContactLibraryCdf::reportLinksWithin(const Eigen::VectorXd& q, std::size_t 
       continue;
     // A link inside the term makes the body inside it: q's own depth stands.
     const ContactSet::Condition c = condition(term, found.body, link);
-    const double g =
-        c.ball
-            ? contacts_.bodyClearance(*c.ball, c.body, ws.placed, nullptr, nullptr, nullptr, link)
-            : contacts_.bodyClearance(*c.solid, c.body, ws.placed, nullptr, nullptr, nullptr, link);
+    const double g = contacts_.bodyClearance(c, ws.placed);
     if (g <= 0 || g / body.speedBound >= radius) continue;
     // From the body's contact, near where this link's is when the two tie,
     // then, if that finds none within the radius, from q. Either gives up

@@ -169,8 +169,7 @@ double ContactSet::clearance(const Condition& c, const double* x, Workspace& ws,
                              int* link) const {
   if (c.obstacle()) {
     chain_.forward(x, body(c.body).joint, ws.frames);
-    return c.ball ? bodyClearance(*c.ball, c.body, ws, gradient, link, nullptr, c.link)
-                  : bodyClearance(*c.solid, c.body, ws, gradient, link, nullptr, c.link);
+    return bodyClearance(c, ws, gradient, link);
   }
   chain_.forward(x, body(selfPairs_[c.body].distal).joint, ws.frames);
   return pairClearance(c.body, ws, gradient);

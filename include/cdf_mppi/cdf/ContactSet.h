@@ -117,6 +117,14 @@ class ContactSet {
                        double* gradient = nullptr, int* link = nullptr,
                        Eigen::Vector3d* nearest = nullptr, int onlyLink = -1) const;
 
+  /// g of an obstacle condition (a ball or solid, with its link if any) at
+  /// the configuration last placed in ws.
+  double bodyClearance(const Condition& c, const Workspace& ws, double* gradient = nullptr,
+                       int* link = nullptr) const {
+    return c.ball ? bodyClearance(*c.ball, c.body, ws, gradient, link, nullptr, c.link)
+                  : bodyClearance(*c.solid, c.body, ws, gradient, link, nullptr, c.link);
+  }
+
   const std::vector<SelfPair>& selfPairs() const { return selfPairs_; }
   /// Capsules of the links no joint moves that staticLinkSolids() cannot
   /// take as they are, in the base frame.
