@@ -120,6 +120,86 @@ std::string temporaryPath(const std::string& name) {
 
 }  // namespace
 
+// The field's lower bounds divide a body's clearance by its speed: at q
+// (speedAt), growing as the arm moves away (radiansToMove). Along straight
+// joint-space motions, random and along each capsule end's fastest
+// direction, no end travels farther (the length of its path, which bounds
+// how much any clearance can shrink) than the bound allows.
+TEST(CapsuleModel, ABodysSpeedAtAConfigurationBoundsItsMotionFromThere) {
+  const RobotModel& robot = *panda().robot;
+  const KinematicChain chain(robot);
+  const CapsuleModel model(robot, chain);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  KinematicChain::Frame at[KinematicChain::kMaxJoints], moved[KinematicChain::kMaxJoints];
+  double jacobian[3 * KinematicChain::kMaxJoints];
+  const double step = 0.01;
+  int motions = 0, slower = 0;
+  double tightest = 0.0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const Eigen::VectorXd q = test::randomConfiguration(robot, rng);
+    chain.forward(q.data(), chain.dof() - 1, at);
+    for (const CapsuleBody& body : model.bodies()) {
+      const double speed = speedAt(body, chain, at);
+      ASSERT_LE(speed, body.speedBound + 1e-12);
+      slower += speed < 0.9 * body.speedBound;
+      const int n = body.joint + 1;
+      std::vector<Eigen::Vector3d> ends;
+      for (const Capsule& capsule : body.capsules)
+        ends.push_back(capsule.a), ends.push_back(capsule.b);
+      std::vector<Eigen::VectorXd> directions;
+      for (const Eigen::Vector3d& end : ends) {
+        chain.pointJacobian(at, body.joint, at[body.joint] * end, jacobian);
+        const Eigen::Map<const Eigen::Matrix<double, 3, Eigen::Dynamic>> j(jacobian, 3, n);
+        directions.push_back(
+            Eigen::JacobiSVD<Eigen::MatrixXd>(j, Eigen::ComputeFullV).matrixV().col(0));
+      }
+      Eigen::VectorXd random(n);
+      for (double& x : random)
+        x = normal(rng);
+      directions.push_back(random.normalized());
+      // Two joints at once: one may carry the body away from the other's
+      // axis, so that the other moves it faster than at q.
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          Eigen::VectorXd both = Eigen::VectorXd::Zero(n);
+          both[i] = 1.0;
+          if (j != i) both[j] = 0.5;
+          directions.push_back(both.normalized());
+        }
+      for (const Eigen::VectorXd& direction : directions) {
+        std::vector<Eigen::Vector3d> previous;
+        for (const Eigen::Vector3d& end : ends)
+          previous.push_back(at[body.joint] * end);
+        std::vector<double> travelled(ends.size(), 0.0);
+        for (int k = 1; k <= 300; ++k) {
+          Eigen::VectorXd q1 = q;
+          q1.head(n) += k * step * direction;
+          chain.forward(q1.data(), body.joint, moved);
+          for (std::size_t e = 0; e < ends.size(); ++e) {
+            const Eigen::Vector3d p = moved[body.joint] * ends[e];
+            travelled[e] += (p - previous[e]).norm();
+            previous[e] = p;
+          }
+          if (k % 10 != 0 && k != 1) continue;
+          const double t = k * step;
+          const double farthest = *std::max_element(travelled.begin(), travelled.end());
+          const double bound = radiansToMove(body, speed, farthest);
+          EXPECT_LE(bound, t * (1 + 1e-9)) << "body of joint " << body.joint << ", t " << t;
+          EXPECT_GE(bound, farthest / body.speedBound * (1 - 1e-12));
+          tightest = std::max(tightest, bound / t);
+          ++motions;
+        }
+      }
+    }
+  }
+  // The bound at q is below the constant one at most configurations, and
+  // some motions come near it (the test is not against a slack bound).
+  EXPECT_GT(slower, 30 * 7 / 2);
+  EXPECT_GT(tightest, 0.8);
+  EXPECT_GT(motions, 10000);
+}
+
 TEST(ContactLibraryCdf, GradientHasUnitNormAndMatchesFiniteDifferences) {
   const Arm& arm = panda();
   std::mt19937 rng(21);

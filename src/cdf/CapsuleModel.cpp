@@ -129,12 +129,16 @@ CapsuleModel::CapsuleModel(const RobotModel& robot, const KinematicChain& chain)
     double extent = 0.0;
     for (const Capsule& c : body.capsules)
       extent = std::max(extent, c.farthestFrom(Eigen::Vector3d::Zero()));
-    double sum = 0.0, reach = extent;
+    double sum = 0.0, reach = extent, growth = 0.0;
+    body.jointReach.assign(j + 1, 0.0);
     for (int i = j; i >= 0; --i) {
+      growth += sum;  // the joints past i: sum of their reaches' squares
       sum += reach * reach;
+      body.jointReach[i] = reach;
       reach += chain.linkLength(i);
     }
     body.speedBound = std::sqrt(sum);
+    body.speedGrowth = std::sqrt(growth);
     bodies_.push_back(std::move(body));
     // The loop's last step added joint 0's offset from the base, which does
     // not separate the body from joint 0's origin.
@@ -142,6 +146,36 @@ CapsuleModel::CapsuleModel(const RobotModel& robot, const KinematicChain& chain)
   }
   reach_.centre = chain.firstJointFrame().translation();
   reach_.radius = reachRadius;
+}
+
+double speedAt(const CapsuleBody& body, const KinematicChain& chain,
+               const KinematicChain::Frame* frames) {
+  // A point's distance from an axis is convex along a segment: a capsule's
+  // farthest is at an end.
+  double reach[KinematicChain::kMaxJoints] = {};
+  const KinematicChain::Frame& frame = frames[body.joint];
+  for (const Capsule& capsule : body.capsules)
+    for (const Eigen::Vector3d& end : {frame * capsule.a, frame * capsule.b})
+      for (int i = 0; i <= body.joint; ++i)
+        reach[i] = std::max(reach[i], (end - frames[i].origin).cross(chain.axis(frames, i)).norm() +
+                                          capsule.radius);
+  double sum = 0.0;
+  for (int i = 0; i <= body.joint; ++i) {
+    const double r = std::min(reach[i], body.jointReach[i]);
+    sum += r * r;
+  }
+  return std::sqrt(sum);
+}
+
+double radiansToMove(const CapsuleBody& body, double speed, double gap) {
+  const double k = body.speedGrowth, top = body.speedBound;
+  if (!(gap > 0 && gap < std::numeric_limits<double>::infinity()) || !(speed < top))
+    return gap / top;
+  if (k == 0) return gap / speed;
+  // At speed s + k t it moves s t + k t^2 / 2 until the speed reaches the top.
+  const double reachedTop = (top - speed) / k, moved = (speed + top) / 2 * reachedTop;
+  return gap <= moved ? 2 * gap / (speed + std::sqrt(speed * speed + 2 * k * gap))
+                      : reachedTop + (gap - moved) / top;
 }
 
 Reach fieldReach(const RobotModel& robot) {

@@ -246,7 +246,7 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchObstacle(const Eigen::VectorXd
   // Bodies in order of their lower bound; stop once it exceeds the best found.
   std::pair<double, int> order[ContactSet::kMax];
   for (int b = 0; b < bodies; ++b)
-    order[b] = {clearances[b] / contacts_.body(b).speedBound, b};
+    order[b] = {bodyBound(clearances[b], b, ws), b};
   std::sort(order, order + bodies);
   std::fill(ws.bodySearched, ws.bodySearched + bodies, false);
   bool pruned = false;
@@ -390,7 +390,7 @@ double ContactLibraryCdf::obstacleBound(std::size_t term, FieldWorkspace& ws) co
   for (int b = 0; b < bodies; ++b) {
     const double g = contacts_.bodyClearance(condition(term, b), ws.placed);
     ws.clearances[term * bodies + b] = g;
-    lowerBound = std::min(lowerBound, g / contacts_.body(b).speedBound);
+    lowerBound = std::min(lowerBound, bodyBound(g, b, ws));
   }
   return lowerBound;
 }
@@ -410,17 +410,28 @@ const ContactLibraryCdf::Cell& ContactLibraryCdf::takeCell(FieldWorkspace& ws) c
 
 double ContactLibraryCdf::cellBound(const Cell& cell, const FieldWorkspace& ws) const {
   double lowerBound = kInf;
-  for (int b = 0; b < contacts_.bodyCount(); ++b)
-    lowerBound = std::min(
-        lowerBound, ((cell.centre - ws.bodyCentres[b]).norm() - cell.radius - bounds_[b].radius) /
-                        contacts_.body(b).speedBound);
+  for (int b = 0; b < contacts_.bodyCount(); ++b) {
+    const double gap = (cell.centre - ws.bodyCentres[b]).norm() - cell.radius - bounds_[b].radius;
+    lowerBound = std::min(lowerBound, bodyBound(gap, b, ws));
+  }
   return lowerBound;
 }
 
-void ContactLibraryCdf::placeCells(const Eigen::VectorXd& q, FieldWorkspace& ws) const {
+void ContactLibraryCdf::placeBodies(const Eigen::VectorXd& q, FieldWorkspace& ws) const {
   contacts_.place(q.data(), ws.placed);
-  for (int b = 0; b < contacts_.bodyCount(); ++b)
-    ws.bodyCentres[b] = ws.placed.frames[contacts_.body(b).joint] * bounds_[b].centre;
+  for (int b = 0; b < contacts_.bodyCount(); ++b) {
+    const CapsuleBody& body = contacts_.body(b);
+    ws.bodyCentres[b] = ws.placed.frames[body.joint] * bounds_[b].centre;
+    ws.bodySpeeds[b] = speedAt(body, contacts_.chain(), ws.placed.frames);
+  }
+}
+
+double ContactLibraryCdf::bodyBound(double g, int b, const FieldWorkspace& ws) const {
+  return radiansToMove(contacts_.body(b), ws.bodySpeeds[b], g);
+}
+
+void ContactLibraryCdf::placeCells(const Eigen::VectorXd& q, FieldWorkspace& ws) const {
+  placeBodies(q, ws);
   ws.cells.clear();
   for (std::size_t c = 0; c < cells_.size(); ++c)
     ws.cells.emplace_back(cellBound(cells_[c], ws), static_cast<int>(c));
@@ -479,7 +490,7 @@ ContactLibraryCdf::Found ContactLibraryCdf::searchTerm(const Eigen::VectorXd& q,
 void ContactLibraryCdf::evaluateTerm(const Eigen::VectorXd& q, std::size_t term, FieldWorkspace& ws,
                                      FieldValue& out) const {
   checkWorkspace(ws);
-  contacts_.place(q.data(), ws.placed);
+  placeBodies(q, ws);
   bool inside = false;
   if (term < obstacleTerms()) {
     obstacleBound(term, ws);
@@ -665,7 +676,7 @@ void ContactLibraryCdf::otherBodiesWithin(const Eigen::VectorXd& q, std::size_t 
   const int bodies = contacts_.bodyCount();
   const double* clearances = ws.clearances.data() + term * bodies;
   for (int b = 0; b < bodies; ++b) {
-    if (b == nearest || clearances[b] / contacts_.body(b).speedBound >= radius) continue;
+    if (b == nearest || bodyBound(clearances[b], b, ws) >= radius) continue;
     Found found;
     if (clearances[b] <= 0)
       found = insideBody(q, term, b, ws);
@@ -693,7 +704,7 @@ void ContactLibraryCdf::reportLinksWithin(const Eigen::VectorXd& q, std::size_t 
     // A link inside the term makes the body inside it: q's own depth stands.
     const ContactSet::Condition c = condition(term, found.body, link);
     const double g = contacts_.bodyClearance(c, ws.placed);
-    if (g <= 0 || g / body.speedBound >= radius) continue;
+    if (g <= 0 || bodyBound(g, found.body, ws) >= radius) continue;
     // From the body's contact, near where this link's is when the two tie,
     // then, if that finds none within the radius, from q. Either gives up
     // past the radius (Options::giveUpMargin): most links are far from tying.
@@ -724,9 +735,9 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspac
   // Broad phase: the cells in order of their bound, each body's bounding
   // sphere against the balls of a cell whose sphere is near enough (the
   // balls' coordinates in separate arrays, so the test vectorises); the
-  // exact clearance only where the spheres meet. The certified radius: least
-  // gap (sphere or exact) over the speed bound; a cell whose gap over the
-  // speed bound is past it can neither lower it nor hold a collision.
+  // exact clearance only where the spheres meet. The certified radius: the
+  // least bound of a gap (sphere or exact; bodyBound); a cell whose gap's
+  // bound is past it can neither lower it nor hold a collision.
   // Without a certificate to give, only touching pairs matter: a radius of 0
   // prunes every pair and cell whose bounding spheres are apart, and the
   // depth, which only touching pairs set, is the same.
@@ -737,11 +748,10 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspac
   const std::size_t balls = obstacles().size();
   for (std::size_t k = 0; k < solids_.size(); ++k) {
     for (int b = 0; b < bodies; ++b) {
-      const double speed = contacts_.body(b).speedBound;
       const double sphereGap = solids_[k].signedDistance(ws.bodyCentres[b]) - bounds_[b].radius;
-      if (sphereGap > 0 && sphereGap / speed >= radius) continue;
+      if (sphereGap > 0 && bodyBound(sphereGap, b, ws) >= radius) continue;
       const double g = contacts_.bodyClearance(solids_[k], b, ws.placed);
-      radius = std::min(radius, g / speed);
+      radius = std::min(radius, bodyBound(g, b, ws));
       if (g <= 0) ws.colliding.push_back(static_cast<int>(balls + k));
     }
   }
@@ -749,9 +759,8 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspac
     const Cell& cell = takeCell(ws);
     for (int b = 0; b < bodies; ++b) {
       const Eigen::Vector3d& c = ws.bodyCentres[b];
-      const double speed = contacts_.body(b).speedBound;
       const double cellGap = (cell.centre - c).norm() - cell.radius - bounds_[b].radius;
-      if (cellGap > 0 && cellGap / speed >= radius) continue;
+      if (cellGap > 0 && bodyBound(cellGap, b, ws) >= radius) continue;
       double gap = kInf;
       for (int k = cell.first; k < cell.first + cell.count; ++k) {
         const double dx = ballX_[k] - c.x(), dy = ballY_[k] - c.y(), dz = ballZ_[k] - c.z();
@@ -765,7 +774,7 @@ double ContactLibraryCdf::collisionDepth(const Eigen::VectorXd& q, FieldWorkspac
         gap = std::min(gap, g);
         if (g <= 0) ws.colliding.push_back(cellBalls_[k]);
       }
-      radius = std::min(radius, gap / speed);
+      radius = std::min(radius, bodyBound(gap, b, ws));
     }
   }
   std::sort(ws.colliding.begin(), ws.colliding.end());

@@ -39,7 +39,29 @@ struct CapsuleBody {
   /// motion), in any configuration: a body s metres from a ball is at least
   /// s / speedBound radians from touching it.
   double speedBound = 0.0;
+  /// jointReach[i], i = 0..joint: no point of the body is farther than this
+  /// from joint i's axis, in any configuration (m), so joint i moves none of
+  /// them faster per radian.
+  std::vector<double> jointReach;
+  /// How fast the speed bound at a configuration (speedAt) may grow per
+  /// radian moved from it: the joints past i carry the body away from joint
+  /// i's axis no faster than the root sum of squares of their reaches, and
+  /// these rates add over i in squares again.
+  double speedGrowth = 0.0;
 };
+
+/// The body's speed bound at one configuration (m/rad), `frames` the chain's
+/// frames there (KinematicChain::forward): the root sum of squares over the
+/// joints that move it of each one's farthest capsule point from its axis,
+/// no more than speedBound.
+double speedAt(const CapsuleBody& body, const KinematicChain& chain,
+               const KinematicChain::Frame* frames);
+
+/// The least joint-space distance (rad) from a configuration where the
+/// body's speed bound is `speed` (speedAt) to any where one of its points
+/// has moved `gap` metres: moving t rad, it moves no faster than
+/// min(speed + speedGrowth t, speedBound). For gap <= 0, gap / speedBound.
+double radiansToMove(const CapsuleBody& body, double speed, double gap);
 
 /// The robot's geometry as the distance fields see it: capsules that cover the
 /// URDF collision geometry of every link (so "free" for the field is free for

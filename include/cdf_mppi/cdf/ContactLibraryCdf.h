@@ -14,7 +14,8 @@ namespace cdf_mppi {
 ///
 /// For a ball and a configuration q, every body of the robot (ContactSet) is
 /// a candidate; a body whose workspace clearance s gives a lower bound
-/// s / speedBound above the best distance found so far is skipped. For the
+/// (radiansToMove: s over the body's speed at q, growing as it moves, at
+/// most speedBound) above the best distance found so far is skipped. For the
 /// others, q itself and the `libraryStarts` stored contact configurations
 /// (ContactLibrary) nearest to q are projected onto the body's contact set;
 /// the nearest converged projection gives the value and, through the
@@ -111,8 +112,9 @@ class ContactLibraryCdf : public DistanceField {
   /// The certified radius comes from the same bounding-sphere tests.
   double collisionDepth(const Eigen::VectorXd& q, FieldWorkspace& ws,
                         double* certified = nullptr) const override;
-  /// The workspace bound: least clearance / speedBound over every ball, body
-  /// and self pair (negative when q is in collision).
+  /// The workspace bound: least bound of a clearance (radiansToMove; a self
+  /// pair's over its distal body's speedBound) over every ball, body and
+  /// self pair (negative when q is in collision).
   double certifiedDistance(const Eigen::VectorXd& q, FieldWorkspace& ws) const override;
 
   const ContactSet& contacts() const { return contacts_; }
@@ -156,8 +158,13 @@ class ContactLibraryCdf : public DistanceField {
   };
   /// Groups the balls into cells (constructor).
   void makeCells();
-  /// Places the robot at q into ws.placed (and the bodies' spheres), and
-  /// queues every cell by its bound in ws.cells.
+  /// Places the robot at q into ws.placed, the bodies' spheres and their
+  /// speed bounds at q.
+  void placeBodies(const Eigen::VectorXd& q, FieldWorkspace& ws) const;
+  /// How far (rad) from the query body b is from closing a gap of g metres
+  /// (placeBodies); g / speedBound, or less, for g <= 0.
+  double bodyBound(double g, int b, const FieldWorkspace& ws) const;
+  /// placeBodies, and queues every cell by its bound in ws.cells.
   void placeCells(const Eigen::VectorXd& q, FieldWorkspace& ws) const;
   /// Places the robot at q and queues the terms by lower bound: self pairs
   /// at once, balls a cell at a time (ws.cells), opened by leastBound().

@@ -105,6 +105,7 @@ class FieldWorkspace {
   std::vector<std::pair<double, int>> order;  ///< (lower bound, term) queue of a query
   std::vector<std::pair<double, int>> cells;  ///< (lower bound, cell) not yet opened
   Eigen::Vector3d bodyCentres[ContactSet::kMax];  ///< bodies' bounding spheres, placed
+  double bodySpeeds[ContactSet::kMax] = {};       ///< bodies' speed bounds at the query (m/rad)
   std::vector<int> colliding;                     ///< terms q is inside
   FieldValue value, candidate;                    ///< a query's own values
   std::vector<Remembered> remembered;             ///< per term, for track()
