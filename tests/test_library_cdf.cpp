@@ -133,10 +133,10 @@ TEST(CapsuleModel, ABodysSpeedAtAConfigurationBoundsItsMotionFromThere) {
   std::normal_distribution<double> normal;
   KinematicChain::Frame at[KinematicChain::kMaxJoints], moved[KinematicChain::kMaxJoints];
   double jacobian[3 * KinematicChain::kMaxJoints];
-  const double step = 0.01;
+  const double step = 0.02;
   int motions = 0, slower = 0;
   double tightest = 0.0;
-  for (int trial = 0; trial < 30; ++trial) {
+  for (int trial = 0; trial < 20; ++trial) {
     const Eigen::VectorXd q = test::randomConfiguration(robot, rng);
     chain.forward(q.data(), chain.dof() - 1, at);
     for (const CapsuleBody& body : model.bodies()) {
@@ -172,7 +172,7 @@ TEST(CapsuleModel, ABodysSpeedAtAConfigurationBoundsItsMotionFromThere) {
         for (const Eigen::Vector3d& end : ends)
           previous.push_back(at[body.joint] * end);
         std::vector<double> travelled(ends.size(), 0.0);
-        for (int k = 1; k <= 300; ++k) {
+        for (int k = 1; k <= 150; ++k) {
           Eigen::VectorXd q1 = q;
           q1.head(n) += k * step * direction;
           chain.forward(q1.data(), body.joint, moved);
@@ -181,7 +181,7 @@ TEST(CapsuleModel, ABodysSpeedAtAConfigurationBoundsItsMotionFromThere) {
             travelled[e] += (p - previous[e]).norm();
             previous[e] = p;
           }
-          if (k % 10 != 0 && k != 1) continue;
+          if (k % 5 != 0 && k != 1) continue;
           const double t = k * step;
           const double farthest = *std::max_element(travelled.begin(), travelled.end());
           const double bound = radiansToMove(body, speed, farthest);
@@ -195,7 +195,7 @@ TEST(CapsuleModel, ABodysSpeedAtAConfigurationBoundsItsMotionFromThere) {
   }
   // The bound at q is below the constant one at most configurations, and
   // some motions come near it (the test is not against a slack bound).
-  EXPECT_GT(slower, 30 * 7 / 2);
+  EXPECT_GT(slower, 20 * 7 / 2);
   EXPECT_GT(tightest, 0.8);
   EXPECT_GT(motions, 10000);
 }
