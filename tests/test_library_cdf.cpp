@@ -126,7 +126,7 @@ std::string temporaryPath(const std::string& name) {
 // direction, no end travels farther (the length of its path, which bounds
 // how much any clearance can shrink) than the bound allows.
 TEST(CapsuleModel, ABodysSpeedAtAConfigurationBoundsItsMotionFromThere) {
-  const RobotModel& robot = *panda().robot;
+  const RobotModel robot = test::panda();
   const KinematicChain chain(robot);
   const CapsuleModel model(robot, chain);
   std::mt19937 rng(11);
