@@ -162,7 +162,7 @@ class ContactLibraryCdf : public DistanceField {
   /// speed bounds at q.
   void placeBodies(const Eigen::VectorXd& q, FieldWorkspace& ws) const;
   /// How far (rad) from the query body b is from closing a gap of g metres
-  /// (placeBodies); g / speedBound, or less, for g <= 0.
+  /// (radiansToMove at the speed placeBodies set); g / speedBound for g <= 0.
   double bodyBound(double g, int b, const FieldWorkspace& ws) const;
   /// placeBodies, and queues every cell by its bound in ws.cells.
   void placeCells(const Eigen::VectorXd& q, FieldWorkspace& ws) const;
